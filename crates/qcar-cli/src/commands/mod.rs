@@ -1,0 +1,99 @@
+//! One module per subcommand.
+
+pub mod presets;
+pub mod run;
+
+use crate::{EXIT_FAILURE, EXIT_USAGE};
+use qcar::road::RoadSpec;
+use std::fmt;
+use std::path::Path;
+
+/// Input errors (bad values, unreadable or unparsable input files) exit with 2; failures
+/// while computing or writing exit with 1.
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    for c in e.chain() {
+        if let Some(q) = c.downcast_ref::<qcar::Error>() {
+            if matches!(q, qcar::Error::Invalid { .. } | qcar::Error::Parse { .. }) {
+                return EXIT_USAGE;
+            }
+        }
+        if c.downcast_ref::<InputError>().is_some() {
+            return EXIT_USAGE;
+        }
+    }
+    EXIT_FAILURE
+}
+
+/// An input problem found by the program itself, such as an unreadable scenario file.
+#[derive(Debug)]
+pub struct InputError(pub String);
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// Read a text input file; failure is an input error.
+pub fn read_input(path: &Path) -> anyhow::Result<String> {
+    std::fs::read_to_string(path)
+        .map_err(|e| InputError(format!("cannot read {}: {e}", path.display())).into())
+}
+
+/// Parse `KIND[:key=value,key=value...]` into a road description, through the same
+/// deserialiser and validation as a scenario file's `[road]` table.
+pub fn parse_road(text: &str) -> anyhow::Result<RoadSpec> {
+    let (kind, rest) = text.split_once(':').unwrap_or((text, ""));
+    let mut table = toml::Table::new();
+    table.insert("type".into(), toml::Value::String(kind.trim().to_string()));
+    for pair in rest.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (k, v) = pair.split_once('=').ok_or_else(|| {
+            InputError(format!(
+                "invalid --road parameter {pair:?}: expected key=value, as in --road step:height=0.1,time=0.5"
+            ))
+        })?;
+        table.insert(k.trim().to_string(), toml_value(v.trim()));
+    }
+    let spec: RoadSpec = toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| {
+            InputError(format!(
+                "invalid --road {text:?}: {} (road types: {})",
+                e.message(),
+                RoadSpec::KINDS.join(", ")
+            ))
+        })?;
+    Ok(spec)
+}
+
+/// A flag value as a TOML value: integer, float, boolean, else string.
+fn toml_value(v: &str) -> toml::Value {
+    if let Ok(i) = v.parse::<i64>() {
+        toml::Value::Integer(i)
+    } else if let Ok(f) = v.parse::<f64>() {
+        toml::Value::Float(f)
+    } else if let Ok(b) = v.parse::<bool>() {
+        toml::Value::Boolean(b)
+    } else {
+        toml::Value::String(v.trim_matches('"').to_string())
+    }
+}
+
+/// Parse `NAME=VALUE` for `--set`.
+pub fn parse_assignment(s: &str) -> Result<(String, f64), String> {
+    let (k, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=VALUE, got {s:?}"))?;
+    let v: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| format!("value of {} must be a number, got {:?}", k.trim(), v.trim()))?;
+    Ok((k.trim().to_string(), v))
+}
+
+/// Context helper: "writing FILE".
+pub fn writing(path: &Path) -> impl FnOnce() -> String + '_ {
+    move || format!("writing {}", path.display())
+}

@@ -1,0 +1,224 @@
+//! `qcar run`: one quarter car over one road.
+
+use super::{parse_assignment, parse_road, read_input, writing};
+use crate::table::{num, Table};
+use anyhow::Context;
+use clap::ValueEnum;
+use qcar::model::{ModelKind, PolynomialForm};
+use qcar::scenario::{MethodKind, Scenario};
+use qcar::{io, Response};
+use std::path::PathBuf;
+
+const EXAMPLES: &str = "\
+Examples:
+  qcar run                                   the study's car, linear, sine road, RK4 0.005 s
+  qcar run --preset car-nl --road step       qcar's non-linear car over the 0.15 m step at 1 s
+  qcar run --preset bus --road sine:speed=9.5,wavelength=2
+  qcar run --set k1=25000 --set c1=1800 --solver dopri5 --rtol 1e-9 --csv car.csv
+  qcar run --config scenarios/car-sine.toml --json summary.json
+
+Flags override the scenario file. Road parameters go after the road type:
+  sine:amplitude=0.15,omega=30    or   sine:speed=9.5,wavelength=2
+  step:height=0.15,time=1";
+
+/// Arguments of `qcar run`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
+pub struct Args {
+    /// Scenario file (TOML); flags given too override it.
+    #[arg(long, short, value_name = "FILE")]
+    config: Option<PathBuf>,
+
+    /// Vehicle preset: car, bus, car-nl, bus-nl (see `qcar presets`).
+    #[arg(long, value_name = "NAME")]
+    preset: Option<String>,
+    /// Force laws. Default: the preset's.
+    #[arg(long, value_enum)]
+    model: Option<Model>,
+    /// Form of the even powers of the non-linear laws.
+    #[arg(long, value_enum)]
+    form: Option<Form>,
+    /// Override one vehicle parameter, e.g. --set k1=25000 (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    set: Vec<(String, f64)>,
+
+    /// Road: TYPE[:key=value,...], e.g. step:height=0.1,time=0.5.
+    #[arg(long, value_name = "ROAD")]
+    road: Option<String>,
+
+    /// Solver.
+    #[arg(long, value_enum)]
+    solver: Option<Solver>,
+    /// RK4 step, s.
+    #[arg(long, value_name = "S")]
+    step: Option<f64>,
+    /// DOPRI5 relative tolerance.
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// DOPRI5 absolute tolerance.
+    #[arg(long)]
+    atol: Option<f64>,
+    /// DOPRI5 largest step, s.
+    #[arg(long, value_name = "S")]
+    max_step: Option<f64>,
+
+    /// Simulated time, s.
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Interval between output samples, s.
+    #[arg(long, value_name = "S")]
+    output_step: Option<f64>,
+
+    /// Write every signal at every output time to this CSV file.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Write the summary (peaks, min, max, r.m.s. per signal) to this JSON file.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+    /// Print nothing to the terminal.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Model {
+    Linear,
+    Nonlinear,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Form {
+    Literal,
+    SignPreserving,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Solver {
+    Rk4,
+    Dopri5,
+}
+
+impl Args {
+    /// The scenario the file and flags describe, not yet validated.
+    fn scenario(&self) -> anyhow::Result<Scenario> {
+        let mut s = match &self.config {
+            Some(p) => Scenario::from_toml(&read_input(p)?, &p.display().to_string())?,
+            None => Scenario::default(),
+        };
+        if let Some(p) = &self.preset {
+            s.vehicle.preset = Some(p.clone());
+        }
+        if let Some(m) = self.model {
+            s.vehicle.model = Some(match m {
+                Model::Linear => ModelKind::Linear,
+                Model::Nonlinear => ModelKind::Nonlinear,
+            });
+        }
+        if let Some(f) = self.form {
+            s.vehicle.form = Some(match f {
+                Form::Literal => PolynomialForm::Literal,
+                Form::SignPreserving => PolynomialForm::SignPreserving,
+            });
+        }
+        for (k, v) in &self.set {
+            s.vehicle.set(k, *v).map_err(|e| match e {
+                qcar::Error::Invalid { value, allowed, .. } => qcar::Error::Invalid {
+                    field: "--set".into(),
+                    value,
+                    allowed,
+                },
+                e => e,
+            })?;
+        }
+        if let Some(r) = &self.road {
+            s.road = parse_road(r)?;
+        }
+        if let Some(m) = self.solver {
+            let kind = match m {
+                Solver::Rk4 => MethodKind::Rk4,
+                Solver::Dopri5 => MethodKind::Dopri5,
+            };
+            if kind != s.solver.method {
+                s.solver = Default::default();
+                s.solver.method = kind;
+            }
+        }
+        let sv = &mut s.solver;
+        sv.step = self.step.or(sv.step);
+        sv.rtol = self.rtol.or(sv.rtol);
+        sv.atol = self.atol.or(sv.atol);
+        sv.max_step = self.max_step.or(sv.max_step);
+        s.duration = self.duration.unwrap_or(s.duration);
+        s.output_step = self.output_step.or(s.output_step);
+        Ok(s)
+    }
+}
+
+/// Run `qcar run`.
+pub fn main(args: Args) -> anyhow::Result<()> {
+    let scenario = args.scenario()?;
+    let sim = scenario.to_simulation()?;
+    let response = sim.run()?;
+    if let Some(p) = &args.csv {
+        io::write_atomic(p, |w| io::write_csv(&response, w)).with_context(writing(p))?;
+    }
+    if let Some(p) = &args.json {
+        let v = io::summary_json(&response, scenario.name.as_deref());
+        io::write_text(p, &serde_json::to_string_pretty(&v)?).with_context(writing(p))?;
+    }
+    if !args.quiet {
+        print!("{}", render(&scenario, &response));
+        for (p, what) in [(&args.csv, "time series"), (&args.json, "summary")] {
+            if let Some(p) = p {
+                println!("wrote {what}: {}", p.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The terminal summary of a run.
+pub fn render(scenario: &Scenario, r: &Response) -> String {
+    let m = &r.model;
+    let preset = scenario.vehicle.preset.as_deref().unwrap_or("car");
+    let mut out = String::new();
+    if let Some(n) = &scenario.name {
+        out.push_str(&format!("{n}\n"));
+    }
+    let form = if m.kind == ModelKind::Nonlinear {
+        format!(", {} form", m.form.name())
+    } else {
+        String::new()
+    };
+    out.push_str(&format!(
+        "vehicle  {preset} ({} model{form})\n",
+        m.kind.name()
+    ));
+    out.push_str(&format!("road     {}\n", r.road));
+    out.push_str(&format!(
+        "solver   {}: {} steps, {} rejected, {} evaluations\n",
+        r.solver, r.stats.steps, r.stats.rejected, r.stats.rhs_evals
+    ));
+    out.push_str(&format!(
+        "output   {} samples every {} s over {} s\n\n",
+        r.len(),
+        num(r.sample_interval()),
+        num(r.time.last().copied().unwrap_or(0.0))
+    ));
+    let mut t = Table::new([
+        "signal", "unit", "min", "max", "peak |x|", "at t [s]", "r.m.s.",
+    ]);
+    for s in r.summaries() {
+        t.row([
+            s.signal.name().to_string(),
+            s.unit.to_string(),
+            num(s.min),
+            num(s.max),
+            num(s.peak),
+            format!("{:.3}", s.peak_time),
+            num(s.rms),
+        ]);
+    }
+    out.push_str(&t.render());
+    out
+}

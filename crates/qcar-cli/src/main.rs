@@ -1,0 +1,51 @@
+//! `qcar`: the command-line front of the qcar library. It parses, calls the library and
+//! presents; it holds no physics.
+
+mod commands;
+mod table;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Quarter-car suspension ride dynamics.
+#[derive(Debug, Parser)]
+#[command(name = "qcar", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate one quarter car over one road and summarise every signal.
+    Run(commands::run::Args),
+    /// List the built-in vehicles with their parameters and units.
+    Presets(commands::presets::Args),
+}
+
+/// Exit code for input that was rejected before any work (usage, values, files).
+pub const EXIT_USAGE: u8 = 2;
+/// Exit code for a run that failed while computing (divergence, I/O).
+pub const EXIT_FAILURE: u8 = 1;
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_USAGE } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Run(a) => commands::run::main(a),
+        Command::Presets(a) => commands::presets::main(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(commands::exit_code(&e))
+        }
+    }
+}

@@ -1,0 +1,51 @@
+//! # qcar: quarter-car suspension ride dynamics
+//!
+//! qcar simulates passive 2-DOF quarter-car suspensions, linear or with polynomial spring,
+//! damper and tyre, over road inputs, and returns every response signal with its unit.
+//!
+//! Data flows one way, one module per stage:
+//!
+//! 1. [`scenario`]: what a user writes (TOML, flags), validated once into a
+//!    [`Simulation`]: a [`model::Model`] (parameters and force laws, [`model`]), a road
+//!    ([`road`]), a solver choice and a horizon;
+//! 2. [`problem`]: the model driven by the road as an initial-value problem;
+//! 3. [`solver`]: generic ODE methods (RK4, DOPRI5) that know nothing of vehicles;
+//! 4. [`response`]: named signals with units on a time grid, and their summaries;
+//! 5. [`io`]: CSV and JSON, written atomically.
+//!
+//! [`linear`] holds the exact solution of the linear model, the oracle for the solvers.
+//!
+//! ```
+//! use qcar::scenario::Scenario;
+//! use qcar::response::Signal;
+//!
+//! // The study's car on its sine road: RK4 at 0.005 s for 5 s.
+//! let scenario = Scenario::from_toml(r#"
+//!     [vehicle]
+//!     preset = "car"
+//!     [road]
+//!     type = "sine"
+//!     amplitude = 0.15
+//!     omega = 30.0
+//! "#, "example")?;
+//! let response = scenario.to_simulation()?.run()?;
+//! let peak = response.summary(Signal::SprungAcceleration);
+//! assert!(peak.peak > 10.0 && peak.peak < 40.0);
+//! # Ok::<(), qcar::Error>(())
+//! ```
+
+pub mod error;
+pub mod io;
+pub mod linear;
+pub mod model;
+pub mod problem;
+pub mod response;
+pub mod road;
+pub mod scenario;
+pub mod simulation;
+pub mod solver;
+
+pub use error::Error;
+pub use response::{Response, Signal};
+pub use scenario::Scenario;
+pub use simulation::{Method, Simulation};

@@ -1,0 +1,132 @@
+//! Force laws of the suspension and the tyre, as concrete types for the hot loop.
+
+use super::QuarterCar;
+use std::marker::PhantomData;
+
+/// Suspension and tyre force laws.
+///
+/// Implementations are small `Copy` values; the equations of motion are generic over
+/// them, so each law is compiled into its own loop with no dispatch per call.
+pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug {
+    /// Suspension force `Fk(d) + Fc(w)` for deflection `d = x1 - x2` (m) and relative
+    /// velocity `w = v1 - v2` (m/s), N, positive when it pulls the masses together.
+    fn suspension(&self, d: f64, w: f64) -> f64;
+    /// Tyre force `Ft(e, e')` for tyre deflection `e = x2 - r` (m) and its rate (m/s), N,
+    /// measured from the static load and positive when the tyre pulls the wheel down.
+    fn tyre(&self, e: f64, e_rate: f64) -> f64;
+}
+
+/// The linear laws `k1 d + c1 w` and `kt1 e + ct e'`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearForces {
+    k1: f64,
+    c1: f64,
+    kt1: f64,
+    ct: f64,
+}
+
+impl LinearForces {
+    /// The linear part of `car`.
+    pub fn new(car: &QuarterCar) -> Self {
+        Self {
+            k1: car.k1,
+            c1: car.c1,
+            kt1: car.kt1,
+            ct: car.ct,
+        }
+    }
+}
+
+impl ForceLaw for LinearForces {
+    #[inline(always)]
+    fn suspension(&self, d: f64, w: f64) -> f64 {
+        self.k1 * d + self.c1 * w
+    }
+    #[inline(always)]
+    fn tyre(&self, e: f64, e_rate: f64) -> f64 {
+        self.kt1 * e + self.ct * e_rate
+    }
+}
+
+/// How a polynomial's even powers are formed: the factor `s(x)` in `x P(s(x))`.
+pub trait EvenPower: Copy + Send + Sync + std::fmt::Debug + Default {
+    /// `x` for the literal form, `|x|` for the sign-preserving form.
+    fn s(x: f64) -> f64;
+}
+
+/// The study's literal form: `k2 d^2`, `k4 d^4`, ... (asymmetric elements).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Literal;
+
+/// The sign-preserving form: `k2 d|d|`, `k4 d^3|d|`, ... (symmetric elements).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SignPreserving;
+
+impl EvenPower for Literal {
+    #[inline(always)]
+    fn s(x: f64) -> f64 {
+        x
+    }
+}
+
+impl EvenPower for SignPreserving {
+    #[inline(always)]
+    fn s(x: f64) -> f64 {
+        x.abs()
+    }
+}
+
+/// Polynomial laws: spring of degree 4, damper of degree 3, tyre of degree 2 (plus linear
+/// tyre damping).
+///
+/// Each is evaluated as `x P(s(x))` with `P` in Horner form: with `s(x) = x` this is the
+/// literal polynomial; with `s(x) = |x|` each even power becomes sign-preserving
+/// (`k2 d|d|`, `k4 d^3|d|`) while odd powers are unchanged (`d |d|^2 = d^3`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolynomialForces<E: EvenPower> {
+    k: [f64; 4],
+    c: [f64; 3],
+    kt: [f64; 2],
+    ct: f64,
+    form: PhantomData<E>,
+}
+
+impl<E: EvenPower> PolynomialForces<E> {
+    /// The full polynomial laws of `car`.
+    pub fn new(car: &QuarterCar) -> Self {
+        Self {
+            k: [car.k1, car.k2, car.k3, car.k4],
+            c: [car.c1, car.c2, car.c3],
+            kt: [car.kt1, car.kt2],
+            ct: car.ct,
+            form: PhantomData,
+        }
+    }
+
+    /// Spring force alone, N.
+    #[inline(always)]
+    pub fn spring(&self, d: f64) -> f64 {
+        let s = E::s(d);
+        let k = &self.k;
+        d * (k[0] + s * (k[1] + s * (k[2] + s * k[3])))
+    }
+
+    /// Damper force alone, N.
+    #[inline(always)]
+    pub fn damper(&self, w: f64) -> f64 {
+        let s = E::s(w);
+        let c = &self.c;
+        w * (c[0] + s * (c[1] + s * c[2]))
+    }
+}
+
+impl<E: EvenPower> ForceLaw for PolynomialForces<E> {
+    #[inline(always)]
+    fn suspension(&self, d: f64, w: f64) -> f64 {
+        self.spring(d) + self.damper(w)
+    }
+    #[inline(always)]
+    fn tyre(&self, e: f64, e_rate: f64) -> f64 {
+        e * (self.kt[0] + E::s(e) * self.kt[1]) + self.ct * e_rate
+    }
+}

@@ -1,0 +1,268 @@
+//! The passive 2-DOF quarter car: its parameters, force laws and presets.
+//!
+//! States are measured from static equilibrium (gravity is balanced out):
+//! `x1`, `v1` the sprung mass's displacement and velocity, `x2`, `v2` the unsprung
+//! mass's. With the suspension deflection `d = x1 - x2`, relative velocity `w = v1 - v2`
+//! and tyre deflection `e = x2 - r` over road elevation `r`:
+//!
+//! ```text
+//! Ms  a1 = -(Fk(d) + Fc(w))
+//! Mus a2 =  (Fk(d) + Fc(w)) - Ft(e, e')
+//! ```
+//!
+//! with polynomial spring `Fk = k1 d + k2 d^2 + k3 d^3 + k4 d^4`, damper
+//! `Fc = c1 w + c2 w^2 + c3 w^3` and tyre `Ft = kt1 e + kt2 e^2 + ct e'`. The linear model
+//! keeps only `k1`, `c1`, `kt1` and `ct`. Even powers follow a [`PolynomialForm`].
+
+mod forces;
+mod presets;
+
+pub use forces::{ForceLaw, LinearForces, Literal, PolynomialForces, SignPreserving};
+pub use presets::{preset, Preset, PRESETS};
+
+use crate::error::{invalid, Error};
+use serde::{Deserialize, Serialize};
+
+/// Standard gravity, m/s^2, used for static wheel loads.
+pub const GRAVITY: f64 = 9.80665;
+
+/// Physical parameters of a quarter car. Every field is in SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct QuarterCar {
+    /// Sprung mass Ms, kg (> 0).
+    pub ms: f64,
+    /// Unsprung mass Mus, kg (> 0).
+    pub mus: f64,
+    /// Linear suspension stiffness k1 (the study's K), N/m (> 0).
+    pub k1: f64,
+    /// Quadratic spring coefficient k2, N/m^2.
+    pub k2: f64,
+    /// Cubic spring coefficient k3, N/m^3.
+    pub k3: f64,
+    /// Quartic spring coefficient k4, N/m^4.
+    pub k4: f64,
+    /// Linear damping c1 (the study's C), N s/m (>= 0).
+    pub c1: f64,
+    /// Quadratic damping coefficient c2, N s^2/m^2.
+    pub c2: f64,
+    /// Cubic damping coefficient c3, N s^3/m^3.
+    pub c3: f64,
+    /// Linear tyre stiffness kt1 (the study's Kt), N/m (> 0).
+    pub kt1: f64,
+    /// Quadratic tyre coefficient kt2, N/m^2.
+    pub kt2: f64,
+    /// Tyre damping ct, N s/m (>= 0; the study has none).
+    pub ct: f64,
+}
+
+/// One named parameter of [`QuarterCar`], for overrides, sweeps and tables.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Parameter {
+    /// Name used in flags and scenario files.
+    pub name: &'static str,
+    /// What it is.
+    pub description: &'static str,
+    /// SI unit.
+    pub unit: &'static str,
+}
+
+macro_rules! parameters {
+    ($($field:ident: $desc:literal, $unit:literal;)*) => {
+        /// Every parameter of [`QuarterCar`], in display order.
+        pub const PARAMETERS: &[Parameter] = &[
+            $(Parameter { name: stringify!($field), description: $desc, unit: $unit },)*
+        ];
+
+        impl QuarterCar {
+            /// The value of a parameter by name.
+            pub fn get(&self, name: &str) -> Option<f64> {
+                match name {
+                    $(stringify!($field) => Some(self.$field),)*
+                    _ => None,
+                }
+            }
+
+            /// Set a parameter by name. Unknown names are an error listing the known
+            /// ones; the value is checked by [`QuarterCar::validate`], not here.
+            pub fn set(&mut self, name: &str, value: f64) -> Result<(), Error> {
+                match name {
+                    $(stringify!($field) => { self.$field = value; Ok(()) })*
+                    _ => Err(invalid(
+                        "parameter",
+                        name,
+                        format!("one of {}", PARAMETERS.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")),
+                    )),
+                }
+            }
+        }
+    };
+}
+
+parameters! {
+    ms: "sprung mass", "kg";
+    mus: "unsprung mass", "kg";
+    k1: "suspension stiffness (linear)", "N/m";
+    k2: "spring coefficient of d^2", "N/m^2";
+    k3: "spring coefficient of d^3", "N/m^3";
+    k4: "spring coefficient of d^4", "N/m^4";
+    c1: "suspension damping (linear)", "N s/m";
+    c2: "damper coefficient of w^2", "N s^2/m^2";
+    c3: "damper coefficient of w^3", "N s^3/m^3";
+    kt1: "tyre stiffness (linear)", "N/m";
+    kt2: "tyre coefficient of e^2", "N/m^2";
+    ct: "tyre damping", "N s/m";
+}
+
+impl QuarterCar {
+    /// Check every parameter; `prefix` names the table the values came from (for
+    /// instance `"vehicle"`), so errors read `vehicle.ms`.
+    pub fn validate(&self, prefix: &str) -> Result<(), Error> {
+        let field = |n: &str| {
+            if prefix.is_empty() {
+                n.to_string()
+            } else {
+                format!("{prefix}.{n}")
+            }
+        };
+        for name in ["ms", "mus", "k1", "kt1"] {
+            let v = self.get(name).unwrap_or(f64::NAN);
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(field(name), v, "a finite number > 0"));
+            }
+        }
+        for name in ["c1", "ct"] {
+            let v = self.get(name).unwrap_or(f64::NAN);
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(field(name), v, "a finite number >= 0"));
+            }
+        }
+        for name in ["k2", "k3", "k4", "c2", "c3", "kt2"] {
+            let v = self.get(name).unwrap_or(f64::NAN);
+            if !v.is_finite() {
+                return Err(invalid(field(name), v, "a finite number"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The same car with every higher-order coefficient set to zero.
+    pub fn linearised(&self) -> Self {
+        Self {
+            k2: 0.0,
+            k3: 0.0,
+            k4: 0.0,
+            c2: 0.0,
+            c3: 0.0,
+            kt2: 0.0,
+            ..*self
+        }
+    }
+
+    /// `true` when any higher-order coefficient is non-zero.
+    pub fn has_nonlinear_terms(&self) -> bool {
+        [self.k2, self.k3, self.k4, self.c2, self.c3, self.kt2]
+            .iter()
+            .any(|&v| v != 0.0)
+    }
+
+    /// Static load of the wheel on the road, (Ms + Mus) g, N.
+    pub fn static_wheel_load(&self) -> f64 {
+        (self.ms + self.mus) * GRAVITY
+    }
+}
+
+/// How even powers of a polynomial force law are formed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PolynomialForm {
+    /// The study's literal form: `k2 d^2`, `k4 d^4`, `c2 w^2`, `kt2 e^2` keep their sign for
+    /// both directions of motion, so the element is asymmetric.
+    #[default]
+    Literal,
+    /// `k2 d|d|`, `k4 d^3|d|`, `c2 w|w|`, `kt2 e|e|`: the element is symmetric.
+    SignPreserving,
+}
+
+impl PolynomialForm {
+    /// Name used in flags and files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Literal => "literal",
+            Self::SignPreserving => "sign-preserving",
+        }
+    }
+}
+
+/// Which force laws a simulation uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// Only `k1`, `c1`, `kt1` and `ct`; higher coefficients are ignored.
+    Linear,
+    /// The full polynomial force laws.
+    Nonlinear,
+}
+
+impl ModelKind {
+    /// Name used in flags and files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Linear => "linear",
+            Self::Nonlinear => "nonlinear",
+        }
+    }
+}
+
+/// A quarter car with its choice of force laws: everything the equations of motion need.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Model {
+    /// Parameters.
+    pub car: QuarterCar,
+    /// Linear or polynomial force laws.
+    pub kind: ModelKind,
+    /// Form of the even powers (non-linear model only).
+    pub form: PolynomialForm,
+}
+
+impl Model {
+    /// The linear model of `car`.
+    pub fn linear(car: QuarterCar) -> Self {
+        Self {
+            car,
+            kind: ModelKind::Linear,
+            form: PolynomialForm::Literal,
+        }
+    }
+
+    /// The non-linear model of `car` with the given form of even powers.
+    pub fn nonlinear(car: QuarterCar, form: PolynomialForm) -> Self {
+        Self {
+            car,
+            kind: ModelKind::Nonlinear,
+            form,
+        }
+    }
+
+    /// Calls `v` with this model's force law as a concrete type, so that code generic over
+    /// [`ForceLaw`] is monomorphised once per law rather than branching on each call.
+    pub fn with_forces<V: ForcesVisitor>(&self, v: V) -> V::Output {
+        let c = &self.car;
+        match (self.kind, self.form) {
+            (ModelKind::Linear, _) => v.visit(LinearForces::new(c)),
+            (ModelKind::Nonlinear, PolynomialForm::Literal) => {
+                v.visit(PolynomialForces::<Literal>::new(c))
+            }
+            (ModelKind::Nonlinear, PolynomialForm::SignPreserving) => {
+                v.visit(PolynomialForces::<SignPreserving>::new(c))
+            }
+        }
+    }
+}
+
+/// Code to run with a concrete [`ForceLaw`]; see [`Model::with_forces`].
+pub trait ForcesVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Run with force law `f`.
+    fn visit<F: ForceLaw>(self, f: F) -> Self::Output;
+}

@@ -1,0 +1,96 @@
+//! The quarter car driven by a road, as an initial-value problem for the solvers.
+
+use crate::model::ForceLaw;
+use crate::road::Road;
+use crate::solver::OdeProblem;
+
+/// Index of each state component.
+pub mod state {
+    /// Sprung-mass displacement x1, m.
+    pub const X1: usize = 0;
+    /// Sprung-mass velocity v1, m/s.
+    pub const V1: usize = 1;
+    /// Unsprung-mass displacement x2, m.
+    pub const X2: usize = 2;
+    /// Unsprung-mass velocity v2, m/s.
+    pub const V2: usize = 3;
+}
+
+/// A state `[x1, v1, x2, v2]`, from static equilibrium.
+pub type State = [f64; 4];
+
+/// Largest |displacement| (m) or |velocity| (m/s) accepted before a run is declared
+/// diverged: far beyond anything a suspension can do.
+pub const ABSURD_STATE: f64 = 1.0e3;
+
+/// Every quantity of the quarter car at one instant, computed from its equations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    /// Road elevation r, m.
+    pub road: f64,
+    /// Road rate r', m/s.
+    pub road_rate: f64,
+    /// Suspension force Fk + Fc, N.
+    pub suspension_force: f64,
+    /// Dynamic tyre force Ft, N.
+    pub tyre_force: f64,
+    /// Sprung acceleration a1, m/s^2.
+    pub a1: f64,
+    /// Unsprung acceleration a2, m/s^2.
+    pub a2: f64,
+}
+
+/// A quarter car with force law `F` driven by road `R`.
+#[derive(Debug, Clone, Copy)]
+pub struct QuarterCarProblem<'r, F: ForceLaw, R: Road> {
+    inv_ms: f64,
+    inv_mus: f64,
+    forces: F,
+    road: &'r R,
+}
+
+impl<'r, F: ForceLaw, R: Road> QuarterCarProblem<'r, F, R> {
+    /// The problem for masses `ms`, `mus` (kg), force law `forces` and `road`.
+    pub fn new(ms: f64, mus: f64, forces: F, road: &'r R) -> Self {
+        Self {
+            inv_ms: 1.0 / ms,
+            inv_mus: 1.0 / mus,
+            forces,
+            road,
+        }
+    }
+
+    /// Road, forces and accelerations at time `t` in state `y`.
+    #[inline(always)]
+    pub fn point(&self, t: f64, y: &State) -> Point {
+        let [x1, v1, x2, v2] = *y;
+        let road = self.road.elevation(t);
+        let road_rate = self.road.rate(t);
+        let fs = self.forces.suspension(x1 - x2, v1 - v2);
+        let ft = self.forces.tyre(x2 - road, v2 - road_rate);
+        Point {
+            road,
+            road_rate,
+            suspension_force: fs,
+            tyre_force: ft,
+            a1: -fs * self.inv_ms,
+            a2: (fs - ft) * self.inv_mus,
+        }
+    }
+}
+
+impl<F: ForceLaw, R: Road> OdeProblem<4> for QuarterCarProblem<'_, F, R> {
+    #[inline(always)]
+    fn rhs(&self, t: f64, y: &State) -> State {
+        let p = self.point(t, y);
+        [y[1], p.a1, y[3], p.a2]
+    }
+
+    fn discontinuities(&self, t0: f64, t1: f64) -> Vec<f64> {
+        self.road.discontinuities(t0, t1)
+    }
+
+    fn state_bound(&self) -> f64 {
+        ABSURD_STATE
+    }
+}

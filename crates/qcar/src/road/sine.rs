@@ -1,0 +1,119 @@
+//! The sine road `A sin(w t)`.
+
+use super::{finite, join, positive, Road};
+use crate::error::{invalid, Error};
+use serde::{Deserialize, Serialize};
+
+/// Description of a sine road. The angular frequency is given either directly
+/// (`omega`) or as a speed over a wavelength (`w = 2 pi v / lambda`), not both.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SineSpec {
+    /// Amplitude A, m. Default 0.15 (the study's).
+    #[serde(default = "default_amplitude")]
+    pub amplitude: f64,
+    /// Angular frequency w, rad/s. Default 30 when neither `speed` nor `wavelength` is
+    /// given (the study's runs; see the README on its stated 9.5 km/h).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega: Option<f64>,
+    /// Vehicle speed v, m/s (with `wavelength`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+    /// Road wavelength lambda, m (with `speed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wavelength: Option<f64>,
+}
+
+fn default_amplitude() -> f64 {
+    0.15
+}
+
+impl Default for SineSpec {
+    fn default() -> Self {
+        Self {
+            amplitude: default_amplitude(),
+            omega: None,
+            speed: None,
+            wavelength: None,
+        }
+    }
+}
+
+/// The study's angular frequency, rad/s.
+pub const STUDY_OMEGA: f64 = 30.0;
+
+impl SineSpec {
+    /// The angular frequency this description gives, rad/s (unvalidated).
+    pub fn angular_frequency(&self) -> f64 {
+        match (self.omega, self.speed, self.wavelength) {
+            (Some(w), _, _) => w,
+            (None, Some(v), Some(l)) => 2.0 * std::f64::consts::PI * v / l,
+            _ => STUDY_OMEGA,
+        }
+    }
+
+    /// Validate and build.
+    pub fn build(&self, prefix: &str) -> Result<Sine, Error> {
+        let amplitude = finite(join(prefix, "amplitude"), self.amplitude)?;
+        let omega = match (self.omega, self.speed, self.wavelength) {
+            (Some(w), None, None) => positive(join(prefix, "omega"), w)?,
+            (None, Some(v), Some(l)) => {
+                let v = positive(join(prefix, "speed"), v)?;
+                let l = positive(join(prefix, "wavelength"), l)?;
+                2.0 * std::f64::consts::PI * v / l
+            }
+            (None, None, None) => STUDY_OMEGA,
+            (Some(w), _, _) => {
+                return Err(invalid(
+                    join(prefix, "omega"),
+                    w,
+                    "either omega, or speed with wavelength, not both",
+                ))
+            }
+            (None, Some(v), None) => {
+                return Err(invalid(
+                    join(prefix, "speed"),
+                    v,
+                    "speed needs a wavelength too (w = 2 pi speed / wavelength)",
+                ))
+            }
+            (None, None, Some(l)) => {
+                return Err(invalid(
+                    join(prefix, "wavelength"),
+                    l,
+                    "wavelength needs a speed too (w = 2 pi speed / wavelength)",
+                ))
+            }
+        };
+        Ok(Sine { amplitude, omega })
+    }
+
+    /// One line for tables and reports.
+    pub fn describe(&self) -> String {
+        format!(
+            "sine, A = {} m, w = {:.4} rad/s",
+            self.amplitude,
+            self.angular_frequency()
+        )
+    }
+}
+
+/// `r(t) = A sin(w t)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sine {
+    /// Amplitude A, m.
+    pub amplitude: f64,
+    /// Angular frequency w, rad/s.
+    pub omega: f64,
+}
+
+impl Road for Sine {
+    #[inline(always)]
+    fn elevation(&self, t: f64) -> f64 {
+        self.amplitude * (self.omega * t).sin()
+    }
+    #[inline(always)]
+    fn rate(&self, t: f64) -> f64 {
+        self.amplitude * self.omega * (self.omega * t).cos()
+    }
+}

@@ -1,0 +1,404 @@
+//! Scenario descriptions: what a user writes in a TOML file (or builds from flags or
+//! Python keyword arguments), validated once into a [`Simulation`].
+//!
+//! ```toml
+//! name = "car over the study's sine road"
+//! duration = 5.0          # s
+//!
+//! [vehicle]
+//! preset = "car-nl"       # car | bus | car-nl | bus-nl
+//! model = "nonlinear"     # linear | nonlinear (default: the preset's)
+//! form = "literal"        # literal | sign-preserving
+//! k3 = 1.2e6              # any parameter may be overridden
+//!
+//! [road]
+//! type = "sine"
+//! amplitude = 0.15
+//! omega = 30.0
+//!
+//! [solver]
+//! method = "rk4"          # rk4 | dopri5
+//! step = 0.005
+//! ```
+
+use crate::error::{invalid, Error};
+use crate::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, PARAMETERS};
+use crate::road::RoadSpec;
+use crate::simulation::{Method, Simulation};
+use crate::solver::{Dopri5, Rk4};
+use serde::{Deserialize, Serialize};
+
+/// A complete scenario, as written in a TOML file. Every field has a default: the empty
+/// scenario is the study's car on its sine road, linear, RK4 at 0.005 s for 5 s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Optional name, shown in outputs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Simulated time, s (> 0). Default 5.
+    #[serde(default = "default_duration")]
+    pub duration: f64,
+    /// Interval between output samples, s. Default: the RK4 step, or 0.005 s for DOPRI5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub output_step: Option<f64>,
+    /// The vehicle.
+    #[serde(default)]
+    pub vehicle: VehicleSpec,
+    /// The road.
+    #[serde(default)]
+    pub road: RoadSpec,
+    /// The solver.
+    #[serde(default)]
+    pub solver: SolverSpec,
+}
+
+fn default_duration() -> f64 {
+    5.0
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            name: None,
+            duration: default_duration(),
+            output_step: None,
+            vehicle: VehicleSpec::default(),
+            road: RoadSpec::default(),
+            solver: SolverSpec::default(),
+        }
+    }
+}
+
+/// The `[vehicle]` table: a preset, the model to use, and any parameter overrides.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// Preset name (default `car`); see [`crate::model::PRESETS`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// Linear or non-linear force laws. Default: the preset's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelKind>,
+    /// Form of the even powers in the non-linear laws. Default `literal`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub form: Option<PolynomialForm>,
+    /// Sprung mass, kg.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ms: Option<f64>,
+    /// Unsprung mass, kg.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mus: Option<f64>,
+    /// Spring k1, N/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k1: Option<f64>,
+    /// Spring k2, N/m^2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k2: Option<f64>,
+    /// Spring k3, N/m^3.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k3: Option<f64>,
+    /// Spring k4, N/m^4.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k4: Option<f64>,
+    /// Damper c1, N s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c1: Option<f64>,
+    /// Damper c2, N s^2/m^2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c2: Option<f64>,
+    /// Damper c3, N s^3/m^3.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c3: Option<f64>,
+    /// Tyre kt1, N/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kt1: Option<f64>,
+    /// Tyre kt2, N/m^2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kt2: Option<f64>,
+    /// Tyre damping ct, N s/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ct: Option<f64>,
+}
+
+impl VehicleSpec {
+    /// Every parameter override, by name.
+    pub fn overrides(&self) -> [(&'static str, Option<f64>); 12] {
+        [
+            ("ms", self.ms),
+            ("mus", self.mus),
+            ("k1", self.k1),
+            ("k2", self.k2),
+            ("k3", self.k3),
+            ("k4", self.k4),
+            ("c1", self.c1),
+            ("c2", self.c2),
+            ("c3", self.c3),
+            ("kt1", self.kt1),
+            ("kt2", self.kt2),
+            ("ct", self.ct),
+        ]
+    }
+
+    /// The spec's override slot for parameter `name`.
+    fn slot(&mut self, name: &str) -> Option<&mut Option<f64>> {
+        Some(match name {
+            "ms" => &mut self.ms,
+            "mus" => &mut self.mus,
+            "k1" => &mut self.k1,
+            "k2" => &mut self.k2,
+            "k3" => &mut self.k3,
+            "k4" => &mut self.k4,
+            "c1" => &mut self.c1,
+            "c2" => &mut self.c2,
+            "c3" => &mut self.c3,
+            "kt1" => &mut self.kt1,
+            "kt2" => &mut self.kt2,
+            "ct" => &mut self.ct,
+            _ => return None,
+        })
+    }
+
+    /// Override parameter `name` (see [`PARAMETERS`]).
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), Error> {
+        match self.slot(name) {
+            Some(s) => {
+                *s = Some(value);
+                Ok(())
+            }
+            None => Err(invalid(
+                "parameter",
+                name,
+                format!(
+                    "one of {}",
+                    PARAMETERS
+                        .iter()
+                        .map(|p| p.name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )),
+        }
+    }
+
+    /// Validate into a [`Model`]; `prefix` names the table in errors.
+    pub fn to_model(&self, prefix: &str) -> Result<Model, Error> {
+        let name = self.preset.as_deref().unwrap_or("car");
+        let p = preset(name).map_err(|e| match e {
+            Error::Invalid { value, allowed, .. } => Error::Invalid {
+                field: format!("{prefix}.preset"),
+                value,
+                allowed,
+            },
+            other => other,
+        })?;
+        let mut car: QuarterCar = p.car;
+        for (name, value) in self.overrides() {
+            if let Some(v) = value {
+                car.set(name, v)?;
+            }
+        }
+        car.validate(prefix)?;
+        let kind = self.model.unwrap_or(p.default_model);
+        let form = self.form.unwrap_or_default();
+        Ok(Model { car, kind, form })
+    }
+}
+
+/// Solver names accepted in `[solver] method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MethodKind {
+    /// Fixed-step RK4.
+    #[default]
+    Rk4,
+    /// Adaptive DOPRI5.
+    Dopri5,
+}
+
+/// The `[solver]` table.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSpec {
+    /// `rk4` (default) or `dopri5`.
+    #[serde(default)]
+    pub method: MethodKind,
+    /// RK4 step, s. Default 0.005.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step: Option<f64>,
+    /// DOPRI5 relative tolerance. Default 1e-6.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rtol: Option<f64>,
+    /// DOPRI5 absolute tolerance. Default 1e-9.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub atol: Option<f64>,
+    /// DOPRI5 largest step, s. Default unlimited.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_step: Option<f64>,
+}
+
+impl SolverSpec {
+    /// Validate into a [`Method`]; `prefix` names the table in errors.
+    pub fn to_method(&self, prefix: &str) -> Result<Method, Error> {
+        let f = |n: &str| format!("{prefix}.{n}");
+        let pos = |n: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(invalid(f(n), v, "a finite number > 0"))
+            }
+        };
+        match self.method {
+            MethodKind::Rk4 => {
+                for (n, v) in [
+                    ("rtol", self.rtol),
+                    ("atol", self.atol),
+                    ("max_step", self.max_step),
+                ] {
+                    if let Some(v) = v {
+                        return Err(invalid(
+                            f(n),
+                            v,
+                            "nothing: it applies to method = \"dopri5\" only",
+                        ));
+                    }
+                }
+                let mut m = Rk4::default();
+                if let Some(h) = self.step {
+                    m.step = pos("step", h)?;
+                }
+                Ok(Method::Rk4(m))
+            }
+            MethodKind::Dopri5 => {
+                if let Some(h) = self.step {
+                    return Err(invalid(
+                        f("step"),
+                        h,
+                        "nothing: dopri5 chooses its own steps (set rtol, atol, max_step, or the output_step)",
+                    ));
+                }
+                let mut m = Dopri5::default();
+                if let Some(v) = self.rtol {
+                    m.rtol = pos("rtol", v)?;
+                    if v < 1e-14 {
+                        return Err(invalid(
+                            f("rtol"),
+                            v,
+                            "a tolerance >= 1e-14 (below that, rounding dominates)",
+                        ));
+                    }
+                }
+                if let Some(v) = self.atol {
+                    m.atol = pos("atol", v)?;
+                }
+                if let Some(v) = self.max_step {
+                    m.max_step = pos("max_step", v)?;
+                }
+                Ok(Method::Dopri5(m))
+            }
+        }
+    }
+}
+
+impl Scenario {
+    /// Parse a TOML scenario. `origin` (a path, say) prefixes error messages, which carry
+    /// the line and column of the problem.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, Error> {
+        toml::from_str(text).map_err(|e| Error::Parse {
+            origin: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })
+    }
+
+    /// Read and parse a TOML scenario file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// This scenario as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Validate everything and build the [`Simulation`].
+    pub fn to_simulation(&self) -> Result<Simulation, Error> {
+        let model = self.vehicle.to_model("vehicle")?;
+        let road = self.road.build("road")?;
+        let method = self.solver.to_method("solver")?;
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            return Err(invalid("duration", self.duration, "a finite time > 0 s"));
+        }
+        let default_out = match method {
+            Method::Rk4(m) => m.step,
+            Method::Dopri5(_) => 0.005,
+        };
+        let output_step = self.output_step.unwrap_or(default_out.min(self.duration));
+        if !(output_step.is_finite() && output_step > 0.0) {
+            return Err(invalid(
+                "output_step",
+                output_step,
+                "a finite interval > 0 s",
+            ));
+        }
+        if output_step > self.duration {
+            return Err(invalid(
+                "output_step",
+                output_step,
+                format!("at most the duration, {} s", self.duration),
+            ));
+        }
+        if let Method::Rk4(m) = method {
+            if m.step > self.duration {
+                return Err(invalid(
+                    "solver.step",
+                    m.step,
+                    format!("at most the duration, {} s", self.duration),
+                ));
+            }
+            let ratio = output_step / m.step;
+            if (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) || ratio.round() < 1.0 {
+                return Err(invalid(
+                    "output_step",
+                    output_step,
+                    format!("a whole multiple of the RK4 step {} s", m.step),
+                ));
+            }
+            let steps = self.duration / m.step;
+            if steps > m.max_steps as f64 {
+                return Err(invalid(
+                    "solver.step",
+                    m.step,
+                    format!(
+                        "a step giving at most {} steps over {} s",
+                        m.max_steps, self.duration
+                    ),
+                ));
+            }
+        }
+        let samples = self.duration / output_step + 1.0;
+        if samples > Simulation::MAX_SAMPLES as f64 {
+            return Err(invalid(
+                "output_step",
+                output_step,
+                format!(
+                    "an interval giving at most {} output samples over {} s (this gives {:.0})",
+                    Simulation::MAX_SAMPLES,
+                    self.duration,
+                    samples
+                ),
+            ));
+        }
+        Ok(Simulation {
+            model,
+            road_description: self.road.describe(),
+            road,
+            method,
+            duration: self.duration,
+            output_step,
+        })
+    }
+}

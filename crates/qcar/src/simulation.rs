@@ -1,0 +1,198 @@
+//! A validated simulation: model + road + solver + horizon, and running it.
+
+use crate::error::Error;
+use crate::model::{ForceLaw, ForcesVisitor, Model};
+use crate::problem::{QuarterCarProblem, State};
+use crate::response::{Response, Signal};
+use crate::road::{BuiltRoad, Road, RoadVisitor};
+use crate::solver::{Dopri5, OutputGrid, Rk4, Trajectory};
+
+/// A solver choice with its options.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    /// Fixed-step classical Runge-Kutta.
+    Rk4(Rk4),
+    /// Adaptive Dormand-Prince 5(4).
+    Dopri5(Dopri5),
+}
+
+impl Default for Method {
+    /// The study's method: RK4 at 0.005 s.
+    fn default() -> Self {
+        Self::Rk4(Rk4::default())
+    }
+}
+
+impl Method {
+    /// One line for tables and reports.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Rk4(m) => format!("RK4, h = {} s", m.step),
+            Self::Dopri5(m) => format!("DOPRI5, rtol = {:e}, atol = {:e}", m.rtol, m.atol),
+        }
+    }
+}
+
+/// Everything needed to simulate one quarter car over one road, already validated (see
+/// [`crate::scenario::Scenario::to_simulation`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    /// Model and parameters.
+    pub model: Model,
+    /// The road.
+    pub road: BuiltRoad,
+    /// The road, described for people.
+    pub road_description: String,
+    /// Solver and options.
+    pub method: Method,
+    /// Simulated time from t = 0, s.
+    pub duration: f64,
+    /// Interval between output samples, s.
+    pub output_step: f64,
+}
+
+impl Simulation {
+    /// Cap on output samples: a guard against a mistyped step filling memory.
+    pub const MAX_SAMPLES: usize = 5_000_000;
+
+    /// The output grid.
+    pub fn grid(&self) -> OutputGrid {
+        OutputGrid::new(0.0, self.duration, self.output_step)
+    }
+
+    /// Run and return every signal on the output grid.
+    pub fn run(&self) -> Result<Response, Error> {
+        self.with_problem(RunResponse)
+    }
+
+    /// Run and return only the states `[x1, v1, x2, v2]` on the output grid.
+    pub fn run_states(&self) -> Result<Trajectory<4>, Error> {
+        self.with_problem(RunStates)
+    }
+
+    /// Calls `v` with this simulation's problem built from concrete force-law and road
+    /// types, so that `v`'s code is compiled once per combination with no dispatch inside.
+    pub fn with_problem<V: ProblemVisitor>(&self, v: V) -> V::Output {
+        self.model.with_forces(Forces { sim: self, v })
+    }
+
+    /// Integrate `problem` with this simulation's method over its grid.
+    pub fn solve<F: ForceLaw, R: Road>(
+        &self,
+        problem: &QuarterCarProblem<'_, F, R>,
+    ) -> Result<Trajectory<4>, Error> {
+        let grid = self.grid();
+        let y0: State = [0.0; 4];
+        Ok(match self.method {
+            Method::Rk4(m) => m.solve(problem, y0, &grid)?,
+            Method::Dopri5(m) => m.solve(problem, y0, &grid)?,
+        })
+    }
+}
+
+/// Code to run with a simulation's concrete problem; see [`Simulation::with_problem`].
+pub trait ProblemVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Run with `problem`, built from `sim`.
+    fn visit<F: ForceLaw, R: Road>(
+        self,
+        sim: &Simulation,
+        problem: &QuarterCarProblem<'_, F, R>,
+    ) -> Self::Output;
+}
+
+struct RunResponse;
+
+impl ProblemVisitor for RunResponse {
+    type Output = Result<Response, Error>;
+    fn visit<F: ForceLaw, R: Road>(
+        self,
+        sim: &Simulation,
+        problem: &QuarterCarProblem<'_, F, R>,
+    ) -> Self::Output {
+        let traj = sim.solve(problem)?;
+        Ok(assemble(sim, problem, traj))
+    }
+}
+
+struct RunStates;
+
+impl ProblemVisitor for RunStates {
+    type Output = Result<Trajectory<4>, Error>;
+    fn visit<F: ForceLaw, R: Road>(
+        self,
+        sim: &Simulation,
+        problem: &QuarterCarProblem<'_, F, R>,
+    ) -> Self::Output {
+        sim.solve(problem)
+    }
+}
+
+struct Forces<'a, V> {
+    sim: &'a Simulation,
+    v: V,
+}
+
+impl<V: ProblemVisitor> ForcesVisitor for Forces<'_, V> {
+    type Output = V::Output;
+    fn visit<F: ForceLaw>(self, forces: F) -> Self::Output {
+        self.sim.road.with_road(Roads {
+            sim: self.sim,
+            v: self.v,
+            forces,
+        })
+    }
+}
+
+struct Roads<'a, F, V> {
+    sim: &'a Simulation,
+    v: V,
+    forces: F,
+}
+
+impl<F: ForceLaw, V: ProblemVisitor> RoadVisitor for Roads<'_, F, V> {
+    type Output = V::Output;
+    fn visit<R: Road>(self, road: &R) -> Self::Output {
+        let car = &self.sim.model.car;
+        let problem = QuarterCarProblem::new(car.ms, car.mus, self.forces, road);
+        self.v.visit(self.sim, &problem)
+    }
+}
+
+/// Every signal at every output point, from the model's equations.
+fn assemble<F: ForceLaw, R: Road>(
+    sim: &Simulation,
+    problem: &QuarterCarProblem<'_, F, R>,
+    traj: Trajectory<4>,
+) -> Response {
+    let n = traj.t.len();
+    let mut cols: Vec<Vec<f64>> = (0..Signal::COUNT).map(|_| Vec::with_capacity(n)).collect();
+    for (&t, y) in traj.t.iter().zip(&traj.y) {
+        let p = problem.point(t, y);
+        let row: [f64; Signal::COUNT] = [
+            p.road,
+            y[0],
+            y[1],
+            p.a1,
+            y[2],
+            y[3],
+            p.a2,
+            y[0] - y[2],
+            y[2] - p.road,
+            p.suspension_force,
+            p.tyre_force,
+        ];
+        for (c, v) in cols.iter_mut().zip(row) {
+            c.push(v);
+        }
+    }
+    Response::new(
+        traj.t,
+        cols,
+        sim.model,
+        sim.road_description.clone(),
+        sim.method.describe(),
+        traj.stats,
+    )
+}

@@ -1,0 +1,195 @@
+//! Generic ODE solvers.
+//!
+//! A solver sees only an [`OdeProblem`]: a right-hand side over a fixed-size state and the
+//! times where that right-hand side jumps. It knows nothing of vehicles or roads.
+//!
+//! Two methods are provided:
+//! - [`Rk4`]: classical fourth-order Runge-Kutta with a fixed step;
+//! - [`Dopri5`]: adaptive Dormand-Prince 5(4) with error control and dense output.
+//!
+//! Both integrate segment by segment between the problem's discontinuities: a step never
+//! straddles a jump, and stages at the right end of a segment see the left limit of the
+//! right-hand side. Output is written on a uniform [`OutputGrid`].
+
+mod dopri5;
+mod rk4;
+
+pub use dopri5::Dopri5;
+pub use rk4::Rk4;
+
+/// An initial-value problem `y' = f(t, y)` over a state of `N` components.
+pub trait OdeProblem<const N: usize> {
+    /// The right-hand side `f(t, y)`.
+    ///
+    /// Where `f` jumps in `t`, it must be right-continuous: at a discontinuity `t_d`, the
+    /// value after the jump. Solvers evaluate just before `t_d` to get the left limit.
+    fn rhs(&self, t: f64, y: &[f64; N]) -> [f64; N];
+
+    /// The times in the open interval `(t0, t1)` where `f` is discontinuous in `t`,
+    /// ascending. Solvers stop exactly on each of them.
+    fn discontinuities(&self, _t0: f64, _t1: f64) -> Vec<f64> {
+        Vec::new()
+    }
+
+    /// A bound on `|y_i|` past which the state is physically absurd and the solution is
+    /// declared diverged. Non-finite states are always declared diverged.
+    fn state_bound(&self) -> f64 {
+        f64::MAX
+    }
+}
+
+/// Why a solution could not be completed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The state became non-finite or exceeded the problem's [`OdeProblem::state_bound`].
+    #[error("solution diverged at t = {t} s: state = {state:?}")]
+    Diverged {
+        /// Time of the first bad state, s.
+        t: f64,
+        /// The bad state.
+        state: Vec<f64>,
+    },
+    /// The adaptive step size fell below what floating point can resolve.
+    #[error(
+        "step size {h:e} s too small at t = {t} s (the problem is too stiff or singular here)"
+    )]
+    StepSizeTooSmall {
+        /// Time where the step collapsed, s.
+        t: f64,
+        /// The rejected step size, s.
+        h: f64,
+    },
+    /// More steps were needed than allowed.
+    #[error("more than {max_steps} steps needed; stopped at t = {t} s")]
+    TooManySteps {
+        /// Time reached, s.
+        t: f64,
+        /// The cap that was hit.
+        max_steps: usize,
+    },
+}
+
+/// A uniform grid of output times `t0 + i dt` for `i = 0..len`, the last clamped to `t_end`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutputGrid {
+    t0: f64,
+    t_end: f64,
+    dt: f64,
+    len: usize,
+}
+
+impl OutputGrid {
+    /// Relative slack under which a horizon counts as a whole number of output steps.
+    const SNAP: f64 = 1e-9;
+
+    /// Grid from `t0` to `t_end` every `dt`, ending exactly at `t_end` (the last interval
+    /// is shorter when `t_end - t0` is not a whole number of `dt`).
+    ///
+    /// Callers validate inputs; `dt > 0` and `t_end > t0` are required here, otherwise a
+    /// grid holding only `t0` is returned.
+    pub fn new(t0: f64, t_end: f64, dt: f64) -> Self {
+        let span = t_end - t0;
+        let len = if dt > 0.0 && span > 0.0 && span.is_finite() {
+            let steps = span / dt;
+            let whole = steps.round();
+            let steps = if (steps - whole).abs() <= Self::SNAP * steps.max(1.0) {
+                whole
+            } else {
+                steps.ceil()
+            };
+            steps as usize + 1
+        } else {
+            1
+        };
+        Self { t0, t_end, dt, len }
+    }
+
+    /// Number of output times (intervals + 1).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Always false: a grid holds at least its start.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Output time `i`.
+    #[inline]
+    pub fn time(&self, i: usize) -> f64 {
+        if i + 1 >= self.len {
+            self.t_end
+        } else {
+            self.t0 + i as f64 * self.dt
+        }
+    }
+
+    /// First time.
+    pub fn start(&self) -> f64 {
+        self.t0
+    }
+
+    /// Last time.
+    pub fn end(&self) -> f64 {
+        self.t_end
+    }
+
+    /// Nominal spacing.
+    pub fn step(&self) -> f64 {
+        self.dt
+    }
+}
+
+/// Counters describing the work a solver did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct SolverStats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps (adaptive methods only).
+    pub rejected: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: usize,
+}
+
+/// A solution sampled on an [`OutputGrid`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory<const N: usize> {
+    /// Output times, s.
+    pub t: Vec<f64>,
+    /// State at each output time.
+    pub y: Vec<[f64; N]>,
+    /// Work done.
+    pub stats: SolverStats,
+}
+
+/// Boundaries of the smooth segments of `[t0, t_end]`: `t0`, the discontinuities strictly
+/// inside (merged when closer than a rounding error), then `t_end`.
+pub(crate) fn segments<const N: usize, P: OdeProblem<N>>(p: &P, t0: f64, t_end: f64) -> Vec<f64> {
+    let tol = 1e-12 * t_end.abs().max(t0.abs()).max(1.0);
+    let mut b = Vec::with_capacity(4);
+    b.push(t0);
+    for d in p.discontinuities(t0, t_end) {
+        let last = *b.last().unwrap_or(&t0);
+        if d > last + tol && d < t_end - tol {
+            b.push(d);
+        }
+    }
+    b.push(t_end);
+    b
+}
+
+/// `true` when every component is finite and within `bound`.
+#[inline]
+pub(crate) fn within(y: &[f64], bound: f64) -> bool {
+    // `!(a > b)` is used so that NaN fails the test.
+    y.iter().fold(true, |ok, v| ok & (v.abs() <= bound))
+}
+
+#[inline]
+pub(crate) fn axpy<const N: usize>(y: &[f64; N], h: f64, k: &[f64; N]) -> [f64; N] {
+    let mut o = *y;
+    for i in 0..N {
+        o[i] += h * k[i];
+    }
+    o
+}
