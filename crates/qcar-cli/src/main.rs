@@ -2,6 +2,7 @@
 //! presents; it holds no physics.
 
 mod commands;
+mod plot;
 mod table;
 
 use clap::{Parser, Subcommand};
@@ -18,7 +19,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Simulate one quarter car over one road and summarise every signal.
-    Run(commands::run::Args),
+    Run(Box<commands::run::Args>),
     /// List the built-in vehicles with their parameters and units.
     Presets(commands::presets::Args),
 }
@@ -38,7 +39,7 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Run(a) => commands::run::main(a),
+        Command::Run(a) => commands::run::main(*a),
         Command::Presets(a) => commands::presets::main(a),
     };
     match result {

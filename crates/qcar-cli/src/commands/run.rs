@@ -1,12 +1,13 @@
 //! `qcar run`: one quarter car over one road.
 
-use super::{parse_assignment, parse_road, read_input, writing};
+use super::{parse_assignment, parse_road, read_input, writing, InputError};
+use crate::plot::{Figure, Panel, Series, Style};
 use crate::table::{num, Table};
 use anyhow::Context;
 use clap::ValueEnum;
 use qcar::model::{ModelKind, PolynomialForm};
 use qcar::scenario::{MethodKind, Scenario};
-use qcar::{io, Response};
+use qcar::{io, Response, Signal};
 use std::path::PathBuf;
 
 const EXAMPLES: &str = "\
@@ -75,6 +76,10 @@ pub struct Args {
     /// Write the summary (peaks, min, max, r.m.s. per signal) to this JSON file.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
+    /// Plot road, x1, v1, a1, x2 and suspension travel against time to this file (.svg or
+    /// .png).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
     /// Print nothing to the terminal.
     #[arg(long, short)]
     quiet: bool,
@@ -156,6 +161,9 @@ impl Args {
 
 /// Run `qcar run`.
 pub fn main(args: Args) -> anyhow::Result<()> {
+    if let Some(p) = &args.plot {
+        figure_format(p)?;
+    }
     let scenario = args.scenario()?;
     let sim = scenario.to_simulation()?;
     let response = sim.run()?;
@@ -166,15 +174,105 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         let v = io::summary_json(&response, scenario.name.as_deref());
         io::write_text(p, &serde_json::to_string_pretty(&v)?).with_context(writing(p))?;
     }
+    if let Some(p) = &args.plot {
+        let title = scenario.name.clone().unwrap_or_else(|| {
+            format!(
+                "{} ({}), {}",
+                scenario.vehicle.preset.as_deref().unwrap_or("car"),
+                response.model.kind.name(),
+                response.road
+            )
+        });
+        let fig = time_histories(&title, &[("", &response)]);
+        write_figure(&fig, p)?;
+    }
     if !args.quiet {
         print!("{}", render(&scenario, &response));
-        for (p, what) in [(&args.csv, "time series"), (&args.json, "summary")] {
+        for (p, what) in [
+            (&args.csv, "time series"),
+            (&args.json, "summary"),
+            (&args.plot, "plot"),
+        ] {
             if let Some(p) = p {
                 println!("wrote {what}: {}", p.display());
             }
         }
     }
     Ok(())
+}
+
+/// A figure of the main time histories of one or more responses over the same road:
+/// road, x1, v1, a1, x2 and suspension travel, each response a series labelled as given.
+pub fn time_histories(title: &str, responses: &[(&str, &Response)]) -> Figure {
+    let panels = [
+        Signal::SprungDisplacement,
+        Signal::SprungVelocity,
+        Signal::SprungAcceleration,
+        Signal::UnsprungDisplacement,
+        Signal::SuspensionTravel,
+        Signal::TyreForce,
+    ]
+    .iter()
+    .map(|&s| {
+        let mut series: Vec<Series> = responses
+            .iter()
+            .enumerate()
+            .map(|(i, (label, r))| {
+                Series::line(*label, r.time.clone(), r.get(s).to_vec()).colored(i)
+            })
+            .collect();
+        if matches!(s, Signal::SprungDisplacement | Signal::UnsprungDisplacement) {
+            if let Some((_, r)) = responses.first() {
+                series.push(
+                    Series::line("road", r.time.clone(), r.get(Signal::Road).to_vec())
+                        .styled(Style::Dashed)
+                        .colored(6),
+                );
+            }
+        }
+        Panel {
+            title: format!("{} {}", s.name().replace('_', " "), s.symbol()),
+            x_label: "time [s]".into(),
+            y_label: format!("{} [{}]", s.symbol(), s.unit()),
+            series,
+            ..Panel::default()
+        }
+    })
+    .collect();
+    Figure {
+        title: title.to_string(),
+        panels,
+        columns: 2,
+        panel_size: (560, 320),
+    }
+}
+
+/// Whether a figure file is SVG (`true`) or PNG (`false`), from its extension.
+pub fn figure_format(path: &std::path::Path) -> anyhow::Result<bool> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("svg") => Ok(true),
+        Some("png") => Ok(false),
+        other => Err(InputError(format!(
+            "invalid --plot = {}: extension {:?}, expected .svg or .png",
+            path.display(),
+            other.unwrap_or("")
+        ))
+        .into()),
+    }
+}
+
+/// Write a figure as SVG or PNG, chosen by the file's extension.
+pub fn write_figure(fig: &Figure, path: &std::path::Path) -> anyhow::Result<()> {
+    if figure_format(path)? {
+        fig.write_svg(path)
+    } else {
+        fig.write_png(path)
+    }
+    .with_context(writing(path))
 }
 
 /// The terminal summary of a run.
