@@ -34,11 +34,13 @@
 //! # Ok::<(), qcar::Error>(())
 //! ```
 
+pub mod batch;
 pub mod error;
 pub mod io;
 pub mod linear;
 pub mod model;
 pub mod problem;
+pub mod propagator;
 pub mod response;
 pub mod road;
 pub mod scenario;

@@ -60,6 +60,11 @@ impl<'r, F: ForceLaw, R: Road> QuarterCarProblem<'r, F, R> {
         }
     }
 
+    /// The road.
+    pub fn road(&self) -> &'r R {
+        self.road
+    }
+
     /// Road, forces and accelerations at time `t` in state `y`.
     #[inline(always)]
     pub fn point(&self, t: f64, y: &State) -> Point {

@@ -17,12 +17,13 @@
 //! omega = 30.0
 //!
 //! [solver]
-//! method = "rk4"          # rk4 | dopri5
+//! method = "rk4"          # rk4 | dopri5 | exact (linear model only)
 //! step = 0.005
 //! ```
 
 use crate::error::{invalid, Error};
 use crate::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, PARAMETERS};
+use crate::propagator::Exact;
 use crate::road::RoadSpec;
 use crate::simulation::{Method, Simulation};
 use crate::solver::{Dopri5, Rk4};
@@ -214,16 +215,18 @@ pub enum MethodKind {
     Rk4,
     /// Adaptive DOPRI5.
     Dopri5,
+    /// The exact discrete-time propagator (linear model only).
+    Exact,
 }
 
 /// The `[solver]` table.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolverSpec {
-    /// `rk4` (default) or `dopri5`.
+    /// `rk4` (default), `dopri5` or `exact` (linear model only).
     #[serde(default)]
     pub method: MethodKind,
-    /// RK4 step, s. Default 0.005.
+    /// RK4 (or exact propagator) step, s. Default 0.005.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step: Option<f64>,
     /// DOPRI5 relative tolerance. Default 1e-6.
@@ -249,7 +252,7 @@ impl SolverSpec {
             }
         };
         match self.method {
-            MethodKind::Rk4 => {
+            MethodKind::Rk4 | MethodKind::Exact => {
                 for (n, v) in [
                     ("rtol", self.rtol),
                     ("atol", self.atol),
@@ -267,7 +270,11 @@ impl SolverSpec {
                 if let Some(h) = self.step {
                     m.step = pos("step", h)?;
                 }
-                Ok(Method::Rk4(m))
+                Ok(if self.method == MethodKind::Exact {
+                    Method::Exact(Exact { step: m.step })
+                } else {
+                    Method::Rk4(m)
+                })
             }
             MethodKind::Dopri5 => {
                 if let Some(h) = self.step {
@@ -332,8 +339,16 @@ impl Scenario {
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return Err(invalid("duration", self.duration, "a finite time > 0 s"));
         }
+        if matches!(method, Method::Exact(_)) && model.kind != ModelKind::Linear {
+            return Err(invalid(
+                "solver.method",
+                "exact",
+                "rk4 or dopri5 for the non-linear model (exact is for the linear model only; set vehicle.model = \"linear\" to use it)",
+            ));
+        }
         let default_out = match method {
             Method::Rk4(m) => m.step,
+            Method::Exact(m) => m.step,
             Method::Dopri5(_) => 0.005,
         };
         let output_step = self.output_step.unwrap_or(default_out.min(self.duration));
@@ -351,7 +366,12 @@ impl Scenario {
                 format!("at most the duration, {} s", self.duration),
             ));
         }
-        if let Method::Rk4(m) = method {
+        let fixed = match method {
+            Method::Rk4(m) => Some(m),
+            Method::Exact(e) => Some(Rk4::with_step(e.step)),
+            Method::Dopri5(_) => None,
+        };
+        if let Some(m) = fixed {
             if m.step > self.duration {
                 return Err(invalid(
                     "solver.step",

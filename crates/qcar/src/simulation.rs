@@ -1,8 +1,9 @@
 //! A validated simulation: model + road + solver + horizon, and running it.
 
-use crate::error::Error;
-use crate::model::{ForceLaw, ForcesVisitor, Model};
+use crate::error::{invalid, Error};
+use crate::model::{ForceLaw, ForcesVisitor, Model, ModelKind};
 use crate::problem::{QuarterCarProblem, State};
+use crate::propagator::Exact;
 use crate::response::{Response, Signal};
 use crate::road::{BuiltRoad, Road, RoadVisitor};
 use crate::solver::{Dopri5, OutputGrid, Rk4, Trajectory};
@@ -14,6 +15,9 @@ pub enum Method {
     Rk4(Rk4),
     /// Adaptive Dormand-Prince 5(4).
     Dopri5(Dopri5),
+    /// The exact discrete-time propagator of the linear model (first-order hold of the
+    /// road between samples); see [`crate::propagator`]. Linear model only.
+    Exact(Exact),
 }
 
 impl Default for Method {
@@ -29,6 +33,10 @@ impl Method {
         match self {
             Self::Rk4(m) => format!("RK4, h = {} s", m.step),
             Self::Dopri5(m) => format!("DOPRI5, rtol = {:e}, atol = {:e}", m.rtol, m.atol),
+            Self::Exact(m) => format!(
+                "exact (matrix exponential, first-order hold), h = {} s",
+                m.step
+            ),
         }
     }
 }
@@ -86,6 +94,16 @@ impl Simulation {
         Ok(match self.method {
             Method::Rk4(m) => m.solve(problem, y0, &grid)?,
             Method::Dopri5(m) => m.solve(problem, y0, &grid)?,
+            Method::Exact(m) => {
+                if self.model.kind != ModelKind::Linear {
+                    return Err(invalid(
+                        "solver.method",
+                        "exact",
+                        "rk4 or dopri5 for the non-linear model (exact is for the linear model only)",
+                    ));
+                }
+                m.solve(&self.model.car, problem.road(), &grid)?
+            }
         })
     }
 }

@@ -17,7 +17,7 @@
 mod forces;
 mod presets;
 
-pub use forces::{ForceLaw, LinearForces, Literal, PolynomialForces, SignPreserving};
+pub use forces::{EvenPower, ForceLaw, LinearForces, Literal, PolynomialForces, SignPreserving};
 pub use presets::{preset, Preset, PRESETS};
 
 use crate::error::{invalid, Error};

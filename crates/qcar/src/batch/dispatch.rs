@@ -1,0 +1,247 @@
+//! Choosing the instruction set at run time and packing cases into lane groups.
+
+use super::exact;
+use super::forces::{LaneForces, LinearLanes, PolynomialLanes};
+use super::lanes::Lanes;
+use super::metrics::Metrics;
+use super::rk4::{self, System};
+use super::road::{LaneRoad, ScalarLanes, SineLanes, StepLanes};
+use super::{Batch, BatchMethod, Case};
+use crate::model::{Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving};
+use crate::road::{BuiltRoad, Sine, Step};
+use crate::solver::SolveError;
+
+/// An instruction set the batch kernel is compiled for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Isa {
+    /// AVX-512F: 8 lanes of `f64` per register; 16 cases per group.
+    Avx512,
+    /// AVX2 with FMA enabled (FMA is never used for contraction): 4 lanes per register,
+    /// 8 cases per group.
+    Avx2,
+    /// The target's baseline (SSE2 on x86-64): 4 cases per group.
+    Portable,
+}
+
+impl Isa {
+    /// Every instruction set, widest first.
+    pub const ALL: [Isa; 3] = [Isa::Avx512, Isa::Avx2, Isa::Portable];
+
+    /// Name used in flags and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Avx512 => "avx512",
+            Self::Avx2 => "avx2",
+            Self::Portable => "portable",
+        }
+    }
+
+    /// Look an instruction set up by name.
+    pub fn from_name(s: &str) -> Option<Isa> {
+        Self::ALL.into_iter().find(|i| i.name() == s)
+    }
+
+    /// `true` when this CPU can run it.
+    pub fn available(self) -> bool {
+        match self {
+            Self::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx2 => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The widest instruction set this CPU has.
+    pub fn detect() -> Isa {
+        Self::ALL
+            .into_iter()
+            .find(|i| i.available())
+            .unwrap_or(Isa::Portable)
+    }
+
+    /// Names of the instruction sets this CPU has.
+    pub fn supported_names() -> Vec<&'static str> {
+        Self::ALL
+            .into_iter()
+            .filter(|i| i.available())
+            .map(Isa::name)
+            .collect()
+    }
+}
+
+/// A group of lanes of one road kind: indices into the batch's cases.
+struct Groups {
+    sine: Vec<usize>,
+    step: Vec<usize>,
+    /// Roads without a vector form (or beyond its range), served lane by lane.
+    other: Vec<usize>,
+}
+
+/// Work for one instruction set: everything below is generic over the lane count and
+/// inlined into the instruction-set-specific entry points.
+struct Job<'a> {
+    batch: &'a Batch,
+    cases: &'a [Case],
+    groups: &'a Groups,
+}
+
+pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveError>]) {
+    let t_end = batch.spec.duration;
+    let mut groups = Groups {
+        sine: Vec::new(),
+        step: Vec::new(),
+        other: Vec::new(),
+    };
+    for (i, c) in cases.iter().enumerate() {
+        match &c.road {
+            BuiltRoad::Sine(s) if SineLanes::<1>::fits(s, t_end) => groups.sine.push(i),
+            BuiltRoad::Step(_) => groups.step.push(i),
+            _ => groups.other.push(i),
+        }
+    }
+    let job = Job {
+        batch,
+        cases,
+        groups: &groups,
+    };
+    match batch.isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `Isa::Avx512` is only chosen when the CPU reports avx512f.
+        super::Isa::Avx512 => unsafe { run_avx512(&job, out) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `Isa::Avx2` is only chosen when the CPU reports avx2 and fma.
+        super::Isa::Avx2 => unsafe { run_avx2(&job, out) },
+        _ => job.run::<4>(out),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
+    job.run::<16>(out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
+    job.run::<8>(out)
+}
+
+impl Job<'_> {
+    #[inline(always)]
+    fn run<const L: usize>(&self, out: &mut [Result<Metrics, SolveError>]) {
+        let cases = self.cases;
+        for chunk in self.groups.sine.chunks(L) {
+            let idx = pad::<L>(chunk);
+            let roads: [Sine; L] = std::array::from_fn(|i| match &cases[idx[i]].road {
+                BuiltRoad::Sine(s) => *s,
+                // Unreachable: the group holds sine roads only; a neutral road keeps the
+                // lane harmless.
+                _ => Sine {
+                    amplitude: 0.0,
+                    omega: 1.0,
+                },
+            });
+            self.forces::<L, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
+        }
+        for chunk in self.groups.step.chunks(L) {
+            let idx = pad::<L>(chunk);
+            let roads: [Step; L] = std::array::from_fn(|i| match &cases[idx[i]].road {
+                BuiltRoad::Step(s) => *s,
+                // Unreachable, as above.
+                _ => Step {
+                    height: 0.0,
+                    time: 0.0,
+                },
+            });
+            self.forces::<L, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
+        }
+        for chunk in self.groups.other.chunks(L) {
+            let idx = pad::<L>(chunk);
+            // Evaluated through `BuiltRoad`'s forwarding `Road` impl: a match per call, the
+            // price of serving any road kind without a vector form of its own.
+            let roads: [&BuiltRoad; L] = std::array::from_fn(|i| &cases[idx[i]].road);
+            self.forces::<L, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
+        }
+    }
+
+    #[inline(always)]
+    fn forces<const L: usize, R: LaneRoad<L>>(
+        &self,
+        road: &R,
+        idx: &[usize; L],
+        used: usize,
+        out: &mut [Result<Metrics, SolveError>],
+    ) {
+        let cars: [QuarterCar; L] = std::array::from_fn(|i| self.cases[idx[i]].car);
+        let spec = &self.batch.spec;
+        match (spec.kind, spec.form) {
+            (ModelKind::Linear, _) => {
+                self.lanes(&LinearLanes::<L>::new(&cars), road, &cars, idx, used, out)
+            }
+            (ModelKind::Nonlinear, PolynomialForm::Literal) => self.lanes(
+                &PolynomialLanes::<L, Literal>::new(&cars),
+                road,
+                &cars,
+                idx,
+                used,
+                out,
+            ),
+            (ModelKind::Nonlinear, PolynomialForm::SignPreserving) => self.lanes(
+                &PolynomialLanes::<L, SignPreserving>::new(&cars),
+                road,
+                &cars,
+                idx,
+                used,
+                out,
+            ),
+        }
+    }
+
+    #[inline(always)]
+    fn lanes<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
+        &self,
+        forces: &F,
+        road: &R,
+        cars: &[QuarterCar; L],
+        idx: &[usize; L],
+        used: usize,
+        out: &mut [Result<Metrics, SolveError>],
+    ) {
+        let sys = System {
+            forces,
+            road,
+            inv_ms: Lanes::from_fn(|i| 1.0 / cars[i].ms),
+            inv_mus: Lanes::from_fn(|i| 1.0 / cars[i].mus),
+        };
+        let b = self.batch;
+        let outcome = match b.spec.method {
+            BatchMethod::Rk4 => rk4::run(&sys, &b.steps, &b.weighting),
+            BatchMethod::Exact => exact::run(&sys, cars, &b.steps, &b.weighting),
+        };
+        for (lane, &case) in idx.iter().enumerate().take(used) {
+            out[case] = if outcome.ok.0[lane] {
+                Ok(outcome
+                    .acc
+                    .finish(&b.weighting, lane, cars[lane].static_wheel_load()))
+            } else {
+                Err(SolveError::Diverged {
+                    t: outcome.fail_t.0[lane],
+                    state: (0..4).map(|c| outcome.fail_y[c].0[lane]).collect(),
+                })
+            };
+        }
+    }
+}
+
+/// `chunk` padded to `L` entries by repeating its first (the extra lanes are computed
+/// and discarded).
+fn pad<const L: usize>(chunk: &[usize]) -> [usize; L] {
+    std::array::from_fn(|i| chunk.get(i).copied().unwrap_or(chunk[0]))
+}

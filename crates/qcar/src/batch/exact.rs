@@ -1,0 +1,161 @@
+//! The exact discrete-time propagator of the linear model ([`crate::propagator`]), for
+//! `L` cases at once: each lane carries its own transition matrix and road weights.
+//!
+//! Per step the road is read once, at the step's end (the value is reused as the next
+//! step's start); metrics are sampled exactly as in the RK4 kernel. A lane whose road
+//! jumps strictly inside a step propagates that one step in two parts, on its own.
+
+use super::forces::LaneForces;
+use super::lanes::{Lanes, Mask};
+use super::metrics::{within, Accumulator, Sample, Weighting};
+use super::rk4::{locate, Event, Outcome, System};
+use super::road::LaneRoad;
+use crate::model::QuarterCar;
+use crate::problem::ABSURD_STATE;
+use crate::propagator::Propagator;
+use crate::solver::OutputGrid;
+
+/// One propagator per lane in structure-of-arrays form.
+struct Packed<const L: usize> {
+    phi: [[Lanes<L>; 4]; 4],
+    g0: [Lanes<L>; 4],
+    g1: [Lanes<L>; 4],
+}
+
+impl<const L: usize> Packed<L> {
+    fn new(p: &[Propagator; L]) -> Self {
+        Self {
+            phi: std::array::from_fn(|r| {
+                std::array::from_fn(|c| Lanes::from_fn(|i| p[i].phi[(r, c)]))
+            }),
+            g0: std::array::from_fn(|r| Lanes::from_fn(|i| p[i].g0[r])),
+            g1: std::array::from_fn(|r| Lanes::from_fn(|i| p[i].g1[r])),
+        }
+    }
+
+    /// [`Propagator::apply`], lane by lane, in the same order of operations.
+    #[inline(always)]
+    fn apply(&self, y: &[Lanes<L>; 4], r0: Lanes<L>, r1: Lanes<L>) -> [Lanes<L>; 4] {
+        let p = &self.phi;
+        std::array::from_fn(|i| {
+            p[i][0] * y[0]
+                + p[i][1] * y[1]
+                + p[i][2] * y[2]
+                + p[i][3] * y[3]
+                + self.g0[i] * r0
+                + self.g1[i] * r1
+        })
+    }
+}
+
+/// Run `L` linear cases from rest over `steps`.
+#[inline(always)]
+pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
+    sys: &System<'_, L, F, R>,
+    cars: &[QuarterCar; L],
+    steps: &OutputGrid,
+    weighting: &Weighting,
+) -> Outcome<L> {
+    let (t0, t_end) = (steps.start(), steps.end());
+    let n = steps.len() - 1;
+    let h = steps.step();
+    let main = Packed::new(&std::array::from_fn(|i| Propagator::new(&cars[i], h)));
+    let h_last = t_end - steps.time(n.saturating_sub(1));
+    let last = ((h_last - h).abs() > 1e-12 * h)
+        .then(|| Packed::new(&std::array::from_fn(|i| Propagator::new(&cars[i], h_last))));
+    let seg_tol = 1e-12 * t_end.abs().max(t0.abs()).max(1.0);
+    let step_tol = 1e-12 * t_end.abs().max(1.0);
+    let mut events = [Event::None; L];
+    for (i, e) in events.iter_mut().enumerate() {
+        if let Some(d) = sys.road.discontinuity(i, t0, t_end) {
+            if d > t0 + seg_tol && d < t_end - seg_tol {
+                *e = locate(steps, d, step_tol);
+            }
+        }
+    }
+    let event_k = |e: &Event| match *e {
+        Event::None => usize::MAX,
+        Event::Split(k, _) | Event::Clamp(k) => k,
+    };
+
+    let mut acc = Accumulator::new(weighting);
+    let mut y = [Lanes::splat(0.0); 4];
+    let mut ok = Mask::splat(true);
+    let mut fail_t = Lanes::splat(f64::NAN);
+    let mut fail_y = y;
+    let mut road_a = sys.road.at(Lanes::splat(t0));
+    for k in 0..n {
+        let t_a = steps.time(k);
+        let t_b = steps.time(k + 1);
+        let (r_a, rate_a) = road_a;
+        let (_, ft, a1) = sys.forces_at(r_a, rate_a, &y);
+        acc.push(weighting, &Sample { y, a1, ft });
+        let road_b = sys.road.at(Lanes::splat(t_b));
+        let p = match &last {
+            Some(p) if k + 1 == n => p,
+            _ => &main,
+        };
+        let y_before = y;
+        let mut r_b = road_b.0;
+        let hit = events.iter().any(|e| event_k(e) == k);
+        if hit {
+            let left = sys.road.at(Lanes::splat(t_b.next_down())).0;
+            let clamp = Mask(std::array::from_fn(|i| events[i] == Event::Clamp(k)));
+            r_b = Lanes::select(clamp, left, r_b);
+        }
+        y = p.apply(&y, r_a, r_b);
+        if hit {
+            for (i, e) in events.iter().enumerate() {
+                if let Event::Split(j, d) = *e {
+                    if j == k {
+                        split_lane(sys, &cars[i], i, t_a, d, t_b, &y_before, &mut y);
+                    }
+                }
+            }
+        }
+        road_a = road_b;
+        let good = within(&y, ABSURD_STATE);
+        let newly = ok.and_not(good);
+        fail_t = Lanes::select(newly, Lanes::splat(t_b), fail_t);
+        for c in 0..4 {
+            fail_y[c] = Lanes::select(newly, y[c], fail_y[c]);
+        }
+        ok = ok.and(good);
+    }
+    let (_, ft, a1) = sys.forces_at(road_a.0, road_a.1, &y);
+    acc.push(weighting, &Sample { y, a1, ft });
+    Outcome {
+        acc,
+        ok,
+        fail_t,
+        fail_y,
+    }
+}
+
+/// Lane `i` over `[t_a, t_b]` in two parts split at its road's jump `d`, as
+/// [`crate::propagator::Exact::solve`] does.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn split_lane<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
+    sys: &System<'_, L, F, R>,
+    car: &QuarterCar,
+    i: usize,
+    t_a: f64,
+    d: f64,
+    t_b: f64,
+    before: &[Lanes<L>; 4],
+    y: &mut [Lanes<L>; 4],
+) {
+    let r = |t: f64| sys.road.at(Lanes::splat(t)).0 .0[i];
+    let y0 = [
+        before[0].0[i],
+        before[1].0[i],
+        before[2].0[i],
+        before[3].0[i],
+    ];
+    let y1 = Propagator::new(car, d - t_a).apply(&y0, r(t_a), r(d.next_down()));
+    let y2 = Propagator::new(car, t_b - d).apply(&y1, r(d), r(t_b));
+    for c in 0..4 {
+        y[c].0[i] = y2[c];
+    }
+}

@@ -1,0 +1,101 @@
+//! The force laws of [`crate::model`] with one set of coefficients per lane.
+//!
+//! Each law performs exactly the operations of its scalar counterpart, in the same order,
+//! so lane `i` reproduces the scalar force for case `i` bit for bit.
+
+use super::lanes::Lanes;
+use crate::model::{EvenPower, QuarterCar};
+use std::marker::PhantomData;
+
+/// Suspension and tyre forces for `L` cases at once; see [`crate::model::ForceLaw`].
+pub trait LaneForces<const L: usize>: Sized {
+    /// The laws of `cars` (one per lane).
+    fn new(cars: &[QuarterCar; L]) -> Self;
+    /// Suspension force for deflection `d` and relative velocity `w`, N.
+    fn suspension(&self, d: Lanes<L>, w: Lanes<L>) -> Lanes<L>;
+    /// Dynamic tyre force for tyre deflection `e` and its rate, N.
+    fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L>;
+}
+
+fn lanes<const L: usize>(cars: &[QuarterCar; L], f: impl Fn(&QuarterCar) -> f64) -> Lanes<L> {
+    Lanes::from_fn(|i| f(&cars[i]))
+}
+
+/// [`crate::model::LinearForces`] per lane.
+#[derive(Debug, Clone, Copy)]
+pub struct LinearLanes<const L: usize> {
+    k1: Lanes<L>,
+    c1: Lanes<L>,
+    kt1: Lanes<L>,
+    ct: Lanes<L>,
+}
+
+impl<const L: usize> LaneForces<L> for LinearLanes<L> {
+    fn new(cars: &[QuarterCar; L]) -> Self {
+        Self {
+            k1: lanes(cars, |c| c.k1),
+            c1: lanes(cars, |c| c.c1),
+            kt1: lanes(cars, |c| c.kt1),
+            ct: lanes(cars, |c| c.ct),
+        }
+    }
+    #[inline(always)]
+    fn suspension(&self, d: Lanes<L>, w: Lanes<L>) -> Lanes<L> {
+        self.k1 * d + self.c1 * w
+    }
+    #[inline(always)]
+    fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
+        self.kt1 * e + self.ct * e_rate
+    }
+}
+
+/// [`crate::model::PolynomialForces`] per lane, with even powers formed by `E`.
+#[derive(Debug, Clone, Copy)]
+pub struct PolynomialLanes<const L: usize, E: EvenPower> {
+    k: [Lanes<L>; 4],
+    c: [Lanes<L>; 3],
+    kt: [Lanes<L>; 2],
+    ct: Lanes<L>,
+    form: PhantomData<E>,
+}
+
+impl<const L: usize, E: EvenPower> PolynomialLanes<L, E> {
+    #[inline(always)]
+    fn s(x: Lanes<L>) -> Lanes<L> {
+        x.map(E::s)
+    }
+}
+
+impl<const L: usize, E: EvenPower> LaneForces<L> for PolynomialLanes<L, E> {
+    fn new(cars: &[QuarterCar; L]) -> Self {
+        Self {
+            k: [
+                lanes(cars, |c| c.k1),
+                lanes(cars, |c| c.k2),
+                lanes(cars, |c| c.k3),
+                lanes(cars, |c| c.k4),
+            ],
+            c: [
+                lanes(cars, |c| c.c1),
+                lanes(cars, |c| c.c2),
+                lanes(cars, |c| c.c3),
+            ],
+            kt: [lanes(cars, |c| c.kt1), lanes(cars, |c| c.kt2)],
+            ct: lanes(cars, |c| c.ct),
+            form: PhantomData,
+        }
+    }
+    #[inline(always)]
+    fn suspension(&self, d: Lanes<L>, w: Lanes<L>) -> Lanes<L> {
+        let (k, c) = (&self.k, &self.c);
+        let s = Self::s(d);
+        let spring = d * (k[0] + s * (k[1] + s * (k[2] + s * k[3])));
+        let s = Self::s(w);
+        let damper = w * (c[0] + s * (c[1] + s * c[2]));
+        spring + damper
+    }
+    #[inline(always)]
+    fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
+        e * (self.kt[0] + Self::s(e) * self.kt[1]) + self.ct * e_rate
+    }
+}

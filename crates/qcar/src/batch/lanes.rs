@@ -1,0 +1,221 @@
+//! A fixed number of `f64` lanes handled together: the vector type of the batch engine.
+//!
+//! [`Lanes<L>`] is a plain array with element-wise arithmetic written as loops over the
+//! lanes. Every operation is `#[inline(always)]`, so when the kernel is instantiated
+//! inside a function compiled with `#[target_feature(enable = "avx512f")]` (or
+//! `avx2,fma`), LLVM turns each loop into one or two vector instructions of that width;
+//! in the portable build the same loops become SSE2 code.
+//!
+//! Rust never fuses a multiply and an add into an FMA unless `mul_add` is called, so
+//! each lane computes bit for bit what the scalar code computes with the same operations
+//! in the same order, whatever the instruction set. The batch engine relies on this to
+//! reproduce the scalar solver exactly.
+//!
+//! (A portable SIMD crate such as `wide` fixes the vector width at compile time per type;
+//! the plain array lets one generic kernel serve every width chosen at run time.)
+
+// Index loops over lanes read as the element-wise definitions they are.
+#![allow(clippy::needless_range_loop, clippy::assign_op_pattern)]
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// `L` values of `f64`, one per case.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(transparent)]
+pub struct Lanes<const L: usize>(pub [f64; L]);
+
+/// `L` booleans, one per case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(transparent)]
+pub struct Mask<const L: usize>(pub [bool; L]);
+
+impl<const L: usize> Lanes<L> {
+    /// Every lane `v`.
+    #[inline(always)]
+    pub fn splat(v: f64) -> Self {
+        Self([v; L])
+    }
+
+    /// Lane `i` is `f(i)`.
+    #[inline(always)]
+    pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+        Self(std::array::from_fn(f))
+    }
+
+    /// Element-wise map.
+    #[inline(always)]
+    pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        let mut o = self.0;
+        for v in o.iter_mut() {
+            *v = f(*v);
+        }
+        Self(o)
+    }
+
+    /// Element-wise combination of two vectors.
+    #[inline(always)]
+    pub fn zip(self, b: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let mut o = self.0;
+        for (v, w) in o.iter_mut().zip(b.0) {
+            *v = f(*v, w);
+        }
+        Self(o)
+    }
+
+    /// `|x|` in every lane.
+    #[inline(always)]
+    pub fn abs(self) -> Self {
+        self.map(f64::abs)
+    }
+
+    /// `f64::min` in every lane.
+    #[inline(always)]
+    pub fn min(self, b: Self) -> Self {
+        self.zip(b, f64::min)
+    }
+
+    /// The larger of `self` and `x` where `x > self`, else `self`: a running peak that
+    /// matches `if x > peak { peak = x }`.
+    #[inline(always)]
+    pub fn raise_to(self, x: Self) -> Self {
+        self.zip(x, |p, x| if x > p { x } else { p })
+    }
+
+    /// Lanes where `self <= b`.
+    #[inline(always)]
+    pub fn le(self, b: Self) -> Mask<L> {
+        let mut m = [false; L];
+        for i in 0..L {
+            m[i] = self.0[i] <= b.0[i];
+        }
+        Mask(m)
+    }
+
+    /// Lanes where `self >= b`.
+    #[inline(always)]
+    pub fn ge(self, b: Self) -> Mask<L> {
+        let mut m = [false; L];
+        for i in 0..L {
+            m[i] = self.0[i] >= b.0[i];
+        }
+        Mask(m)
+    }
+
+    /// `m ? a : b` lane by lane.
+    #[inline(always)]
+    pub fn select(m: Mask<L>, a: Self, b: Self) -> Self {
+        let mut o = b.0;
+        for i in 0..L {
+            if m.0[i] {
+                o[i] = a.0[i];
+            }
+        }
+        Self(o)
+    }
+}
+
+impl<const L: usize> Mask<L> {
+    /// Every lane `v`.
+    #[inline(always)]
+    pub fn splat(v: bool) -> Self {
+        Self([v; L])
+    }
+
+    /// Lane-wise and.
+    #[inline(always)]
+    pub fn and(self, b: Self) -> Self {
+        let mut o = self.0;
+        for i in 0..L {
+            o[i] &= b.0[i];
+        }
+        Self(o)
+    }
+
+    /// Lane-wise and-not: `self && !b`.
+    #[inline(always)]
+    pub fn and_not(self, b: Self) -> Self {
+        let mut o = self.0;
+        for i in 0..L {
+            o[i] &= !b.0[i];
+        }
+        Self(o)
+    }
+
+    /// `true` when every lane is set.
+    #[inline(always)]
+    pub fn all(self) -> bool {
+        self.0.iter().all(|&b| b)
+    }
+}
+
+macro_rules! binop {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl<const L: usize> $tr for Lanes<L> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, b: Self) -> Self {
+                let mut o = self.0;
+                for i in 0..L {
+                    o[i] = o[i] $op b.0[i];
+                }
+                Self(o)
+            }
+        }
+        impl<const L: usize> $tr<f64> for Lanes<L> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, b: f64) -> Self {
+                let mut o = self.0;
+                for v in o.iter_mut() {
+                    *v = *v $op b;
+                }
+                Self(o)
+            }
+        }
+        impl<const L: usize> $tr<Lanes<L>> for f64 {
+            type Output = Lanes<L>;
+            #[inline(always)]
+            fn $f(self, b: Lanes<L>) -> Lanes<L> {
+                let mut o = b.0;
+                for v in o.iter_mut() {
+                    *v = self $op *v;
+                }
+                Lanes(o)
+            }
+        }
+    };
+}
+
+binop!(Add, add, +);
+binop!(Sub, sub, -);
+binop!(Mul, mul, *);
+binop!(Div, div, /);
+
+impl<const L: usize> Neg for Lanes<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        self.map(|v| -v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn element_wise_operations() {
+        let a = Lanes([1.0, -2.0, 3.0, f64::NAN]);
+        let b = Lanes([0.5, 4.0, -1.0, 1.0]);
+        assert_eq!((a + b).0[..3], [1.5, 2.0, 2.0]);
+        assert_eq!((a * b).0[..3], [0.5, -8.0, -3.0]);
+        assert_eq!((2.0 - a).0[..3], [1.0, 4.0, -1.0]);
+        assert_eq!(a.abs().0[1], 2.0);
+        // A running peak ignores NaN like `if x > p`.
+        let p = Lanes::splat(1.0).raise_to(a);
+        assert_eq!(p.0, [1.0, 1.0, 3.0, 1.0]);
+        let m = a.le(b);
+        assert_eq!(m.0, [false, true, false, false]);
+        assert_eq!(Lanes::select(m, a, b).0[..3], [0.5, -2.0, -1.0]);
+    }
+}

@@ -1,0 +1,296 @@
+//! Per-case metrics, accumulated sample by sample while the cases run, so that no
+//! trajectory is kept.
+//!
+//! Samples are the solver's output points: `t = 0` and the end of every step. Each
+//! metric is defined exactly as [`crate::response::summarise`] defines it on the same
+//! samples (peak = largest |value|, r.m.s. = root of the mean square over all samples,
+//! summed in time order), so the batch engine and a single run agree to rounding.
+
+use super::lanes::{Lanes, Mask};
+use crate::response::{Response, Signal};
+use serde::Serialize;
+
+macro_rules! metrics {
+    ($($variant:ident => $name:literal, $unit:literal, $desc:literal;)*) => {
+        /// A metric the batch engine computes for every case.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+        #[serde(rename_all = "snake_case")]
+        pub enum Metric {
+            $(#[doc = $desc] $variant,)*
+        }
+
+        impl Metric {
+            /// Every metric, in column order.
+            pub const ALL: &'static [Metric] = &[$(Metric::$variant,)*];
+            /// Column name, e.g. `peak_a1`.
+            pub fn name(self) -> &'static str {
+                match self { $(Metric::$variant => $name,)* }
+            }
+            /// SI unit (`1` for flags).
+            pub fn unit(self) -> &'static str {
+                match self { $(Metric::$variant => $unit,)* }
+            }
+            /// One-line description.
+            pub fn description(self) -> &'static str {
+                match self { $(Metric::$variant => $desc,)* }
+            }
+            /// Look a metric up by name.
+            pub fn from_name(s: &str) -> Option<Metric> {
+                Self::ALL.iter().copied().find(|m| m.name() == s)
+            }
+        }
+    };
+}
+
+metrics! {
+    PeakX1 => "peak_x1", "m", "peak |sprung displacement|";
+    PeakV1 => "peak_v1", "m/s", "peak |sprung velocity|";
+    PeakA1 => "peak_a1", "m/s^2", "peak |sprung acceleration|";
+    RmsA1 => "rms_a1", "m/s^2", "r.m.s. sprung acceleration (unweighted)";
+    PeakX2 => "peak_x2", "m", "peak |unsprung displacement|";
+    PeakTravel => "peak_travel", "m", "peak |suspension travel x1 - x2|";
+    RmsTravel => "rms_travel", "m", "r.m.s. suspension travel";
+    PeakTyreLoad => "peak_tyre_load", "N", "peak |dynamic tyre load| (the tyre force Ft from the static load)";
+    RmsTyreLoad => "rms_tyre_load", "N", "r.m.s. dynamic tyre load";
+    MinWheelLoad => "min_wheel_load", "N", "smallest total wheel load, (ms + mus) g - Ft";
+    LiftOff => "lift_off", "1", "1 when the total wheel load fell below zero (the tyre left the road), else 0";
+    Aw => "aw", "m/s^2", "ISO 2631-1 frequency-weighted (Wk) r.m.s. sprung acceleration";
+    Vdv => "vdv", "m/s^1.75", "ISO 2631-1 vibration dose value of the Wk-weighted sprung acceleration";
+}
+
+/// The metrics of one case.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Metrics {
+    /// Peak |x1|, m.
+    pub peak_x1: f64,
+    /// Peak |v1|, m/s.
+    pub peak_v1: f64,
+    /// Peak |a1|, m/s^2.
+    pub peak_a1: f64,
+    /// R.m.s. a1, m/s^2.
+    pub rms_a1: f64,
+    /// Peak |x2|, m.
+    pub peak_x2: f64,
+    /// Peak |x1 - x2|, m.
+    pub peak_travel: f64,
+    /// R.m.s. x1 - x2, m.
+    pub rms_travel: f64,
+    /// Peak |Ft|, N.
+    pub peak_tyre_load: f64,
+    /// R.m.s. Ft, N.
+    pub rms_tyre_load: f64,
+    /// Smallest (ms + mus) g - Ft, N.
+    pub min_wheel_load: f64,
+    /// The wheel load fell below zero at some sample.
+    pub lift_off: bool,
+    /// Wk-weighted r.m.s. a1, m/s^2.
+    pub aw: f64,
+    /// Vibration dose value of Wk-weighted a1, m/s^1.75.
+    pub vdv: f64,
+}
+
+impl Metrics {
+    /// The value of one metric (flags as 0 or 1).
+    pub fn get(&self, m: Metric) -> f64 {
+        match m {
+            Metric::PeakX1 => self.peak_x1,
+            Metric::PeakV1 => self.peak_v1,
+            Metric::PeakA1 => self.peak_a1,
+            Metric::RmsA1 => self.rms_a1,
+            Metric::PeakX2 => self.peak_x2,
+            Metric::PeakTravel => self.peak_travel,
+            Metric::RmsTravel => self.rms_travel,
+            Metric::PeakTyreLoad => self.peak_tyre_load,
+            Metric::RmsTyreLoad => self.rms_tyre_load,
+            Metric::MinWheelLoad => self.min_wheel_load,
+            Metric::LiftOff => f64::from(u8::from(self.lift_off)),
+            Metric::Aw => self.aw,
+            Metric::Vdv => self.vdv,
+        }
+    }
+
+    /// The metrics of a full response: the definitions the batch engine reproduces.
+    /// `weighting` is the Wk filter for the response's sample rate (see
+    /// [`Weighting`]).
+    pub fn of_response(r: &Response, weighting: &Weighting) -> Self {
+        let s = |g| r.summary(g);
+        let ft = s(Signal::TyreForce);
+        let static_load = r.model.car.static_wheel_load();
+        let min_wheel_load = static_load - ft.max;
+        let mut filter = weighting.state::<1>();
+        let mut acc = [0.0f64; 2];
+        for &a in r.get(Signal::SprungAcceleration) {
+            let aw = filter.push(weighting, Lanes([a])).0[0];
+            let a2 = aw * aw;
+            acc[0] += a2;
+            acc[1] += a2 * a2;
+        }
+        let (aw, vdv) = weighting.finish(acc[0], acc[1], r.len());
+        Self {
+            peak_x1: s(Signal::SprungDisplacement).peak,
+            peak_v1: s(Signal::SprungVelocity).peak,
+            peak_a1: s(Signal::SprungAcceleration).peak,
+            rms_a1: s(Signal::SprungAcceleration).rms,
+            peak_x2: s(Signal::UnsprungDisplacement).peak,
+            peak_travel: s(Signal::SuspensionTravel).peak,
+            rms_travel: s(Signal::SuspensionTravel).rms,
+            peak_tyre_load: ft.peak,
+            rms_tyre_load: ft.rms,
+            min_wheel_load,
+            lift_off: min_wheel_load < 0.0,
+            aw,
+            vdv,
+        }
+    }
+}
+
+/// A cascade of second-order sections `[b0, b1, b2, a1, a2]` (a0 = 1) run on the
+/// sprung acceleration at the sample rate `1 / dt`, and how a_w and VDV follow from it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Weighting {
+    /// The sections, in order.
+    pub sections: Vec<[f64; 5]>,
+    /// Sample interval, s.
+    pub dt: f64,
+}
+
+/// The delay-line state of a [`Weighting`] for `L` lanes (transposed direct form II).
+#[derive(Debug, Clone)]
+pub struct FilterState<const L: usize> {
+    z: Vec<[Lanes<L>; 2]>,
+}
+
+impl Weighting {
+    /// The ISO 2631-1 Wk weighting for sample interval `dt`.
+    pub fn wk(dt: f64) -> Self {
+        // Until the ISO 2631 filter design is available, no sections: a_w is unweighted.
+        Self {
+            sections: Vec::new(),
+            dt,
+        }
+    }
+
+    /// A fresh filter state, at rest.
+    pub fn state<const L: usize>(&self) -> FilterState<L> {
+        FilterState {
+            z: vec![[Lanes::splat(0.0); 2]; self.sections.len()],
+        }
+    }
+
+    /// a_w and VDV from the sums of aw^2 and aw^4 over `n` samples:
+    /// `a_w = sqrt(sum / n)`, `VDV = (dt sum aw^4)^(1/4)`.
+    pub fn finish(&self, sum2: f64, sum4: f64, n: usize) -> (f64, f64) {
+        let aw = if n == 0 {
+            0.0
+        } else {
+            (sum2 / n as f64).sqrt()
+        };
+        (aw, (self.dt * sum4).powf(0.25))
+    }
+}
+
+impl<const L: usize> FilterState<L> {
+    /// Filter one sample of every lane.
+    #[inline(always)]
+    pub fn push(&mut self, w: &Weighting, x: Lanes<L>) -> Lanes<L> {
+        let mut v = x;
+        for (s, z) in w.sections.iter().zip(self.z.iter_mut()) {
+            let y = s[0] * v + z[0];
+            z[0] = s[1] * v - s[3] * y + z[1];
+            z[1] = s[2] * v - s[4] * y;
+            v = y;
+        }
+        v
+    }
+}
+
+/// Running sums and peaks for `L` cases.
+#[derive(Debug, Clone)]
+pub struct Accumulator<const L: usize> {
+    peak: [Lanes<L>; 7],
+    sum: [Lanes<L>; 5],
+    max_ft: Lanes<L>,
+    filter: FilterState<L>,
+    samples: usize,
+}
+
+/// One output sample of `L` cases: state, sprung acceleration and tyre force.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<const L: usize> {
+    /// `[x1, v1, x2, v2]`.
+    pub y: [Lanes<L>; 4],
+    /// Sprung acceleration, m/s^2.
+    pub a1: Lanes<L>,
+    /// Dynamic tyre force, N.
+    pub ft: Lanes<L>,
+}
+
+impl<const L: usize> Accumulator<L> {
+    /// Nothing accumulated yet.
+    pub fn new(w: &Weighting) -> Self {
+        Self {
+            peak: [Lanes::splat(0.0); 7],
+            sum: [Lanes::splat(0.0); 5],
+            max_ft: Lanes::splat(f64::NEG_INFINITY),
+            filter: w.state(),
+            samples: 0,
+        }
+    }
+
+    /// Take one sample.
+    #[inline(always)]
+    pub fn push(&mut self, w: &Weighting, s: &Sample<L>) {
+        let travel = s.y[0] - s.y[2];
+        let p = &mut self.peak;
+        p[0] = p[0].raise_to(s.y[0].abs());
+        p[1] = p[1].raise_to(s.y[1].abs());
+        p[2] = p[2].raise_to(s.a1.abs());
+        p[3] = p[3].raise_to(s.y[2].abs());
+        p[4] = p[4].raise_to(travel.abs());
+        p[5] = p[5].raise_to(s.ft.abs());
+        self.max_ft = self.max_ft.raise_to(s.ft);
+        let aw = self.filter.push(w, s.a1);
+        let aw2 = aw * aw;
+        let q = &mut self.sum;
+        q[0] = q[0] + s.a1 * s.a1;
+        q[1] = q[1] + travel * travel;
+        q[2] = q[2] + s.ft * s.ft;
+        q[3] = q[3] + aw2;
+        q[4] = q[4] + aw2 * aw2;
+        self.samples += 1;
+    }
+
+    /// The metrics of lane `i`, given its static wheel load.
+    pub fn finish(&self, w: &Weighting, i: usize, static_load: f64) -> Metrics {
+        let n = self.samples.max(1) as f64;
+        let rms = |k: usize| (self.sum[k].0[i] / n).sqrt();
+        let (aw, vdv) = w.finish(self.sum[3].0[i], self.sum[4].0[i], self.samples);
+        let min_wheel_load = static_load - self.max_ft.0[i];
+        Metrics {
+            peak_x1: self.peak[0].0[i],
+            peak_v1: self.peak[1].0[i],
+            peak_a1: self.peak[2].0[i],
+            rms_a1: rms(0),
+            peak_x2: self.peak[3].0[i],
+            peak_travel: self.peak[4].0[i],
+            rms_travel: rms(1),
+            peak_tyre_load: self.peak[5].0[i],
+            rms_tyre_load: rms(2),
+            min_wheel_load,
+            lift_off: min_wheel_load < 0.0,
+            aw,
+            vdv,
+        }
+    }
+}
+
+/// Lanes whose state is finite and within `bound`.
+#[inline(always)]
+pub fn within<const L: usize>(y: &[Lanes<L>; 4], bound: f64) -> Mask<L> {
+    let b = Lanes::splat(bound);
+    y[0].abs()
+        .le(b)
+        .and(y[1].abs().le(b))
+        .and(y[2].abs().le(b))
+        .and(y[3].abs().le(b))
+}

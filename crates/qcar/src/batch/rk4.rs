@@ -1,0 +1,265 @@
+//! The lock-step RK4 kernel: `L` cases advance together through the same steps.
+//!
+//! The kernel repeats [`crate::solver::Rk4`] operation for operation on every lane: the
+//! same step grid, the same stage times (clamped to the left limit before a
+//! discontinuity), the same sums in the same order. A lane whose road jumps strictly
+//! inside a step splits that step in two, as the scalar solver does; the other lanes take
+//! their whole step in the first half and a step of length zero (which leaves a state
+//! unchanged exactly) in the second, so the lanes stay in lock-step.
+
+use super::forces::LaneForces;
+use super::lanes::{Lanes, Mask};
+use super::metrics::{within, Accumulator, Sample, Weighting};
+use super::road::LaneRoad;
+use crate::problem::ABSURD_STATE;
+use crate::solver::OutputGrid;
+
+type State<const L: usize> = [Lanes<L>; 4];
+
+/// The equations of motion of `L` cases.
+pub(crate) struct System<'a, const L: usize, F, R> {
+    pub forces: &'a F,
+    pub road: &'a R,
+    pub inv_ms: Lanes<L>,
+    pub inv_mus: Lanes<L>,
+}
+
+impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
+    /// Derivative and tyre force at times `t`.
+    #[inline(always)]
+    pub fn eval(&self, t: Lanes<L>, y: &State<L>) -> (State<L>, Lanes<L>) {
+        let (r, rate) = self.road.at(t);
+        let (d, ft, _) = self.forces_at(r, rate, y);
+        (d, ft)
+    }
+
+    /// Derivative, tyre force and sprung acceleration for road `r` with rate `rate`:
+    /// the operations of [`crate::problem::QuarterCarProblem::point`].
+    #[inline(always)]
+    pub fn forces_at(
+        &self,
+        r: Lanes<L>,
+        rate: Lanes<L>,
+        y: &State<L>,
+    ) -> (State<L>, Lanes<L>, Lanes<L>) {
+        let [x1, v1, x2, v2] = *y;
+        let fs = self.forces.suspension(x1 - x2, v1 - v2);
+        let ft = self.forces.tyre(x2 - r, v2 - rate);
+        let a1 = -fs * self.inv_ms;
+        let a2 = (fs - ft) * self.inv_mus;
+        ([v1, a1, v2, a2], ft, a1)
+    }
+
+    /// One RK4 step from `t` over `h` with `k1` already known; `th`, `tf` are the
+    /// (clamped) mid and end stage times.
+    #[inline(always)]
+    fn step(
+        &self,
+        y: &State<L>,
+        k1: &State<L>,
+        h: Lanes<L>,
+        th: Lanes<L>,
+        tf: Lanes<L>,
+    ) -> State<L> {
+        let half = 0.5 * h;
+        let k2 = self.eval(th, &axpy(y, half, k1)).0;
+        let k3 = self.eval(th, &axpy(y, half, &k2)).0;
+        let k4 = self.eval(tf, &axpy(y, h, &k3)).0;
+        let h6 = h / 6.0;
+        let mut o = *y;
+        for i in 0..4 {
+            o[i] = o[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+        o
+    }
+
+    /// A step from per-lane times `t` over `h`, stage times clamped to `t_max`.
+    #[inline(always)]
+    fn step_from(&self, t: Lanes<L>, y: &State<L>, h: Lanes<L>, t_max: Lanes<L>) -> State<L> {
+        let th = (t + 0.5 * h).min(t_max);
+        let tf = (t + h).min(t_max);
+        let k1 = self.eval(t, y).0;
+        self.step(y, &k1, h, th, tf)
+    }
+}
+
+#[inline(always)]
+fn axpy<const L: usize>(y: &State<L>, h: Lanes<L>, k: &State<L>) -> State<L> {
+    let mut o = *y;
+    for i in 0..4 {
+        o[i] = o[i] + h * k[i];
+    }
+    o
+}
+
+/// Where a lane's road jumps relative to the step grid, found as the scalar solver finds
+/// it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Event {
+    /// No jump in the run.
+    None,
+    /// Strictly inside step `k`, at time `t`: the step is split there.
+    Split(usize, f64),
+    /// On the end of step `k`: that step's last stage sees the left limit.
+    Clamp(usize),
+}
+
+/// Locate discontinuity `d` (already known to lie in `(t0 + tol, t_end - tol)`) on
+/// `steps`, with the tests of [`crate::solver::Rk4`].
+pub(crate) fn locate(steps: &OutputGrid, d: f64, tol: f64) -> Event {
+    let n = steps.len() - 1;
+    let guess = ((d - steps.start()) / steps.step()).floor();
+    let mut k = if guess.is_finite() && guess > 2.0 {
+        (guess as usize - 2).min(n.saturating_sub(1))
+    } else {
+        0
+    };
+    // The guess may be one or two late after rounding; step back to be safe.
+    while k > 0 && steps.time(k) >= d - tol {
+        k -= 1;
+    }
+    while k < n {
+        let t_b = steps.time(k + 1);
+        if d < t_b - tol {
+            return Event::Split(k, d);
+        }
+        if (d - t_b).abs() <= tol {
+            return Event::Clamp(k);
+        }
+        k += 1;
+    }
+    Event::None
+}
+
+/// What happened to each lane.
+pub(crate) struct Outcome<const L: usize> {
+    /// Metrics so far (meaningful for lanes that did not diverge).
+    pub acc: Accumulator<L>,
+    /// Lanes that stayed finite and bounded.
+    pub ok: Mask<L>,
+    /// For the others, the end time of the first bad step.
+    pub fail_t: Lanes<L>,
+    /// For the others, the first bad state.
+    pub fail_y: State<L>,
+}
+
+/// Run `L` cases from rest over `steps` (every step end is an output sample).
+#[inline(always)]
+pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
+    sys: &System<'_, L, F, R>,
+    steps: &OutputGrid,
+    weighting: &Weighting,
+) -> Outcome<L> {
+    let (t0, t_end) = (steps.start(), steps.end());
+    let n = steps.len() - 1;
+    // The scalar solver's tolerances (see `solver::segments` and `Rk4::solve_with`).
+    let seg_tol = 1e-12 * t_end.abs().max(t0.abs()).max(1.0);
+    let step_tol = 1e-12 * t_end.abs().max(1.0);
+    let mut events = [Event::None; L];
+    for (i, e) in events.iter_mut().enumerate() {
+        if let Some(d) = sys.road.discontinuity(i, t0, t_end) {
+            if d > t0 + seg_tol && d < t_end - seg_tol {
+                *e = locate(steps, d, step_tol);
+            }
+        }
+    }
+    let event_step = |e: &Event| match *e {
+        Event::None => usize::MAX,
+        Event::Split(k, _) | Event::Clamp(k) => k,
+    };
+    let mut next_event = events.iter().map(event_step).min().unwrap_or(usize::MAX);
+
+    let mut acc = Accumulator::new(weighting);
+    let mut y: State<L> = [Lanes::splat(0.0); 4];
+    let mut ok = Mask::splat(true);
+    let mut fail_t = Lanes::splat(f64::NAN);
+    let mut fail_y = y;
+    for k in 0..n {
+        let t_a = steps.time(k);
+        let t_b = steps.time(k + 1);
+        let (k1, ft) = sys.eval(Lanes::splat(t_a), &y);
+        acc.push(weighting, &Sample { y, a1: k1[1], ft });
+        if k != next_event {
+            let h = t_b - t_a;
+            let th = (t_a + 0.5 * h).min(t_b);
+            let tf = (t_a + h).min(t_b);
+            y = sys.step(&y, &k1, Lanes::splat(h), Lanes::splat(th), Lanes::splat(tf));
+        } else {
+            y = event_step_pair(sys, &events, k, t_a, t_b, &y, &k1);
+            next_event = events
+                .iter()
+                .map(event_step)
+                .filter(|&j| j > k)
+                .min()
+                .unwrap_or(usize::MAX);
+        }
+        let good = within(&y, ABSURD_STATE);
+        let newly = ok.and_not(good);
+        fail_t = Lanes::select(newly, Lanes::splat(t_b), fail_t);
+        for i in 0..4 {
+            fail_y[i] = Lanes::select(newly, y[i], fail_y[i]);
+        }
+        ok = ok.and(good);
+    }
+    let (k1, ft) = sys.eval(Lanes::splat(t_end), &y);
+    acc.push(weighting, &Sample { y, a1: k1[1], ft });
+    Outcome {
+        acc,
+        ok,
+        fail_t,
+        fail_y,
+    }
+}
+
+/// Step `k` for a set of lanes of which some meet their road's discontinuity in it.
+#[inline(never)]
+fn event_step_pair<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
+    sys: &System<'_, L, F, R>,
+    events: &[Event; L],
+    k: usize,
+    t_a: f64,
+    t_b: f64,
+    y: &State<L>,
+    k1: &State<L>,
+) -> State<L> {
+    // First part: up to the jump for split lanes, the whole step for the others.
+    let h_full = t_b - t_a;
+    let mut h1 = [h_full; L];
+    let mut max1 = [t_b; L];
+    let mut t2 = [t_b; L];
+    let mut any_split = false;
+    for i in 0..L {
+        match events[i] {
+            Event::Split(j, d) if j == k => {
+                h1[i] = d - t_a;
+                max1[i] = d.next_down();
+                t2[i] = d;
+                any_split = true;
+            }
+            Event::Clamp(j) if j == k => max1[i] = t_b.next_down(),
+            _ => {}
+        }
+    }
+    let (h1, max1, t2) = (Lanes(h1), Lanes(max1), Lanes(t2));
+    let t_a = Lanes::splat(t_a);
+    let th = (t_a + 0.5 * h1).min(max1);
+    let tf = (t_a + h1).min(max1);
+    let y1 = sys.step(y, k1, h1, th, tf);
+    if !any_split {
+        return y1;
+    }
+    // Second part: from the jump to the step's end; a step of zero length elsewhere.
+    let t_b = Lanes::splat(t_b);
+    let h2 = t_b - t2;
+    let y2 = sys.step_from(t2, &y1, h2, t_b);
+    // A zero-length step is exact in exact arithmetic but not necessarily in floating
+    // point when a derivative is not finite; keep the first part's state there.
+    let split = Mask(std::array::from_fn(
+        |i| matches!(events[i], Event::Split(j, _) if j == k),
+    ));
+    let mut o = y1;
+    for i in 0..4 {
+        o[i] = Lanes::select(split, y2[i], y1[i]);
+    }
+    o
+}

@@ -1,0 +1,113 @@
+//! Roads for `L` cases at once.
+//!
+//! A [`LaneRoad`] gives elevation and rate of every lane's road at per-lane times. The
+//! sine and step roads are evaluated in registers ([`SineLanes`], [`StepLanes`]); any
+//! other [`Road`] is served by [`ScalarLanes`], which asks each lane's road in turn (the
+//! route for new road kinds until they get a vector form of their own).
+
+use super::lanes::Lanes;
+use super::trig;
+use crate::road::{Road, Sine, Step};
+
+/// Elevation and rate of `L` roads.
+pub trait LaneRoad<const L: usize> {
+    /// `(r(t), r'(t))` lane by lane; right-continuous like [`Road`].
+    fn at(&self, t: Lanes<L>) -> (Lanes<L>, Lanes<L>);
+    /// The time inside `(t0, t1)` where lane `lane`'s road jumps, if any. The batch engine
+    /// handles at most one per lane (every road kind so far has at most one).
+    fn discontinuity(&self, lane: usize, t0: f64, t1: f64) -> Option<f64>;
+}
+
+/// `A sin(w t)` per lane, with [`trig::sin_cos`].
+#[derive(Debug, Clone, Copy)]
+pub struct SineLanes<const L: usize> {
+    amplitude: Lanes<L>,
+    omega: Lanes<L>,
+    amplitude_omega: Lanes<L>,
+}
+
+impl<const L: usize> SineLanes<L> {
+    /// The roads of `roads`, one per lane. Only valid while `|w t|` stays within
+    /// [`trig::MAX_ARGUMENT`]; see [`SineLanes::fits`].
+    pub fn new(roads: &[Sine; L]) -> Self {
+        Self {
+            amplitude: Lanes::from_fn(|i| roads[i].amplitude),
+            omega: Lanes::from_fn(|i| roads[i].omega),
+            // The scalar road computes `A * w * cos(w t)` as `(A * w) * cos(w t)`.
+            amplitude_omega: Lanes::from_fn(|i| roads[i].amplitude * roads[i].omega),
+        }
+    }
+
+    /// `true` when the vector sine is accurate for `road` up to time `t_end`.
+    pub fn fits(road: &Sine, t_end: f64) -> bool {
+        (road.omega * t_end).abs() <= trig::MAX_ARGUMENT
+    }
+}
+
+impl<const L: usize> LaneRoad<L> for SineLanes<L> {
+    #[inline(always)]
+    fn at(&self, t: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        let (s, c) = trig::sin_cos(self.omega * t);
+        (self.amplitude * s, self.amplitude_omega * c)
+    }
+    fn discontinuity(&self, _lane: usize, _t0: f64, _t1: f64) -> Option<f64> {
+        None
+    }
+}
+
+/// A step of height `h` at time `t0` per lane.
+#[derive(Debug, Clone, Copy)]
+pub struct StepLanes<const L: usize> {
+    height: Lanes<L>,
+    time: Lanes<L>,
+}
+
+impl<const L: usize> StepLanes<L> {
+    /// The roads of `roads`, one per lane.
+    pub fn new(roads: &[Step; L]) -> Self {
+        Self {
+            height: Lanes::from_fn(|i| roads[i].height),
+            time: Lanes::from_fn(|i| roads[i].time),
+        }
+    }
+}
+
+impl<const L: usize> LaneRoad<L> for StepLanes<L> {
+    #[inline(always)]
+    fn at(&self, t: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        (
+            Lanes::select(t.ge(self.time), self.height, Lanes::splat(0.0)),
+            Lanes::splat(0.0),
+        )
+    }
+    fn discontinuity(&self, lane: usize, t0: f64, t1: f64) -> Option<f64> {
+        let d = self.time.0[lane];
+        (d > t0 && d < t1).then_some(d)
+    }
+}
+
+/// Any [`Road`], one per lane, evaluated lane by lane through the trait.
+#[derive(Debug, Clone, Copy)]
+pub struct ScalarLanes<'a, R: Road, const L: usize> {
+    roads: [&'a R; L],
+}
+
+impl<'a, R: Road, const L: usize> ScalarLanes<'a, R, L> {
+    /// The roads, one per lane.
+    pub fn new(roads: [&'a R; L]) -> Self {
+        Self { roads }
+    }
+}
+
+impl<R: Road, const L: usize> LaneRoad<L> for ScalarLanes<'_, R, L> {
+    #[inline(always)]
+    fn at(&self, t: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        (
+            Lanes::from_fn(|i| self.roads[i].elevation(t.0[i])),
+            Lanes::from_fn(|i| self.roads[i].rate(t.0[i])),
+        )
+    }
+    fn discontinuity(&self, lane: usize, t0: f64, t1: f64) -> Option<f64> {
+        self.roads[lane].discontinuities(t0, t1).first().copied()
+    }
+}

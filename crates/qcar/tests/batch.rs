@@ -1,0 +1,217 @@
+//! The batch engine against the scalar solver and the closed forms.
+
+use proptest::prelude::*;
+use qcar::batch::{Batch, BatchMethod, BatchSpec, Case, Isa, Metric, Metrics};
+use qcar::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar};
+use qcar::road::{BuiltRoad, Sine, Step};
+use qcar::simulation::{Method, Simulation};
+use qcar::solver::Rk4;
+
+fn scalar(spec: &BatchSpec, case: &Case, weighting: &qcar::batch::Weighting) -> Option<Metrics> {
+    let model = Model {
+        car: case.car,
+        kind: spec.kind,
+        form: spec.form,
+    };
+    let method = match spec.method {
+        BatchMethod::Rk4 => Method::Rk4(Rk4::with_step(spec.step)),
+        BatchMethod::Exact => Method::Exact(qcar::propagator::Exact { step: spec.step }),
+    };
+    let sim = Simulation {
+        model,
+        road: case.road.clone(),
+        road_description: String::new(),
+        method,
+        duration: spec.duration,
+        output_step: spec.step,
+    };
+    sim.run().ok().map(|r| Metrics::of_response(&r, weighting))
+}
+
+/// Every metric within `rel` of the reference, relative to the metric's own size (with
+/// a floor for metrics that are zero by symmetry).
+fn assert_close(got: &Metrics, want: &Metrics, rel: f64, what: &str) {
+    for &m in Metric::ALL {
+        let (g, w) = (got.get(m), want.get(m));
+        let scale = w.abs().max(1e-9);
+        assert!(
+            (g - w).abs() <= rel * scale,
+            "{what}: {} = {g:e}, scalar {w:e} (rel {:e})",
+            m.name(),
+            (g - w).abs() / scale
+        );
+    }
+}
+
+fn check(spec: BatchSpec, cases: &[Case]) {
+    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+        let batch = Batch::new(BatchSpec {
+            isa: Some(isa),
+            ..spec
+        })
+        .expect("valid spec");
+        let got = batch.run(cases);
+        for (i, (g, c)) in got.iter().zip(cases).enumerate() {
+            let want = scalar(&spec, c, batch.weighting());
+            match (g, want) {
+                (Ok(g), Some(w)) => {
+                    assert_close(g, &w, 1e-12, &format!("{} case {i} {c:?}", isa.name()))
+                }
+                (Err(_), None) => {}
+                (g, w) => panic!("case {i}: batch {g:?}, scalar {w:?}"),
+            }
+        }
+    }
+}
+
+fn car_strategy() -> impl Strategy<Value = QuarterCar> {
+    (
+        prop::sample::select(vec!["car", "bus", "car-nl", "bus-nl"]),
+        0.5f64..2.0,
+        0.5f64..2.0,
+        0.5f64..2.0,
+        0.0f64..2.0,
+    )
+        .prop_map(|(name, m, k, c, nl)| {
+            let p = preset(name).expect("preset").car;
+            QuarterCar {
+                ms: p.ms * m,
+                k1: p.k1 * k,
+                c1: p.c1 * c,
+                k2: p.k2 * nl,
+                k3: p.k3 * nl,
+                c2: p.c2 * nl,
+                kt2: p.kt2 * nl,
+                ct: if nl > 1.5 { 50.0 * nl } else { 0.0 },
+                ..p
+            }
+        })
+}
+
+fn road_strategy() -> impl Strategy<Value = BuiltRoad> {
+    prop_oneof![
+        (0.001f64..0.2, 1.0f64..80.0)
+            .prop_map(|(amplitude, omega)| BuiltRoad::Sine(Sine { amplitude, omega })),
+        // Step times on and off the step grid.
+        (0.001f64..0.2, 0.0f64..1.5, any::<bool>()).prop_map(|(height, t, on_grid)| {
+            let time = if on_grid {
+                (t / 0.005).round() * 0.005
+            } else {
+                t
+            };
+            BuiltRoad::Step(Step { height, time })
+        }),
+    ]
+}
+
+fn spec_strategy() -> impl Strategy<Value = BatchSpec> {
+    (
+        0usize..3,
+        prop::sample::select(vec![0.002, 0.005]),
+        0.3f64..1.5,
+    )
+        .prop_map(|(kind, step, duration)| {
+            let (kind, form) = match kind {
+                0 => (ModelKind::Linear, PolynomialForm::Literal),
+                1 => (ModelKind::Nonlinear, PolynomialForm::Literal),
+                _ => (ModelKind::Nonlinear, PolynomialForm::SignPreserving),
+            };
+            BatchSpec {
+                kind,
+                form,
+                step,
+                duration,
+                ..BatchSpec::default()
+            }
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn batch_rk4_equals_scalar_rk4(
+        spec in spec_strategy(),
+        cases in prop::collection::vec((car_strategy(), road_strategy()), 1..40),
+    ) {
+        let cases: Vec<Case> = cases.into_iter().map(|(car, road)| Case { car, road }).collect();
+        check(spec, &cases);
+    }
+
+    #[test]
+    fn batch_exact_equals_scalar_exact(
+        spec in spec_strategy(),
+        cases in prop::collection::vec((car_strategy(), road_strategy()), 1..40),
+    ) {
+        let spec = BatchSpec { kind: ModelKind::Linear, method: BatchMethod::Exact, ..spec };
+        let cases: Vec<Case> = cases.into_iter().map(|(car, road)| Case { car, road }).collect();
+        check(spec, &cases);
+    }
+}
+
+#[test]
+fn study_cases_and_a_diverging_case() {
+    let car = preset("bus-nl").expect("preset").car;
+    let mut cases = vec![
+        Case {
+            car,
+            road: BuiltRoad::Step(Step {
+                height: 0.15,
+                time: 1.0,
+            }),
+        },
+        Case {
+            car,
+            road: BuiltRoad::Sine(Sine {
+                amplitude: 0.15,
+                omega: 30.0,
+            }),
+        },
+    ];
+    // A spring softening so fast the sprung mass runs away: the scalar solver reports
+    // divergence, and so must the batch.
+    cases.push(Case {
+        car: QuarterCar { k3: -1e12, ..car },
+        road: BuiltRoad::Step(Step {
+            height: 0.15,
+            time: 0.5,
+        }),
+    });
+    for form in [PolynomialForm::Literal, PolynomialForm::SignPreserving] {
+        let spec = BatchSpec {
+            kind: ModelKind::Nonlinear,
+            form,
+            duration: 5.0,
+            ..BatchSpec::default()
+        };
+        check(spec, &cases);
+        let r = Batch::new(spec).expect("spec").run(&cases);
+        assert!(r[0].is_ok() && r[1].is_ok());
+        assert!(r[2].is_err(), "{:?}", r[2]);
+    }
+}
+
+#[test]
+fn invalid_specs_are_rejected_by_field() {
+    let bad = [
+        BatchSpec {
+            step: 0.0,
+            ..BatchSpec::default()
+        },
+        BatchSpec {
+            duration: f64::NAN,
+            ..BatchSpec::default()
+        },
+        BatchSpec {
+            kind: ModelKind::Nonlinear,
+            method: BatchMethod::Exact,
+            ..BatchSpec::default()
+        },
+    ];
+    for (spec, field) in bad.iter().zip(["step", "duration", "method"]) {
+        match Batch::new(*spec) {
+            Err(qcar::Error::Invalid { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("{spec:?}: {other:?}"),
+        }
+    }
+}
