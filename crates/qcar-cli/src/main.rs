@@ -18,7 +18,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Simulate one quarter car over one road and summarise every signal.
-    Run(commands::run::Args),
+    Run(Box<commands::run::Args>),
     /// List the built-in vehicles with their parameters and units.
     Presets(commands::presets::Args),
 }
@@ -38,7 +38,7 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Run(a) => commands::run::main(a),
+        Command::Run(a) => commands::run::main(*a),
         Command::Presets(a) => commands::presets::main(a),
     };
     match result {

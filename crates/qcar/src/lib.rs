@@ -37,6 +37,7 @@
 pub mod error;
 pub mod io;
 pub mod linear;
+pub mod metrics;
 pub mod model;
 pub mod problem;
 pub mod response;
