@@ -4,6 +4,8 @@ use super::{parse_assignment, parse_road, read_input, writing};
 use crate::table::{num, Table};
 use anyhow::Context;
 use clap::ValueEnum;
+use qcar::metrics::iso2631::Weighting;
+use qcar::metrics::{analyse, MetricsOptions, RideMetrics, WeightingMethod};
 use qcar::model::{ModelKind, PolynomialForm};
 use qcar::scenario::{MethodKind, Scenario};
 use qcar::{io, Response};
@@ -69,6 +71,14 @@ pub struct Args {
     #[arg(long, value_name = "S")]
     output_step: Option<f64>,
 
+    /// ISO 2631-1 weighting of the sprung acceleration for the comfort figures.
+    #[arg(long, value_enum, default_value = "wk")]
+    weighting: WeightingArg,
+    /// How the acceleration is weighted: exact (FFT, right up to Nyquist) or digital
+    /// (bilinear filter, accurate to a twentieth of the sample rate).
+    #[arg(long, value_enum, default_value = "exact")]
+    weighting_method: MethodArg,
+
     /// Write every signal at every output time to this CSV file.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
@@ -90,6 +100,18 @@ enum Model {
 enum Form {
     Literal,
     SignPreserving,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum WeightingArg {
+    Wk,
+    Wd,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum MethodArg {
+    Exact,
+    Digital,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -159,15 +181,38 @@ pub fn main(args: Args) -> anyhow::Result<()> {
     let scenario = args.scenario()?;
     let sim = scenario.to_simulation()?;
     let response = sim.run()?;
+    let mut opts = MetricsOptions::default();
+    opts.comfort.weighting = match args.weighting {
+        WeightingArg::Wk => Weighting::Wk,
+        WeightingArg::Wd => Weighting::Wd,
+    };
+    opts.comfort.method = match args.weighting_method {
+        MethodArg::Exact => WeightingMethod::Exact,
+        MethodArg::Digital => WeightingMethod::Digital,
+    };
+    let metrics = analyse(&response, &opts).map_err(|e| match e {
+        qcar::Error::Invalid {
+            field,
+            value,
+            allowed,
+        } if field == "sample_rate_hz" => qcar::Error::Invalid {
+            field: "--output-step (digital weighting)".into(),
+            value: format!("{} s ({value} Hz)", response.sample_interval()),
+            allowed,
+        },
+        e => e,
+    })?;
     if let Some(p) = &args.csv {
         io::write_atomic(p, |w| io::write_csv(&response, w)).with_context(writing(p))?;
     }
     if let Some(p) = &args.json {
-        let v = io::summary_json(&response, scenario.name.as_deref());
+        let mut v = io::summary_json(&response, scenario.name.as_deref());
+        v["metrics"] = serde_json::to_value(&metrics)?;
         io::write_text(p, &serde_json::to_string_pretty(&v)?).with_context(writing(p))?;
     }
     if !args.quiet {
         print!("{}", render(&scenario, &response));
+        print!("{}", render_metrics(&metrics));
         for (p, what) in [(&args.csv, "time series"), (&args.json, "summary")] {
             if let Some(p) = p {
                 println!("wrote {what}: {}", p.display());
@@ -221,4 +266,108 @@ pub fn render(scenario: &Scenario, r: &Response) -> String {
     }
     out.push_str(&t.render());
     out
+}
+
+/// The comfort, road-holding and travel sections printed after the signal table.
+pub fn render_metrics(m: &RideMetrics) -> String {
+    let c = &m.comfort;
+    let h = &m.road_holding;
+    let tr = &m.travel;
+    let mut t = Table::new(["metric", "value", "unit", "note"]);
+    let reactions: Vec<&str> = c.reactions.iter().map(|r| r.describe()).collect();
+    t.row([
+        "a_w (weighted r.m.s.)",
+        &num(c.a_w),
+        "m/s^2",
+        &reactions.join(" / "),
+    ]);
+    t.row(["crest factor", &num(c.crest_factor), "-", ""]);
+    t.row(["VDV", &num(c.vdv), "m/s^1.75", ""]);
+    let at = format!("at t = {:.3} s", c.mtvv_time);
+    t.row([
+        format!("MTVV ({} s)", c.running_window),
+        num(c.mtvv),
+        "m/s^2".into(),
+        at,
+    ]);
+    let k = &c.check;
+    let mut why = Vec::new();
+    if k.crest_factor_exceeds_9 {
+        why.push("crest factor > 9");
+    }
+    if k.mtvv_ratio_exceeds_1_5 {
+        why.push("MTVV/a_w > 1.5");
+    }
+    if k.vdv_ratio_exceeds_1_75 {
+        why.push("VDV/(a_w T^1/4) > 1.75");
+    }
+    let (verdict, note) = if why.is_empty() {
+        ("enough", "every criterion met".to_string())
+    } else {
+        (
+            "not enough",
+            format!("{}: see MTVV and VDV", why.join(", ")),
+        )
+    };
+    t.row(["basic r.m.s. method", verdict, "", &note]);
+    t.row(["static wheel load", &num(h.static_load), "N", ""]);
+    let ratio = format!("{} of static", num(h.dynamic_load_coefficient));
+    t.row([
+        "dynamic tyre load r.m.s.",
+        &num(h.dynamic_load_rms),
+        "N",
+        &ratio,
+    ]);
+    let ratio = format!(
+        "{} of static, t = {:.3} s",
+        num(h.dynamic_load_peak_ratio),
+        h.dynamic_load_peak_time
+    );
+    t.row([
+        "dynamic tyre load peak",
+        &num(h.dynamic_load_peak),
+        "N",
+        &ratio,
+    ]);
+    t.row(["least total tyre load", &num(h.min_total_load), "N", ""]);
+    let lift = if h.lift_off.is_empty() {
+        "none".to_string()
+    } else {
+        let first: Vec<String> = h
+            .lift_off
+            .iter()
+            .take(3)
+            .map(|i| format!("{:.3}-{:.3} s", i.start, i.end))
+            .collect();
+        let more = if h.lift_off.len() > 3 { ", ..." } else { "" };
+        format!(
+            "{} interval(s): {}{more}",
+            h.lift_off.len(),
+            first.join(", ")
+        )
+    };
+    t.row(["wheel lift-off", &num(h.lift_off_time), "s", &lift]);
+    let at = format!("at t = {:.3} s", tr.peak_time);
+    t.row(["suspension travel peak", &num(tr.peak), "m", &at]);
+    t.row(["suspension travel r.m.s.", &num(tr.rms), "m", ""]);
+    t.row(["largest extension", &num(tr.max_extension), "m", ""]);
+    t.row(["largest compression", &num(tr.max_compression), "m", ""]);
+    if let Some(x) = &tr.transient {
+        let after = format!("after the input ends at {:.3} s", x.input_end);
+        match x.settling_time {
+            Some(ts) => t.row(["body settling time (2 %)", &num(ts), "s", &after]),
+            None => t.row(["body settling time (2 %)", "not settled", "", &after]),
+        }
+        let pct = format!("{} % of the input", num(x.overshoot_percent));
+        t.row(["body overshoot", &num(x.overshoot), "m", &pct]);
+    }
+    format!(
+        "\nride ({} weighting, {} method)\n{}",
+        c.weighting.name(),
+        match c.method {
+            WeightingMethod::Exact => "exact",
+            WeightingMethod::Digital => "digital",
+        },
+        t.render()
+    )
 }

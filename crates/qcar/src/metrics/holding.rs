@@ -1,0 +1,123 @@
+//! Road holding: how much the tyre's load varies, and whether the wheel leaves the road.
+//!
+//! The tyre force `Ft` of a response is measured from the static load and is positive
+//! when the wheel load falls, so the total load on the road is `static - Ft`, with the
+//! static wheel load `(Ms + Mus) g`. The dynamic load coefficient is `rms(Ft) / static`.
+//! The wheel lifts off where the total load would have to be negative (the tyre pulling
+//! the wheel down), or is exactly zero under a unilateral tyre that has let go.
+
+use crate::response::{Response, Signal};
+use serde::Serialize;
+
+/// An interval of time, s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Interval {
+    /// Start, s.
+    pub start: f64,
+    /// End, s.
+    pub end: f64,
+}
+
+impl Interval {
+    /// Length, s.
+    pub fn duration(&self) -> f64 {
+        self.end - self.start
+    }
+}
+
+/// Road-holding figures of one response.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RoadHolding {
+    /// Static wheel load (Ms + Mus) g, N.
+    pub static_load: f64,
+    /// r.m.s. of the dynamic tyre force Ft (its variation about the static load), N.
+    pub dynamic_load_rms: f64,
+    /// Dynamic load coefficient rms(Ft) / static load (dimensionless).
+    pub dynamic_load_coefficient: f64,
+    /// Largest |Ft|, N.
+    pub dynamic_load_peak: f64,
+    /// Largest |Ft| / static load (dimensionless).
+    pub dynamic_load_peak_ratio: f64,
+    /// Time of the largest |Ft|, s.
+    pub dynamic_load_peak_time: f64,
+    /// Smallest total tyre load, static - Ft, N (negative: the tyre would have to pull).
+    pub min_total_load: f64,
+    /// Intervals where the wheel is off the road (total load <= 0), s, with ends found by
+    /// linear interpolation between output samples.
+    pub lift_off: Vec<Interval>,
+    /// Total time off the road, s.
+    pub lift_off_time: f64,
+}
+
+/// Road-holding figures of response `r`.
+pub fn road_holding(r: &Response) -> RoadHolding {
+    let fz = r.model.car.static_wheel_load();
+    let ft = r.get(Signal::TyreForce);
+    let s = r.summary(Signal::TyreForce);
+    let total: Vec<f64> = ft.iter().map(|f| fz - f).collect();
+    let lift_off = intervals_at_or_below_zero(&r.time, &total);
+    RoadHolding {
+        static_load: fz,
+        dynamic_load_rms: s.rms,
+        dynamic_load_coefficient: s.rms / fz,
+        dynamic_load_peak: s.peak,
+        dynamic_load_peak_ratio: s.peak / fz,
+        dynamic_load_peak_time: s.peak_time,
+        min_total_load: total.iter().copied().fold(f64::INFINITY, f64::min),
+        lift_off_time: lift_off.iter().map(Interval::duration).sum(),
+        lift_off,
+    }
+}
+
+/// The intervals where `y(t) <= 0`, merged over consecutive samples; each end is placed
+/// where the straight line between the samples either side crosses zero.
+pub fn intervals_at_or_below_zero(t: &[f64], y: &[f64]) -> Vec<Interval> {
+    let mut out = Vec::new();
+    let mut start: Option<f64> = None;
+    let cross = |i: usize| {
+        // Zero of the chord between samples i-1 (one side) and i (the other side).
+        let (t0, t1, y0, y1) = (t[i - 1], t[i], y[i - 1], y[i]);
+        if y1 == y0 {
+            t1
+        } else {
+            t0 + (t1 - t0) * y0 / (y0 - y1)
+        }
+    };
+    for (i, &yi) in y.iter().enumerate().take(t.len()) {
+        let off = yi <= 0.0;
+        match (start, off) {
+            (None, true) => start = Some(if i == 0 { t[0] } else { cross(i) }),
+            (Some(s), false) => {
+                out.push(Interval {
+                    start: s,
+                    end: cross(i),
+                });
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let (Some(s), Some(&e)) = (start, t.last()) {
+        out.push(Interval { start: s, end: e });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn intervals_are_merged_and_interpolated() {
+        let t: Vec<f64> = (0..10).map(f64::from).collect();
+        let y = [1.0, -1.0, -2.0, 1.0, 1.0, 0.0, 2.0, 2.0, -1.0, -1.0];
+        let iv = intervals_at_or_below_zero(&t, &y);
+        assert_eq!(iv.len(), 3);
+        assert!((iv[0].start - 0.5).abs() < 1e-15 && (iv[0].end - (2.0 + 2.0 / 3.0)).abs() < 1e-15);
+        // A single sample touching zero: from its own time to the next crossing.
+        assert_eq!(iv[1].start, 5.0);
+        assert_eq!(iv[1].end, 5.0);
+        // Still off at the end of the record.
+        assert!((iv[2].start - (7.0 + 2.0 / 3.0)).abs() < 1e-15 && iv[2].end == 9.0);
+    }
+}
