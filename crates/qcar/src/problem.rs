@@ -60,12 +60,40 @@ impl<'r, F: ForceLaw, R: Road> QuarterCarProblem<'r, F, R> {
         }
     }
 
+    /// Road elevation and rate at `t`; the rate is evaluated only when the force law
+    /// uses it (decided at compile time, see [`ForceLaw::USES_ROAD_RATE`]).
+    #[inline(always)]
+    pub fn road_at(&self, t: f64) -> RoadInput {
+        if F::USES_ROAD_RATE {
+            let (elevation, rate) = self.road.sample(t);
+            RoadInput { elevation, rate }
+        } else {
+            RoadInput {
+                elevation: self.road.elevation(t),
+                rate: 0.0,
+            }
+        }
+    }
+
     /// Road, forces and accelerations at time `t` in state `y`.
     #[inline(always)]
     pub fn point(&self, t: f64, y: &State) -> Point {
-        let [x1, v1, x2, v2] = *y;
         let road = self.road.elevation(t);
         let road_rate = self.road.rate(t);
+        self.point_with(
+            &RoadInput {
+                elevation: road,
+                rate: road_rate,
+            },
+            y,
+        )
+    }
+
+    /// Forces and accelerations in state `y` over road input `u`.
+    #[inline(always)]
+    pub fn point_with(&self, u: &RoadInput, y: &State) -> Point {
+        let [x1, v1, x2, v2] = *y;
+        let (road, road_rate) = (u.elevation, u.rate);
         let fs = self.forces.suspension(x1 - x2, v1 - v2);
         let ft = self.forces.tyre(x2 - road, v2 - road_rate);
         Point {
@@ -79,10 +107,26 @@ impl<'r, F: ForceLaw, R: Road> QuarterCarProblem<'r, F, R> {
     }
 }
 
+/// The road under the tyre at one instant: the problem's input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoadInput {
+    /// Elevation r, m.
+    pub elevation: f64,
+    /// Rate r', m/s (0 when the force law does not use it).
+    pub rate: f64,
+}
+
 impl<F: ForceLaw, R: Road> OdeProblem<4> for QuarterCarProblem<'_, F, R> {
+    type Input = RoadInput;
+
     #[inline(always)]
-    fn rhs(&self, t: f64, y: &State) -> State {
-        let p = self.point(t, y);
+    fn input(&self, t: f64) -> RoadInput {
+        self.road_at(t)
+    }
+
+    #[inline(always)]
+    fn rhs_with(&self, _t: f64, u: &RoadInput, y: &State) -> State {
+        let p = self.point_with(u, y);
         [y[1], p.a1, y[3], p.a2]
     }
 

@@ -8,6 +8,10 @@ use std::marker::PhantomData;
 /// Implementations are small `Copy` values; the equations of motion are generic over
 /// them, so each law is compiled into its own loop with no dispatch per call.
 pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug {
+    /// Whether [`ForceLaw::tyre`] uses the rate of tyre deflection, and so needs the
+    /// road's rate. Known at compile time, so problems skip evaluating it otherwise.
+    const USES_ROAD_RATE: bool;
+
     /// Suspension force `Fk(d) + Fc(w)` for deflection `d = x1 - x2` (m) and relative
     /// velocity `w = v1 - v2` (m/s), N, positive when it pulls the masses together.
     fn suspension(&self, d: f64, w: f64) -> f64;
@@ -16,35 +20,79 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug {
     fn tyre(&self, e: f64, e_rate: f64) -> f64;
 }
 
+/// Tyre damping, as a type: [`Undamped`] (the study's tyre) or [`Damped`].
+///
+/// A type rather than a value so that an undamped tyre compiles to code that never asks
+/// the road for its rate.
+pub trait TyreDamping: Copy + Send + Sync + std::fmt::Debug {
+    /// Whether the force depends on the deflection rate.
+    const PRESENT: bool;
+    /// From the damping coefficient ct, N s/m.
+    fn new(ct: f64) -> Self;
+    /// Damping force for deflection rate `e_rate`, N.
+    fn force(&self, e_rate: f64) -> f64;
+}
+
+/// No tyre damping.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Undamped;
+
+/// Viscous tyre damping `ct e'`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Damped(pub f64);
+
+impl TyreDamping for Undamped {
+    const PRESENT: bool = false;
+    fn new(_ct: f64) -> Self {
+        Undamped
+    }
+    #[inline(always)]
+    fn force(&self, _e_rate: f64) -> f64 {
+        0.0
+    }
+}
+
+impl TyreDamping for Damped {
+    const PRESENT: bool = true;
+    fn new(ct: f64) -> Self {
+        Damped(ct)
+    }
+    #[inline(always)]
+    fn force(&self, e_rate: f64) -> f64 {
+        self.0 * e_rate
+    }
+}
+
 /// The linear laws `k1 d + c1 w` and `kt1 e + ct e'`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LinearForces {
+pub struct LinearForces<D: TyreDamping = Undamped> {
     k1: f64,
     c1: f64,
     kt1: f64,
-    ct: f64,
+    damping: D,
 }
 
-impl LinearForces {
+impl<D: TyreDamping> LinearForces<D> {
     /// The linear part of `car`.
     pub fn new(car: &QuarterCar) -> Self {
         Self {
             k1: car.k1,
             c1: car.c1,
             kt1: car.kt1,
-            ct: car.ct,
+            damping: D::new(car.ct),
         }
     }
 }
 
-impl ForceLaw for LinearForces {
+impl<D: TyreDamping> ForceLaw for LinearForces<D> {
+    const USES_ROAD_RATE: bool = D::PRESENT;
     #[inline(always)]
     fn suspension(&self, d: f64, w: f64) -> f64 {
         self.k1 * d + self.c1 * w
     }
     #[inline(always)]
     fn tyre(&self, e: f64, e_rate: f64) -> f64 {
-        self.kt1 * e + self.ct * e_rate
+        self.kt1 * e + self.damping.force(e_rate)
     }
 }
 
@@ -83,22 +131,22 @@ impl EvenPower for SignPreserving {
 /// literal polynomial; with `s(x) = |x|` each even power becomes sign-preserving
 /// (`k2 d|d|`, `k4 d^3|d|`) while odd powers are unchanged (`d |d|^2 = d^3`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PolynomialForces<E: EvenPower> {
+pub struct PolynomialForces<E: EvenPower, D: TyreDamping = Undamped> {
     k: [f64; 4],
     c: [f64; 3],
     kt: [f64; 2],
-    ct: f64,
+    damping: D,
     form: PhantomData<E>,
 }
 
-impl<E: EvenPower> PolynomialForces<E> {
+impl<E: EvenPower, D: TyreDamping> PolynomialForces<E, D> {
     /// The full polynomial laws of `car`.
     pub fn new(car: &QuarterCar) -> Self {
         Self {
             k: [car.k1, car.k2, car.k3, car.k4],
             c: [car.c1, car.c2, car.c3],
             kt: [car.kt1, car.kt2],
-            ct: car.ct,
+            damping: D::new(car.ct),
             form: PhantomData,
         }
     }
@@ -120,13 +168,14 @@ impl<E: EvenPower> PolynomialForces<E> {
     }
 }
 
-impl<E: EvenPower> ForceLaw for PolynomialForces<E> {
+impl<E: EvenPower, D: TyreDamping> ForceLaw for PolynomialForces<E, D> {
+    const USES_ROAD_RATE: bool = D::PRESENT;
     #[inline(always)]
     fn suspension(&self, d: f64, w: f64) -> f64 {
         self.spring(d) + self.damper(w)
     }
     #[inline(always)]
     fn tyre(&self, e: f64, e_rate: f64) -> f64 {
-        e * (self.kt[0] + E::s(e) * self.kt[1]) + self.ct * e_rate
+        e * (self.kt[0] + E::s(e) * self.kt[1]) + self.damping.force(e_rate)
     }
 }

@@ -17,7 +17,10 @@
 mod forces;
 mod presets;
 
-pub use forces::{ForceLaw, LinearForces, Literal, PolynomialForces, SignPreserving};
+pub use forces::{
+    Damped, EvenPower, ForceLaw, LinearForces, Literal, PolynomialForces, SignPreserving,
+    TyreDamping, Undamped,
+};
 pub use presets::{preset, Preset, PRESETS};
 
 use crate::error::{invalid, Error};
@@ -246,15 +249,22 @@ impl Model {
     /// Calls `v` with this model's force law as a concrete type, so that code generic over
     /// [`ForceLaw`] is monomorphised once per law rather than branching on each call.
     pub fn with_forces<V: ForcesVisitor>(&self, v: V) -> V::Output {
-        let c = &self.car;
-        match (self.kind, self.form) {
-            (ModelKind::Linear, _) => v.visit(LinearForces::new(c)),
-            (ModelKind::Nonlinear, PolynomialForm::Literal) => {
-                v.visit(PolynomialForces::<Literal>::new(c))
+        fn damping<D: TyreDamping, V: ForcesVisitor>(m: &Model, v: V) -> V::Output {
+            let c = &m.car;
+            match (m.kind, m.form) {
+                (ModelKind::Linear, _) => v.visit(LinearForces::<D>::new(c)),
+                (ModelKind::Nonlinear, PolynomialForm::Literal) => {
+                    v.visit(PolynomialForces::<Literal, D>::new(c))
+                }
+                (ModelKind::Nonlinear, PolynomialForm::SignPreserving) => {
+                    v.visit(PolynomialForces::<SignPreserving, D>::new(c))
+                }
             }
-            (ModelKind::Nonlinear, PolynomialForm::SignPreserving) => {
-                v.visit(PolynomialForces::<SignPreserving>::new(c))
-            }
+        }
+        if self.car.ct == 0.0 {
+            damping::<Undamped, V>(self, v)
+        } else {
+            damping::<Damped, V>(self, v)
         }
     }
 }

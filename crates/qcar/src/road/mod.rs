@@ -24,6 +24,11 @@ pub trait Road: Send + Sync + std::fmt::Debug {
     fn elevation(&self, t: f64) -> f64;
     /// Rate of elevation r'(t), m/s.
     fn rate(&self, t: f64) -> f64;
+    /// Elevation and rate together; override where both share work (a sine's sin_cos).
+    #[inline(always)]
+    fn sample(&self, t: f64) -> (f64, f64) {
+        (self.elevation(t), self.rate(t))
+    }
     /// Times in `(t0, t1)` where r or r' jumps, ascending.
     fn discontinuities(&self, _t0: f64, _t1: f64) -> Vec<f64> {
         Vec::new()

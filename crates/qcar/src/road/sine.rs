@@ -116,4 +116,9 @@ impl Road for Sine {
     fn rate(&self, t: f64) -> f64 {
         self.amplitude * self.omega * (self.omega * t).cos()
     }
+    #[inline(always)]
+    fn sample(&self, t: f64) -> (f64, f64) {
+        let (s, c) = (self.omega * t).sin_cos();
+        (self.amplitude * s, self.amplitude * self.omega * c)
+    }
 }

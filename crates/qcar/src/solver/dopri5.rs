@@ -225,13 +225,15 @@ impl Dopri5 {
                     ys[i] = y[i]
                         + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
                 }
-                let k6 = p.rhs(st(1.0), &ys);
+                let t1 = st(1.0);
+                let u1 = p.input(t1);
+                let k6 = p.rhs_with(t1, &u1, &ys);
                 let mut y_new = [0.0; N];
                 for i in 0..N {
                     y_new[i] = y[i]
                         + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
                 }
-                let k7 = p.rhs(st(1.0), &y_new);
+                let k7 = p.rhs_with(t1, &u1, &y_new);
                 stats.rhs_evals += 6;
                 let mut e = [0.0; N];
                 for i in 0..N {

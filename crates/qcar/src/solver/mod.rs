@@ -17,16 +17,33 @@ mod rk4;
 pub use dopri5::Dopri5;
 pub use rk4::Rk4;
 
-/// An initial-value problem `y' = f(t, y)` over a state of `N` components.
+/// An initial-value problem `y' = f(t, u(t), y)` over a state of `N` components, driven
+/// by an input `u(t)` (for a vehicle, the road under the tyre).
+///
+/// The input is split from the right-hand side so that a solver evaluates it once per
+/// distinct stage time and reuses it across stages and steps: evaluating a road can cost
+/// more than the rest of the right-hand side. Problems with no input use `()`.
 pub trait OdeProblem<const N: usize> {
-    /// The right-hand side `f(t, y)`.
-    ///
-    /// Where `f` jumps in `t`, it must be right-continuous: at a discontinuity `t_d`, the
-    /// value after the jump. Solvers evaluate just before `t_d` to get the left limit.
-    fn rhs(&self, t: f64, y: &[f64; N]) -> [f64; N];
+    /// The input at one instant.
+    type Input: Copy;
 
-    /// The times in the open interval `(t0, t1)` where `f` is discontinuous in `t`,
-    /// ascending. Solvers stop exactly on each of them.
+    /// The input `u(t)`.
+    ///
+    /// Where `u` jumps in `t`, it must be right-continuous: at a discontinuity `t_d`, the
+    /// value after the jump. Solvers evaluate just before `t_d` to get the left limit.
+    fn input(&self, t: f64) -> Self::Input;
+
+    /// The right-hand side `f(t, u, y)`, with `u = self.input(t)`.
+    fn rhs_with(&self, t: f64, u: &Self::Input, y: &[f64; N]) -> [f64; N];
+
+    /// The right-hand side at `t`, evaluating the input there.
+    #[inline(always)]
+    fn rhs(&self, t: f64, y: &[f64; N]) -> [f64; N] {
+        self.rhs_with(t, &self.input(t), y)
+    }
+
+    /// The times in the open interval `(t0, t1)` where `u` (or `f`) is discontinuous in
+    /// `t`, ascending. Solvers stop exactly on each of them.
     fn discontinuities(&self, _t0: f64, _t1: f64) -> Vec<f64> {
         Vec::new()
     }

@@ -34,28 +34,33 @@ impl Rk4 {
         }
     }
 
-    /// One RK4 step from `t` over `h`; stage times are clamped to `t_max` (the left limit
-    /// of the segment's end).
+    /// One RK4 step from `t` to `t_end` starting with input `u0 = u(t)`; stage times are
+    /// clamped to `t_max` (the left limit of the segment's end). Returns the new state and
+    /// the input at the step's end, for reuse by the next step.
     #[inline(always)]
     fn step<const N: usize, P: OdeProblem<N>>(
         p: &P,
         t: f64,
+        t_end: f64,
         y: &[f64; N],
-        h: f64,
+        u0: &P::Input,
         t_max: f64,
-    ) -> [f64; N] {
+    ) -> ([f64; N], P::Input) {
+        let h = t_end - t;
         let th = (t + 0.5 * h).min(t_max);
-        let tf = (t + h).min(t_max);
-        let k1 = p.rhs(t, y);
-        let k2 = p.rhs(th, &axpy(y, 0.5 * h, &k1));
-        let k3 = p.rhs(th, &axpy(y, 0.5 * h, &k2));
-        let k4 = p.rhs(tf, &axpy(y, h, &k3));
+        let tf = t_end.min(t_max);
+        let uh = p.input(th);
+        let u1 = p.input(tf);
+        let k1 = p.rhs_with(t, u0, y);
+        let k2 = p.rhs_with(th, &uh, &axpy(y, 0.5 * h, &k1));
+        let k3 = p.rhs_with(th, &uh, &axpy(y, 0.5 * h, &k2));
+        let k4 = p.rhs_with(tf, &u1, &axpy(y, h, &k3));
         let mut o = *y;
         let h6 = h / 6.0;
         for i in 0..N {
             o[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
-        o
+        (o, u1)
     }
 
     /// Integrate `p` from `y0` at `grid.start()` to `grid.end()`, recording the state at
@@ -108,6 +113,8 @@ impl Rk4 {
         let mut seg = 1; // index of the current segment's right end in `bounds`
         let mut y = y0;
         let mut splits = 0;
+        let mut u = p.input(t0);
+        let mut until_output = per_output;
         sink(t0, &y);
         for k in 0..n {
             let t_a = steps.time(k);
@@ -116,26 +123,29 @@ impl Rk4 {
             // Split the step at discontinuities strictly inside it.
             while seg + 1 < bounds.len() && bounds[seg] < t_b - tol {
                 let td = bounds[seg];
-                y = Self::step(p, t, &y, td - t, td.next_down());
+                (y, _) = Self::step(p, t, td, &y, &u, td.next_down());
                 t = td;
+                u = p.input(t); // the right limit, after the jump
                 seg += 1;
                 splits += 1;
             }
-            let t_max = if seg + 1 < bounds.len() && (bounds[seg] - t_b).abs() <= tol {
+            let at_jump = seg + 1 < bounds.len() && (bounds[seg] - t_b).abs() <= tol;
+            let t_max = if at_jump { t_b.next_down() } else { t_b };
+            (y, u) = Self::step(p, t, t_b, &y, &u, t_max);
+            if at_jump {
                 seg += 1;
-                t_b.next_down()
-            } else {
-                t_b
-            };
-            y = Self::step(p, t, &y, t_b - t, t_max);
+                u = p.input(t_b);
+            }
             if !within(&y, bound) {
                 return Err(SolveError::Diverged {
                     t: t_b,
                     state: y.to_vec(),
                 });
             }
-            if (k + 1) % per_output == 0 || k + 1 == n {
+            until_output -= 1;
+            if until_output == 0 || k + 1 == n {
                 sink(t_b, &y);
+                until_output = per_output;
             }
         }
         Ok(SolverStats {
