@@ -25,6 +25,20 @@ pub enum Error {
         /// The parser's message, with line and column where known.
         message: String,
     },
+    /// The quarter car's state became non-finite or physically absurd.
+    #[error(
+        "simulation diverged at t = {t:.6} s: x1 = {:.4e} m, v1 = {:.4e} m/s, x2 = {:.4e} m, v2 = {:.4e} m/s \
+         (outside |value| <= {bound}); the model is unstable for this input, or the step is too large",
+        state[0], state[1], state[2], state[3]
+    )]
+    Diverged {
+        /// Time of the first bad state, s.
+        t: f64,
+        /// The state `[x1, v1, x2, v2]` there.
+        state: [f64; 4],
+        /// The bound that was exceeded (m or m/s).
+        bound: f64,
+    },
     /// The solver could not complete.
     #[error(transparent)]
     Solve(#[from] SolveError),

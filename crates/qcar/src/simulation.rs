@@ -5,7 +5,7 @@ use crate::model::{ForceLaw, ForcesVisitor, Model};
 use crate::problem::{QuarterCarProblem, State};
 use crate::response::{Response, Signal};
 use crate::road::{BuiltRoad, Road, RoadVisitor};
-use crate::solver::{Dopri5, OutputGrid, Rk4, Trajectory};
+use crate::solver::{Dopri5, OutputGrid, Rk4, SolveError, Trajectory};
 
 /// A solver choice with its options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,9 +83,17 @@ impl Simulation {
     ) -> Result<Trajectory<4>, Error> {
         let grid = self.grid();
         let y0: State = [0.0; 4];
-        Ok(match self.method {
-            Method::Rk4(m) => m.solve(problem, y0, &grid)?,
-            Method::Dopri5(m) => m.solve(problem, y0, &grid)?,
+        let result = match self.method {
+            Method::Rk4(m) => m.solve(problem, y0, &grid),
+            Method::Dopri5(m) => m.solve(problem, y0, &grid),
+        };
+        result.map_err(|e| match e {
+            SolveError::Diverged { t, state } if state.len() == 4 => Error::Diverged {
+                t,
+                state: [state[0], state[1], state[2], state[3]],
+                bound: crate::problem::ABSURD_STATE,
+            },
+            other => Error::Solve(other),
         })
     }
 }

@@ -24,7 +24,7 @@ Flags override the scenario file. Road parameters go after the road type:
 
 /// Arguments of `qcar run`.
 #[derive(Debug, clap::Args)]
-#[command(after_help = EXAMPLES)]
+#[command(after_help = EXAMPLES, allow_negative_numbers = true)]
 pub struct Args {
     /// Scenario file (TOML); flags given too override it.
     #[arg(long, short, value_name = "FILE")]

@@ -179,3 +179,87 @@ impl<E: EvenPower, D: TyreDamping> ForceLaw for PolynomialForces<E, D> {
         e * (self.kt[0] + E::s(e) * self.kt[1]) + self.damping.force(e_rate)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::preset;
+
+    fn laws() -> (
+        PolynomialForces<Literal>,
+        PolynomialForces<SignPreserving>,
+        QuarterCar,
+    ) {
+        let c = preset("car-nl").unwrap().car;
+        (PolynomialForces::new(&c), PolynomialForces::new(&c), c)
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()))
+    }
+
+    #[test]
+    fn literal_form_is_the_written_polynomial() {
+        let (lit, _, c) = laws();
+        for d in [-0.13, -0.02, 0.0, 0.04, 0.11] {
+            let want = c.k1 * d + c.k2 * d.powi(2) + c.k3 * d.powi(3) + c.k4 * d.powi(4);
+            assert!(close(lit.spring(d), want), "d = {d}");
+        }
+        for w in [-1.3, -0.2, 0.0, 0.5, 2.0] {
+            let want = c.c1 * w + c.c2 * w.powi(2) + c.c3 * w.powi(3);
+            assert!(close(lit.damper(w), want), "w = {w}");
+        }
+        for e in [-0.05, 0.0, 0.03] {
+            let want = c.kt1 * e + c.kt2 * e.powi(2);
+            assert!(close(lit.tyre(e, 0.7), want), "e = {e}");
+        }
+    }
+
+    #[test]
+    fn forms_agree_in_extension_and_differ_by_twice_the_even_terms_in_compression() {
+        let (lit, sym, c) = laws();
+        for x in [0.01, 0.07, 0.2] {
+            // Positive argument: |x| = x, the two forms are the same polynomial.
+            assert!(close(lit.spring(x), sym.spring(x)));
+            assert!(close(lit.damper(x * 10.0), sym.damper(x * 10.0)));
+            assert!(close(lit.tyre(x, 0.0), sym.tyre(x, 0.0)));
+            // Negative argument: the literal even terms keep their sign, the
+            // sign-preserving ones flip, so they differ by exactly twice the even terms.
+            let d = -x;
+            let even_k = c.k2 * d * d + c.k4 * d.powi(4);
+            assert!(
+                close(lit.spring(d) - sym.spring(d), 2.0 * even_k),
+                "d = {d}"
+            );
+            let w = -10.0 * x;
+            assert!(
+                close(lit.damper(w) - sym.damper(w), 2.0 * c.c2 * w * w),
+                "w = {w}"
+            );
+            assert!(
+                close(lit.tyre(d, 0.0) - sym.tyre(d, 0.0), 2.0 * c.kt2 * d * d),
+                "e = {d}"
+            );
+            // Sign-preserving laws are odd: symmetric elements.
+            assert!(close(sym.spring(d), -sym.spring(x)));
+            assert!(close(sym.damper(w), -sym.damper(-w)));
+        }
+        // The study's presets: k2 < 0 makes the literal spring firmer in bump (d < 0).
+        assert!(lit.spring(-0.1).abs() > lit.spring(0.1).abs());
+        // c2 > 0 makes the literal damper firmer in rebound (w > 0).
+        assert!(lit.damper(1.0).abs() > lit.damper(-1.0).abs());
+    }
+
+    #[test]
+    fn linear_law_ignores_higher_terms_and_damps_the_tyre_only_when_asked() {
+        let mut c = preset("car-nl").unwrap().car;
+        let undamped = LinearForces::<Undamped>::new(&c);
+        assert_eq!(undamped.suspension(0.1, 0.5), c.k1 * 0.1 + c.c1 * 0.5);
+        assert_eq!(undamped.tyre(0.01, 3.0), c.kt1 * 0.01);
+        c.ct = 200.0;
+        let damped = LinearForces::<Damped>::new(&c);
+        assert_eq!(damped.tyre(0.01, 3.0), c.kt1 * 0.01 + 200.0 * 3.0);
+        const { assert!(!LinearForces::<Undamped>::USES_ROAD_RATE) };
+        const { assert!(PolynomialForces::<Literal, Damped>::USES_ROAD_RATE) };
+    }
+}

@@ -50,13 +50,16 @@ const BUS: QuarterCar = QuarterCar {
 /// the linear term's force at a reference amplitude (deflection 0.1 m, relative velocity
 /// 1 m/s, tyre deflection 0.1 m). Not the study's values: the study does not publish them.
 const fn nonlinear(c: QuarterCar) -> QuarterCar {
+    // Reference amplitudes d0 = 0.1 m, w0 = 1 m/s, e0 = 0.1 m; each factor below is the
+    // stated fraction divided by the power of the amplitude, written so the products are
+    // exact in floating point (0.5 / 0.1^2 = 50, 0.05 / 0.1^3 = 50, 0.1 / 0.1 = 1).
     QuarterCar {
-        k2: -0.1 * c.k1 / 0.1,        // firmer in bump
-        k3: 0.5 * c.k1 / (0.1 * 0.1), // hardening
-        k4: 0.05 * c.k1 / (0.1 * 0.1 * 0.1),
-        c2: 0.2 * c.c1, // firmer in rebound
-        c3: 0.1 * c.c1,
-        kt2: -0.1 * c.kt1 / 0.1, // firmer in compression
+        k2: -c.k1,       // -0.1 k1 / d0: firmer in bump (d < 0)
+        k3: 50.0 * c.k1, // +0.5 k1 / d0^2: hardening
+        k4: 50.0 * c.k1, // +0.05 k1 / d0^3
+        c2: c.c1 / 5.0,  // +0.2 c1 / w0: firmer in rebound (w > 0)
+        c3: c.c1 / 10.0, // +0.1 c1 / w0^2
+        kt2: -c.kt1,     // -0.1 kt1 / e0: firmer in compression (e < 0)
         ..c
     }
 }
@@ -127,7 +130,7 @@ mod tests {
         ];
         let got = [c.k1, c.k2, c.k3, c.k4, c.c1, c.c2, c.c3, c.kt1, c.kt2];
         for (g, e) in got.iter().zip(expect) {
-            assert!((g - e).abs() <= 1e-9 * e.abs(), "{g} vs {e}");
+            assert_eq!(*g, e);
         }
         let b = preset("bus-nl").unwrap().car;
         let expect = [
@@ -135,7 +138,7 @@ mod tests {
         ];
         let got = [b.k1, b.k2, b.k3, b.k4, b.c1, b.c2, b.c3, b.kt1, b.kt2];
         for (g, e) in got.iter().zip(expect) {
-            assert!((g - e).abs() <= 1e-9 * e.abs(), "{g} vs {e}");
+            assert_eq!(*g, e);
         }
     }
 

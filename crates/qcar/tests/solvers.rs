@@ -1,0 +1,299 @@
+//! Every solver over every reference problem, against the exact solution; convergence
+//! order; tolerance proportionality; energy conservation.
+
+mod reference;
+
+use qcar::linear;
+use qcar::model::{preset, Model, PolynomialForm, QuarterCar};
+use qcar::problem::QuarterCarProblem;
+use qcar::road::Road;
+use qcar::scenario::Scenario;
+use qcar::simulation::{Method, Simulation};
+use qcar::solver::{Dopri5, OdeProblem, OutputGrid, Rk4};
+use reference::Reference;
+
+fn simulation(r: &Reference, method: Method, output_step: f64) -> Simulation {
+    let mut s = Scenario {
+        road: r.road.clone(),
+        duration: r.duration,
+        output_step: Some(output_step),
+        ..Scenario::default()
+    };
+    if let Method::Rk4(m) = method {
+        s.solver.step = Some(m.step);
+    }
+    let mut sim = s.to_simulation().expect("valid reference scenario");
+    sim.model = Model::linear(r.car);
+    sim.method = method;
+    sim
+}
+
+/// Largest |x - exact| over the grid for displacements (x1, x2), and the largest |exact|.
+fn displacement_error(r: &Reference, sim: &Simulation) -> (f64, f64) {
+    let traj = sim.run_states().expect("solves");
+    let mut err: f64 = 0.0;
+    let mut peak: f64 = 0.0;
+    for (t, y) in traj.t.iter().zip(&traj.y) {
+        let e = r.exact(*t);
+        for i in [0, 2] {
+            err = err.max((y[i] - e[i]).abs());
+            peak = peak.max(e[i].abs());
+        }
+    }
+    (err, peak)
+}
+
+fn tight() -> Method {
+    Method::Dopri5(Dopri5::with_tolerances(1e-12, 1e-14))
+}
+
+#[test]
+fn eigen_oracle_agrees_with_matrix_exponential() {
+    for name in ["car", "bus"] {
+        let car = preset(name).unwrap().car;
+        for i in 0..=50 {
+            let t = i as f64 * 0.1;
+            let a = reference::sine(&car, 0.15, 30.0, t);
+            let b = linear::exact_sine(&car, 0.15, 30.0, t).unwrap();
+            let c = reference::step(&car, 0.15, 1.0, t);
+            let d = linear::exact_step(&car, 0.15, 1.0, t);
+            for k in 0..4 {
+                assert!(
+                    (a[k] - b[k]).abs() <= 1e-9 * (1.0 + b[k].abs()),
+                    "{name} sine t={t}"
+                );
+                assert!(
+                    (c[k] - d[k]).abs() <= 1e-9 * (1.0 + d[k].abs()),
+                    "{name} step t={t}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn dopri5_tight_is_within_1e8_m_of_exact_on_every_reference() {
+    for r in reference::all() {
+        let (err, _) = displacement_error(&r, &simulation(&r, tight(), 0.005));
+        assert!(err <= 1e-8, "{}: max displacement error {err:e} m", r.name);
+    }
+}
+
+#[test]
+fn rk4_at_study_step_is_within_1e3_of_peak_on_every_car_reference() {
+    for r in reference::all() {
+        let m = Method::Rk4(Rk4::with_step(0.005));
+        let (err, peak) = displacement_error(&r, &simulation(&r, m, 0.005));
+        eprintln!("{}: RK4 0.005 s error {:.3e} of peak", r.name, err / peak);
+        // The bus's wheel-hop mode (24.7 Hz, w h = 0.78 at 0.005 s) is resolved less well
+        // than the car's (11.7 Hz): measured 1.5e-3 (sine) and 3.3e-3 (step) of the peak.
+        let bound = if r.car.ms > 1000.0 { 4e-3 } else { 1e-3 };
+        assert!(
+            err <= bound * peak,
+            "{}: error {err:e} m vs peak {peak} m",
+            r.name
+        );
+    }
+}
+
+#[test]
+fn rk4_converges_at_fourth_order_on_smooth_roads() {
+    for r in reference::all().into_iter().filter(Reference::smooth) {
+        let errs: Vec<f64> = [0.004, 0.002, 0.001]
+            .iter()
+            .map(|&h| {
+                displacement_error(&r, &simulation(&r, Method::Rk4(Rk4::with_step(h)), 0.004)).0
+            })
+            .collect();
+        for w in errs.windows(2) {
+            let ratio = w[0] / w[1];
+            let order = ratio.log2();
+            assert!(
+                (3.8..=4.3).contains(&order),
+                "{}: errors {errs:?}, ratio {ratio:.2}, order {order:.2}",
+                r.name
+            );
+        }
+    }
+}
+
+#[test]
+fn dopri5_error_falls_with_tolerance() {
+    for r in reference::all() {
+        let mut last = f64::INFINITY;
+        for k in [4, 6, 8, 10] {
+            let tol = 10f64.powi(-k);
+            let m = Method::Dopri5(Dopri5::with_tolerances(tol, tol * 1e-2));
+            let (err, _) = displacement_error(&r, &simulation(&r, m, 0.005));
+            assert!(
+                err < last,
+                "{}: error {err:e} at tol {tol:e} not below {last:e}",
+                r.name
+            );
+            // Error is controlled: within a few orders of the tolerance times the scale.
+            assert!(err < 1e3 * tol, "{}: error {err:e} at tol {tol:e}", r.name);
+            last = err;
+        }
+    }
+}
+
+/// A flat road, for free motion.
+#[derive(Debug)]
+struct Flat;
+
+impl Road for Flat {
+    fn elevation(&self, _t: f64) -> f64 {
+        0.0
+    }
+    fn rate(&self, _t: f64) -> f64 {
+        0.0
+    }
+}
+
+fn energy(car: &QuarterCar, y: &[f64; 4]) -> f64 {
+    let d = y[0] - y[2];
+    0.5 * car.ms * y[1] * y[1]
+        + 0.5 * car.mus * y[3] * y[3]
+        + 0.5 * car.k1 * d * d
+        + 0.5 * car.kt1 * y[2] * y[2]
+}
+
+#[test]
+fn undamped_free_motion_conserves_energy() {
+    for name in ["car", "bus"] {
+        let mut car = preset(name).unwrap().car;
+        car.c1 = 0.0;
+        let forces = qcar::model::LinearForces::<qcar::model::Undamped>::new(&car);
+        let p = QuarterCarProblem::new(car.ms, car.mus, forces, &Flat);
+        let y0 = [0.05, 0.0, -0.01, 0.3];
+        let grid = OutputGrid::new(0.0, 5.0, 0.01);
+        let traj = Dopri5::with_tolerances(1e-13, 1e-15)
+            .solve(&p, y0, &grid)
+            .unwrap();
+        let e0 = energy(&car, &y0);
+        let drift = traj
+            .y
+            .iter()
+            .map(|y| ((energy(&car, y) - e0) / e0).abs())
+            .fold(0.0, f64::max);
+        assert!(drift <= 1e-8, "{name}: relative energy drift {drift:e}");
+        // Not trivially conserved: the motion is substantial.
+        assert!(traj.y.iter().any(|y| y[0] < -0.02));
+    }
+}
+
+#[test]
+fn polynomial_with_zero_higher_terms_equals_linear() {
+    for r in reference::all() {
+        for m in [
+            Method::Rk4(Rk4::with_step(0.005)),
+            Method::Dopri5(Dopri5::default()),
+        ] {
+            let mut a = simulation(&r, m, 0.005);
+            let lin = a.run().unwrap();
+            for form in [PolynomialForm::Literal, PolynomialForm::SignPreserving] {
+                a.model = Model::nonlinear(r.car.linearised(), form);
+                let nl = a.run().unwrap();
+                for &s in qcar::Signal::ALL {
+                    for (x, y) in lin.get(s).iter().zip(nl.get(s)) {
+                        assert!((x - y).abs() <= 1e-12 * (1.0 + x.abs()), "{} {s:?}", r.name);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn dopri5_lands_on_the_step_and_counts_its_work() {
+    let r = &reference::all()[6]; // step at 1.0025 s, between output points
+    let sim = simulation(r, tight(), 0.005);
+    let traj = sim.run_states().unwrap();
+    assert_eq!(traj.t.len(), 1001);
+    assert!(traj.stats.steps > 100 && traj.stats.rhs_evals > 6 * traj.stats.steps);
+    // Just before the step the car is still at rest: no smearing of the jump backwards.
+    let i = traj.t.iter().position(|&t| t > 1.0).unwrap() - 1;
+    assert_eq!(traj.y[i], [0.0; 4]);
+}
+
+/// A scalar test problem unrelated to vehicles: y' = -y + u(t), u a unit step at t = 0.5.
+struct Relax;
+
+impl OdeProblem<1> for Relax {
+    type Input = f64;
+    fn input(&self, t: f64) -> f64 {
+        if t >= 0.5 {
+            1.0
+        } else {
+            0.0
+        }
+    }
+    fn rhs_with(&self, _t: f64, u: &f64, y: &[f64; 1]) -> [f64; 1] {
+        [-y[0] + u]
+    }
+    fn discontinuities(&self, t0: f64, t1: f64) -> Vec<f64> {
+        if t0 < 0.5 && 0.5 < t1 {
+            vec![0.5]
+        } else {
+            Vec::new()
+        }
+    }
+}
+
+#[test]
+fn solvers_are_generic_over_problems() {
+    let exact = |t: f64| {
+        if t < 0.5 {
+            1.0 * (-t as f64).exp()
+        } else {
+            1.0 * (-t).exp() + 1.0 - (-(t - 0.5)).exp()
+        }
+    };
+    let grid = OutputGrid::new(0.0, 2.0, 0.1);
+    let a = Rk4::with_step(0.01).solve(&Relax, [1.0], &grid).unwrap();
+    let b = Dopri5::with_tolerances(1e-12, 1e-14)
+        .solve(&Relax, [1.0], &grid)
+        .unwrap();
+    for (t, y) in a.t.iter().zip(&a.y) {
+        assert!((y[0] - exact(*t)).abs() < 1e-9, "rk4 t={t}");
+    }
+    for (t, y) in b.t.iter().zip(&b.y) {
+        assert!((y[0] - exact(*t)).abs() < 1e-11, "dopri5 t={t}");
+    }
+}
+
+/// A problem whose solution blows up in finite time: y' = y^2, y(0) = 1, singular at t = 1.
+struct Blowup;
+
+impl OdeProblem<1> for Blowup {
+    type Input = ();
+    fn input(&self, _t: f64) {}
+    fn rhs_with(&self, _t: f64, _u: &(), y: &[f64; 1]) -> [f64; 1] {
+        [y[0] * y[0]]
+    }
+    fn state_bound(&self) -> f64 {
+        1e6
+    }
+}
+
+#[test]
+fn divergence_is_an_error_with_time_and_state() {
+    let grid = OutputGrid::new(0.0, 2.0, 0.01);
+    for e in [
+        Rk4::with_step(0.01)
+            .solve(&Blowup, [1.0], &grid)
+            .unwrap_err(),
+        Dopri5::default().solve(&Blowup, [1.0], &grid).unwrap_err(),
+    ] {
+        match e {
+            qcar::solver::SolveError::Diverged { t, ref state } => {
+                assert!(t > 0.9 && t < 1.1, "{e}");
+                assert!(!state.is_empty(), "{e}");
+            }
+            qcar::solver::SolveError::StepSizeTooSmall { t, .. } => {
+                assert!(t > 0.99 && t < 1.01, "{e}")
+            }
+            other => panic!("unexpected {other}"),
+        }
+    }
+}
