@@ -2,6 +2,7 @@
 //! presents; it holds no physics.
 
 mod commands;
+mod plot;
 mod table;
 
 use clap::{Parser, Subcommand};
