@@ -38,6 +38,7 @@ pub mod batch;
 pub mod error;
 pub mod io;
 pub mod linear;
+pub mod metrics;
 pub mod model;
 pub mod problem;
 pub mod propagator;
@@ -46,6 +47,7 @@ pub mod road;
 pub mod scenario;
 pub mod simulation;
 pub mod solver;
+pub mod sweep;
 
 pub use error::Error;
 pub use response::{Response, Signal};

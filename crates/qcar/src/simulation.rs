@@ -6,7 +6,7 @@ use crate::problem::{QuarterCarProblem, State};
 use crate::propagator::Exact;
 use crate::response::{Response, Signal};
 use crate::road::{BuiltRoad, Road, RoadVisitor};
-use crate::solver::{Dopri5, OutputGrid, Rk4, Trajectory};
+use crate::solver::{Dopri5, OutputGrid, Rk4, SolveError, Trajectory};
 
 /// A solver choice with its options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,9 +91,9 @@ impl Simulation {
     ) -> Result<Trajectory<4>, Error> {
         let grid = self.grid();
         let y0: State = [0.0; 4];
-        Ok(match self.method {
-            Method::Rk4(m) => m.solve(problem, y0, &grid)?,
-            Method::Dopri5(m) => m.solve(problem, y0, &grid)?,
+        let result = match self.method {
+            Method::Rk4(m) => m.solve(problem, y0, &grid),
+            Method::Dopri5(m) => m.solve(problem, y0, &grid),
             Method::Exact(m) => {
                 if self.model.kind != ModelKind::Linear {
                     return Err(invalid(
@@ -102,8 +102,16 @@ impl Simulation {
                         "rk4 or dopri5 for the non-linear model (exact is for the linear model only)",
                     ));
                 }
-                m.solve(&self.model.car, problem.road(), &grid)?
+                m.solve(&self.model.car, problem.road(), &grid)
             }
+        };
+        result.map_err(|e| match e {
+            SolveError::Diverged { t, state } if state.len() == 4 => Error::Diverged {
+                t,
+                state: [state[0], state[1], state[2], state[3]],
+                bound: crate::problem::ABSURD_STATE,
+            },
+            other => Error::Solve(other),
         })
     }
 }

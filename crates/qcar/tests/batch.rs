@@ -7,7 +7,7 @@ use qcar::road::{BuiltRoad, Sine, Step};
 use qcar::simulation::{Method, Simulation};
 use qcar::solver::Rk4;
 
-fn scalar(spec: &BatchSpec, case: &Case, weighting: &qcar::batch::Weighting) -> Option<Metrics> {
+fn scalar(spec: &BatchSpec, case: &Case) -> Option<Metrics> {
     let model = Model {
         car: case.car,
         kind: spec.kind,
@@ -25,7 +25,9 @@ fn scalar(spec: &BatchSpec, case: &Case, weighting: &qcar::batch::Weighting) -> 
         duration: spec.duration,
         output_step: spec.step,
     };
-    sim.run().ok().map(|r| Metrics::of_response(&r, weighting))
+    sim.run()
+        .ok()
+        .map(|r| Metrics::of_response(&r).expect("metrics"))
 }
 
 /// Every metric within `rel` of the reference, relative to the metric's own size (with
@@ -52,7 +54,7 @@ fn check(spec: BatchSpec, cases: &[Case]) {
         .expect("valid spec");
         let got = batch.run(cases);
         for (i, (g, c)) in got.iter().zip(cases).enumerate() {
-            let want = scalar(&spec, c, batch.weighting());
+            let want = scalar(&spec, c);
             match (g, want) {
                 (Ok(g), Some(w)) => {
                     assert_close(g, &w, 1e-12, &format!("{} case {i} {c:?}", isa.name()))

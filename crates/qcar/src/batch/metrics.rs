@@ -7,6 +7,9 @@
 //! summed in time order), so the batch engine and a single run agree to rounding.
 
 use super::lanes::{Lanes, Mask};
+use crate::error::Error;
+use crate::metrics::iso2631::{DigitalWeighting, Weighting as IsoWeighting};
+use crate::metrics::{comfort, road_holding, ComfortOptions, WeightingMethod};
 use crate::response::{Response, Signal};
 use serde::Serialize;
 
@@ -53,7 +56,7 @@ metrics! {
     PeakTyreLoad => "peak_tyre_load", "N", "peak |dynamic tyre load| (the tyre force Ft from the static load)";
     RmsTyreLoad => "rms_tyre_load", "N", "r.m.s. dynamic tyre load";
     MinWheelLoad => "min_wheel_load", "N", "smallest total wheel load, (ms + mus) g - Ft";
-    LiftOff => "lift_off", "1", "1 when the total wheel load fell below zero (the tyre left the road), else 0";
+    LiftOff => "lift_off", "1", "1 when the total wheel load reached zero or below (the tyre left the road), else 0";
     Aw => "aw", "m/s^2", "ISO 2631-1 frequency-weighted (Wk) r.m.s. sprung acceleration";
     Vdv => "vdv", "m/s^1.75", "ISO 2631-1 vibration dose value of the Wk-weighted sprung acceleration";
 }
@@ -81,7 +84,7 @@ pub struct Metrics {
     pub rms_tyre_load: f64,
     /// Smallest (ms + mus) g - Ft, N.
     pub min_wheel_load: f64,
-    /// The wheel load fell below zero at some sample.
+    /// The wheel load was at or below zero at some sample.
     pub lift_off: bool,
     /// Wk-weighted r.m.s. a1, m/s^2.
     pub aw: f64,
@@ -109,24 +112,20 @@ impl Metrics {
         }
     }
 
-    /// The metrics of a full response: the definitions the batch engine reproduces.
-    /// `weighting` is the Wk filter for the response's sample rate (see
-    /// [`Weighting`]).
-    pub fn of_response(r: &Response, weighting: &Weighting) -> Self {
+    /// The metrics of a full response, computed by the single-run analyses
+    /// ([`crate::response::summarise`], [`crate::metrics::road_holding`] and
+    /// [`crate::metrics::comfort`] with the digital Wk filter): the definitions the
+    /// batch engine reproduces.
+    pub fn of_response(r: &Response) -> Result<Self, Error> {
         let s = |g| r.summary(g);
-        let ft = s(Signal::TyreForce);
-        let static_load = r.model.car.static_wheel_load();
-        let min_wheel_load = static_load - ft.max;
-        let mut filter = weighting.state::<1>();
-        let mut acc = [0.0f64; 2];
-        for &a in r.get(Signal::SprungAcceleration) {
-            let aw = filter.push(weighting, Lanes([a])).0[0];
-            let a2 = aw * aw;
-            acc[0] += a2;
-            acc[1] += a2 * a2;
-        }
-        let (aw, vdv) = weighting.finish(acc[0], acc[1], r.len());
-        Self {
+        let holding = road_holding(r);
+        let opts = ComfortOptions {
+            weighting: IsoWeighting::Wk,
+            method: WeightingMethod::Digital,
+            ..ComfortOptions::default()
+        };
+        let c = comfort(r, &opts)?;
+        Ok(Self {
             peak_x1: s(Signal::SprungDisplacement).peak,
             peak_v1: s(Signal::SprungVelocity).peak,
             peak_a1: s(Signal::SprungAcceleration).peak,
@@ -134,23 +133,25 @@ impl Metrics {
             peak_x2: s(Signal::UnsprungDisplacement).peak,
             peak_travel: s(Signal::SuspensionTravel).peak,
             rms_travel: s(Signal::SuspensionTravel).rms,
-            peak_tyre_load: ft.peak,
-            rms_tyre_load: ft.rms,
-            min_wheel_load,
-            lift_off: min_wheel_load < 0.0,
-            aw,
-            vdv,
-        }
+            peak_tyre_load: holding.dynamic_load_peak,
+            rms_tyre_load: holding.dynamic_load_rms,
+            min_wheel_load: holding.min_total_load,
+            lift_off: !holding.lift_off.is_empty(),
+            aw: c.a_w,
+            vdv: c.vdv,
+        })
     }
 }
 
-/// A cascade of second-order sections `[b0, b1, b2, a1, a2]` (a0 = 1) run on the
-/// sprung acceleration at the sample rate `1 / dt`, and how a_w and VDV follow from it.
+/// The ISO 2631-1 Wk weighting as a cascade of second-order sections `[b0, b1, b2, a1,
+/// a2]` at the batch's sample rate ([`DigitalWeighting`], bilinear transform), and how
+/// a_w and VDV follow from the weighted samples (trapezoidal integrals, as
+/// [`crate::metrics::comfort::weighted_rms`] and [`crate::metrics::comfort::vdv`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Weighting {
     /// The sections, in order.
     pub sections: Vec<[f64; 5]>,
-    /// Sample interval, s.
+    /// Sample interval, s, as the single-run analysis derives it (`1 / (1 / step)`).
     pub dt: f64,
 }
 
@@ -161,13 +162,26 @@ pub struct FilterState<const L: usize> {
 }
 
 impl Weighting {
-    /// The ISO 2631-1 Wk weighting for sample interval `dt`.
-    pub fn wk(dt: f64) -> Self {
-        // Until the ISO 2631 filter design is available, no sections: a_w is unweighted.
-        Self {
-            sections: Vec::new(),
-            dt,
-        }
+    /// The Wk weighting for samples every `step` seconds; too coarse a step for the
+    /// weighting's band is an error naming `step`.
+    pub fn wk(step: f64) -> Result<Self, Error> {
+        let fs = 1.0 / step;
+        let d = DigitalWeighting::new(IsoWeighting::Wk, fs).map_err(|e| match e {
+            Error::Invalid { allowed, .. } => Error::Invalid {
+                field: "step".into(),
+                value: step.to_string(),
+                allowed,
+            },
+            other => other,
+        })?;
+        Ok(Self {
+            sections: d
+                .sections
+                .iter()
+                .map(|b| [b.b0, b.b1, b.b2, b.a1, b.a2])
+                .collect(),
+            dt: 1.0 / fs,
+        })
     }
 
     /// A fresh filter state, at rest.
@@ -177,15 +191,16 @@ impl Weighting {
         }
     }
 
-    /// a_w and VDV from the sums of aw^2 and aw^4 over `n` samples:
-    /// `a_w = sqrt(sum / n)`, `VDV = (dt sum aw^4)^(1/4)`.
-    pub fn finish(&self, sum2: f64, sum4: f64, n: usize) -> (f64, f64) {
-        let aw = if n == 0 {
-            0.0
-        } else {
-            (sum2 / n as f64).sqrt()
-        };
-        (aw, (self.dt * sum4).powf(0.25))
+    /// a_w and VDV of `n` weighted samples from the sums of their squares and fourth
+    /// powers and those of the first and last samples.
+    pub fn finish(&self, sum: [f64; 2], first: [f64; 2], last: [f64; 2], n: usize) -> (f64, f64) {
+        if n < 2 {
+            return (0.0, 0.0);
+        }
+        let dt = self.dt;
+        let trapz = |k: usize| dt * (sum[k] - 0.5 * (first[k] + last[k]));
+        let t = dt * (n - 1) as f64;
+        ((trapz(0) / t).sqrt(), trapz(1).powf(0.25))
     }
 }
 
@@ -209,6 +224,8 @@ impl<const L: usize> FilterState<L> {
 pub struct Accumulator<const L: usize> {
     peak: [Lanes<L>; 7],
     sum: [Lanes<L>; 5],
+    first_aw: [Lanes<L>; 2],
+    last_aw: [Lanes<L>; 2],
     max_ft: Lanes<L>,
     filter: FilterState<L>,
     samples: usize,
@@ -231,6 +248,8 @@ impl<const L: usize> Accumulator<L> {
         Self {
             peak: [Lanes::splat(0.0); 7],
             sum: [Lanes::splat(0.0); 5],
+            first_aw: [Lanes::splat(0.0); 2],
+            last_aw: [Lanes::splat(0.0); 2],
             max_ft: Lanes::splat(f64::NEG_INFINITY),
             filter: w.state(),
             samples: 0,
@@ -251,12 +270,17 @@ impl<const L: usize> Accumulator<L> {
         self.max_ft = self.max_ft.raise_to(s.ft);
         let aw = self.filter.push(w, s.a1);
         let aw2 = aw * aw;
+        let aw4 = aw2 * aw2;
+        if self.samples == 0 {
+            self.first_aw = [aw2, aw4];
+        }
+        self.last_aw = [aw2, aw4];
         let q = &mut self.sum;
         q[0] = q[0] + s.a1 * s.a1;
         q[1] = q[1] + travel * travel;
         q[2] = q[2] + s.ft * s.ft;
         q[3] = q[3] + aw2;
-        q[4] = q[4] + aw2 * aw2;
+        q[4] = q[4] + aw4;
         self.samples += 1;
     }
 
@@ -264,7 +288,12 @@ impl<const L: usize> Accumulator<L> {
     pub fn finish(&self, w: &Weighting, i: usize, static_load: f64) -> Metrics {
         let n = self.samples.max(1) as f64;
         let rms = |k: usize| (self.sum[k].0[i] / n).sqrt();
-        let (aw, vdv) = w.finish(self.sum[3].0[i], self.sum[4].0[i], self.samples);
+        let (aw, vdv) = w.finish(
+            [self.sum[3].0[i], self.sum[4].0[i]],
+            [self.first_aw[0].0[i], self.first_aw[1].0[i]],
+            [self.last_aw[0].0[i], self.last_aw[1].0[i]],
+            self.samples,
+        );
         let min_wheel_load = static_load - self.max_ft.0[i];
         Metrics {
             peak_x1: self.peak[0].0[i],
@@ -277,7 +306,7 @@ impl<const L: usize> Accumulator<L> {
             peak_tyre_load: self.peak[5].0[i],
             rms_tyre_load: rms(2),
             min_wheel_load,
-            lift_off: min_wheel_load < 0.0,
+            lift_off: min_wheel_load <= 0.0,
             aw,
             vdv,
         }

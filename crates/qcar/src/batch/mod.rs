@@ -162,7 +162,7 @@ impl Batch {
             None => Isa::detect(),
         };
         let steps = OutputGrid::new(0.0, spec.duration, spec.step);
-        let weighting = Weighting::wk(spec.step);
+        let weighting = Weighting::wk(spec.step)?;
         Ok(Self {
             spec,
             isa,

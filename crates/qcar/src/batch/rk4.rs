@@ -2,7 +2,8 @@
 //!
 //! The kernel repeats [`crate::solver::Rk4`] operation for operation on every lane: the
 //! same step grid, the same stage times (clamped to the left limit before a
-//! discontinuity), the same sums in the same order. A lane whose road jumps strictly
+//! discontinuity, the last stage at the step's end time itself), the same sums in the
+//! same order. A lane whose road jumps strictly
 //! inside a step splits that step in two, as the scalar solver does; the other lanes take
 //! their whole step in the first half and a step of length zero (which leaves a state
 //! unchanged exactly) in the second, so the lanes stay in lock-step.
@@ -73,11 +74,12 @@ impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
         o
     }
 
-    /// A step from per-lane times `t` over `h`, stage times clamped to `t_max`.
+    /// A step from per-lane times `t` to `end`, stage times clamped to `t_max`.
     #[inline(always)]
-    fn step_from(&self, t: Lanes<L>, y: &State<L>, h: Lanes<L>, t_max: Lanes<L>) -> State<L> {
+    fn step_from(&self, t: Lanes<L>, end: Lanes<L>, y: &State<L>, t_max: Lanes<L>) -> State<L> {
+        let h = end - t;
         let th = (t + 0.5 * h).min(t_max);
-        let tf = (t + h).min(t_max);
+        let tf = end.min(t_max);
         let k1 = self.eval(t, y).0;
         self.step(y, &k1, h, th, tf)
     }
@@ -182,8 +184,13 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         if k != next_event {
             let h = t_b - t_a;
             let th = (t_a + 0.5 * h).min(t_b);
-            let tf = (t_a + h).min(t_b);
-            y = sys.step(&y, &k1, Lanes::splat(h), Lanes::splat(th), Lanes::splat(tf));
+            y = sys.step(
+                &y,
+                &k1,
+                Lanes::splat(h),
+                Lanes::splat(th),
+                Lanes::splat(t_b),
+            );
         } else {
             y = event_step_pair(sys, &events, k, t_a, t_b, &y, &k1);
             next_event = events
@@ -225,6 +232,7 @@ fn event_step_pair<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     // First part: up to the jump for split lanes, the whole step for the others.
     let h_full = t_b - t_a;
     let mut h1 = [h_full; L];
+    let mut end1 = [t_b; L];
     let mut max1 = [t_b; L];
     let mut t2 = [t_b; L];
     let mut any_split = false;
@@ -232,6 +240,7 @@ fn event_step_pair<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         match events[i] {
             Event::Split(j, d) if j == k => {
                 h1[i] = d - t_a;
+                end1[i] = d;
                 max1[i] = d.next_down();
                 t2[i] = d;
                 any_split = true;
@@ -240,18 +249,17 @@ fn event_step_pair<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
             _ => {}
         }
     }
-    let (h1, max1, t2) = (Lanes(h1), Lanes(max1), Lanes(t2));
+    let (h1, end1, max1, t2) = (Lanes(h1), Lanes(end1), Lanes(max1), Lanes(t2));
     let t_a = Lanes::splat(t_a);
     let th = (t_a + 0.5 * h1).min(max1);
-    let tf = (t_a + h1).min(max1);
+    let tf = end1.min(max1);
     let y1 = sys.step(y, k1, h1, th, tf);
     if !any_split {
         return y1;
     }
     // Second part: from the jump to the step's end; a step of zero length elsewhere.
     let t_b = Lanes::splat(t_b);
-    let h2 = t_b - t2;
-    let y2 = sys.step_from(t2, &y1, h2, t_b);
+    let y2 = sys.step_from(t2, t_b, &y1, t_b);
     // A zero-length step is exact in exact arithmetic but not necessarily in floating
     // point when a derivative is not finite; keep the first part's state there.
     let split = Mask(std::array::from_fn(

@@ -1,0 +1,232 @@
+//! Design studies: run a quarter car over many parameter combinations through the batch
+//! engine and stream one row of metrics per case.
+//!
+//! A [`Plan`] is a base scenario (the car, road, step and horizon every case starts
+//! from), a [`Design`] (a full grid, a list, or a Latin-hypercube / random sample of
+//! ranges) over named [`Param`]s, and the [`Metric`]s to report. Everything is checked
+//! when the plan is made, before any case runs. [`run`] then computes the cases in
+//! chunks, on every core, and hands each chunk's rows, in case order, to a sink: memory
+//! stays bounded whatever the number of cases.
+//!
+//! ```
+//! use qcar::sweep::{Plan, SweepFile};
+//!
+//! let file = SweepFile::from_toml(r#"
+//!     metrics = ["aw", "rms_tyre_load"]
+//!     [base.vehicle]
+//!     preset = "car"
+//!     [grid]
+//!     c1 = [1000.0, 2000.0]
+//!     "road.omega" = { from = 10.0, to = 30.0, steps = 3 }
+//! "#, "example")?;
+//! let plan = file.to_plan()?;
+//! assert_eq!(plan.design.len(), 6);
+//! let mut csv = plan.header();
+//! qcar::sweep::run(&plan, 0, &Default::default(), |rows, _| { csv.push_str(rows); Ok(()) })?;
+//! assert_eq!(csv.lines().count(), 7);
+//! # Ok::<(), qcar::Error>(())
+//! ```
+
+pub mod design;
+mod file;
+pub mod param;
+pub mod pareto;
+mod runner;
+
+pub use design::{Design, Sampling};
+pub use file::SweepFile;
+pub use param::{Param, Value};
+pub use runner::{check, resume_point, run, Check, Progress, RunOptions};
+
+use crate::batch::{Batch, BatchMethod, BatchSpec, Case, Metric};
+use crate::error::{invalid, Error};
+use crate::model::QuarterCar;
+use crate::road::RoadSpec;
+use crate::scenario::Scenario;
+use crate::simulation::Method;
+
+/// A validated sweep.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The base case's car (parameters not varied keep these values).
+    pub car: QuarterCar,
+    /// The base case's road.
+    pub road: RoadSpec,
+    /// Model, method, step and horizon shared by every case.
+    pub spec: BatchSpec,
+    /// The cases.
+    pub design: Design,
+    /// Metrics reported, in column order.
+    pub metrics: Vec<Metric>,
+    /// The base scenario (for re-running cases with another solver).
+    pub base: Scenario,
+}
+
+impl Plan {
+    /// Check `design` and `metrics` against `base` and build the plan. Every value of
+    /// the design (each grid and list value, each end of each range) is applied to the
+    /// base case alone and validated, so a bad value fails here, named by its design field.
+    pub fn new(base: &Scenario, design: Design, metrics: Vec<Metric>) -> Result<Self, Error> {
+        let sim = base.to_simulation()?;
+        let (method, step) = match sim.method {
+            Method::Rk4(m) => (BatchMethod::Rk4, m.step),
+            Method::Exact(m) => (BatchMethod::Exact, m.step),
+            Method::Dopri5(_) => return Err(invalid(
+                "solver.method",
+                "dopri5",
+                "rk4 or exact: a sweep runs at a fixed step (use --check to compare with DOPRI5)",
+            )),
+        };
+        if (sim.output_step - step).abs() > 1e-12 * step {
+            return Err(invalid(
+                "output_step",
+                sim.output_step,
+                format!("the solver step {step} s (or unset): sweep metrics use every step"),
+            ));
+        }
+        if metrics.is_empty() {
+            return Err(invalid("metrics", "[]", "at least one metric"));
+        }
+        let spec = BatchSpec {
+            kind: sim.model.kind,
+            form: sim.model.form,
+            method,
+            step,
+            duration: sim.duration,
+            isa: None,
+        };
+        // Checks the step against the Wk filter's band too.
+        Batch::new(spec)?;
+        design.validate()?;
+        let plan = Self {
+            car: sim.model.car,
+            road: base.road.clone(),
+            spec,
+            design,
+            metrics,
+            base: base.clone(),
+        };
+        plan.check_values()?;
+        Ok(plan)
+    }
+
+    /// Apply each value of the design alone to the base case (under every road type the
+    /// design uses) and validate.
+    fn check_values(&self) -> Result<(), Error> {
+        let params = self.design.params();
+        let section = match &self.design {
+            Design::Grid { .. } => "grid",
+            Design::List { .. } => "list",
+            Design::Sample { .. } => "sample",
+        };
+        let mut candidates: Vec<Vec<Value>> = vec![Vec::new(); params.len()];
+        match &self.design {
+            Design::Grid { values, .. } => candidates.clone_from(values),
+            Design::List { rows, .. } => {
+                for r in rows {
+                    for (c, v) in candidates.iter_mut().zip(r) {
+                        if !c.contains(v) {
+                            c.push(*v);
+                        }
+                    }
+                }
+            }
+            Design::Sample { ranges, .. } => {
+                for (c, r) in candidates.iter_mut().zip(ranges) {
+                    *c = vec![Value::Num(r[0]), Value::Num(r[1])];
+                }
+            }
+        }
+        let types: Vec<Option<Value>> = match params.iter().position(|p| *p == Param::RoadType) {
+            Some(k) => candidates[k].iter().map(|v| Some(*v)).collect(),
+            None => vec![None],
+        };
+        for ty in &types {
+            for (p, values) in params.iter().zip(&candidates) {
+                for v in values {
+                    let mut car = self.car;
+                    let mut road = self.road.clone();
+                    let mut ps = vec![*p];
+                    let mut vs = vec![*v];
+                    if let Some(t) = ty {
+                        ps.push(Param::RoadType);
+                        vs.push(*t);
+                    }
+                    let field = format!("{section}.{}", p.name());
+                    let rename = |e: Error| match e {
+                        Error::Invalid {
+                            value,
+                            allowed,
+                            field: inner,
+                        } => Error::Invalid {
+                            field: field.clone(),
+                            value,
+                            allowed: if inner.ends_with(&p.name()) || inner == "parameter" {
+                                allowed
+                            } else {
+                                format!("{allowed} ({inner})")
+                            },
+                        },
+                        other => other,
+                    };
+                    param::apply_all(&mut car, &mut road, &ps, &vs).map_err(rename)?;
+                    car.validate("vehicle").map_err(rename)?;
+                    road.build("road").map_err(rename)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Build case `i` into `values` (scratch space for the design's values).
+    pub fn case(&self, i: usize, values: &mut Vec<Value>) -> Result<Case, Error> {
+        self.design.case(i, values);
+        let mut car = self.car;
+        let mut road = self.road.clone();
+        param::apply_all(&mut car, &mut road, self.design.params(), values)?;
+        car.validate("vehicle")?;
+        Ok(Case {
+            car,
+            road: road.build("road")?,
+        })
+    }
+
+    /// The CSV header line: `case`, the parameters, the metrics, `status`.
+    pub fn header(&self) -> String {
+        let mut h = String::from("case");
+        for p in self.design.params() {
+            h.push(',');
+            h.push_str(&p.name());
+        }
+        for m in &self.metrics {
+            h.push(',');
+            h.push_str(m.name());
+        }
+        h.push_str(",status\n");
+        h
+    }
+}
+
+/// Metric names to metrics; unknown names are an error listing the known ones.
+pub fn parse_metrics<S: AsRef<str>>(names: &[S], field: &str) -> Result<Vec<Metric>, Error> {
+    names
+        .iter()
+        .map(|n| {
+            let n = n.as_ref().trim();
+            Metric::from_name(n).ok_or_else(|| {
+                invalid(
+                    field,
+                    n,
+                    format!(
+                        "a metric: {}",
+                        Metric::ALL
+                            .iter()
+                            .map(|m| m.name())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                )
+            })
+        })
+        .collect()
+}
