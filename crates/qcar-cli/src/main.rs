@@ -22,6 +22,9 @@ enum Command {
     Run(Box<commands::run::Args>),
     /// List the built-in vehicles with their parameters and units.
     Presets(commands::presets::Args),
+    /// Run many cases (a grid, a list or a sample of parameters) through the batch
+    /// engine; one CSV row of metrics per case, a trade-off map with its Pareto front.
+    Sweep(Box<commands::sweep::Args>),
 }
 
 /// Exit code for input that was rejected before any work (usage, values, files).
@@ -39,11 +42,12 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Run(a) => commands::run::main(*a),
-        Command::Presets(a) => commands::presets::main(a),
+        Command::Run(a) => commands::run::main(*a).map(|()| 0),
+        Command::Presets(a) => commands::presets::main(a).map(|()| 0),
+        Command::Sweep(a) => commands::sweep::main(*a),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(commands::exit_code(&e))

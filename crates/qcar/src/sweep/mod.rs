@@ -34,7 +34,7 @@ pub mod pareto;
 mod runner;
 
 pub use design::{Design, Sampling};
-pub use file::SweepFile;
+pub use file::{linspace, SweepFile};
 pub use param::{Param, Value};
 pub use runner::{check, resume_point, run, Check, Progress, RunOptions};
 

@@ -11,6 +11,7 @@ use std::fmt::Write as _;
 use std::io::BufRead;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// Options of [`run`].
 #[derive(Debug, Default)]
@@ -19,7 +20,8 @@ pub struct RunOptions {
     /// Default (0): 4096 per worker thread.
     pub chunk: usize,
     /// Set from another thread (a Ctrl-C handler) to stop after the current chunk.
-    pub cancel: AtomicBool,
+    /// Default: a fresh flag, never set.
+    pub cancel: Arc<AtomicBool>,
     /// Instruction set for the batch engine; `None` (default) picks the best.
     pub isa: Option<crate::batch::Isa>,
 }

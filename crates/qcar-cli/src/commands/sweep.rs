@@ -1,0 +1,608 @@
+//! `qcar sweep`: many cases through the batch engine, one CSV row per case.
+
+use super::{parse_assignment, parse_road, read_input, InputError};
+use crate::plot::{Figure, Panel, Series, Style};
+use crate::table::{num, Table};
+use anyhow::Context;
+use clap::ValueEnum;
+use qcar::batch::{Isa, Metric};
+use qcar::model::{ModelKind, PolynomialForm};
+use qcar::scenario::{MethodKind, Scenario};
+use qcar::sweep::pareto::StreamingFront;
+use qcar::sweep::{self, Design, Param, Plan, RunOptions, Sampling, SweepFile, Value};
+use std::io::{BufRead, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+const EXAMPLES: &str = "\
+Examples:
+  qcar sweep --grid c1=500:3000:11 --grid k1=10000,20000,30000 -o grid.csv
+  qcar sweep --preset car-nl --road sine:amplitude=0.05 --sample lhs --n 100000 --seed 1 \\
+             --range c1=500:3000 --range k1=1e4:4e4 --range road.omega=5:60 -o lhs.csv \\
+             --map map.svg --check 20
+  qcar sweep study.toml -o study.csv --resume      continue an interrupted sweep
+  qcar sweep --grid road.type=sine,step --grid ms=200,300,400 --metrics aw,peak_tyre_load,lift_off
+
+Parameters: any vehicle parameter (ms, mus, k1..k4, c1..c3, kt1, kt2, ct), the road's
+(road.amplitude, road.omega, road.speed, road.wavelength, road.height, road.time) and
+road.type. Grid values: NAME=v1,v2,... or NAME=FROM:TO:STEPS. Ranges: NAME=LOW:HIGH.
+Metrics: peak_x1 peak_v1 peak_a1 rms_a1 peak_x2 peak_travel rms_travel peak_tyre_load
+rms_tyre_load min_wheel_load lift_off aw vdv (default: all).";
+
+/// Arguments of `qcar sweep`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES, allow_negative_numbers = true)]
+pub struct Args {
+    /// Sweep file (TOML: [base] scenario, metrics, and one of [grid], [list], [sample]).
+    #[arg(value_name = "FILE")]
+    file: Option<PathBuf>,
+    /// Base scenario file (TOML, as for `qcar run`); replaces the sweep file's [base].
+    #[arg(long, value_name = "FILE")]
+    base: Option<PathBuf>,
+
+    /// Vehicle preset of the base case.
+    #[arg(long, value_name = "NAME")]
+    preset: Option<String>,
+    /// Force laws of every case.
+    #[arg(long, value_enum)]
+    model: Option<ModelArg>,
+    /// Form of the even powers of the non-linear laws.
+    #[arg(long, value_enum)]
+    form: Option<FormArg>,
+    /// Override a base vehicle parameter, e.g. --set k3=1e6 (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    set: Vec<(String, f64)>,
+    /// Base road: TYPE[:key=value,...].
+    #[arg(long, value_name = "ROAD")]
+    road: Option<String>,
+    /// Method: rk4, or exact (the linear model's discrete-time propagator).
+    #[arg(long, value_enum)]
+    solver: Option<SolverArg>,
+    /// Fixed step, s (also the metrics' sample interval).
+    #[arg(long, value_name = "S")]
+    step: Option<f64>,
+    /// Simulated time, s.
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+
+    /// Grid axis NAME=v1,v2,... or NAME=FROM:TO:STEPS (repeatable; every combination).
+    #[arg(long, value_name = "NAME=VALUES")]
+    grid: Vec<String>,
+    /// Sampled design: lhs (Latin hypercube) or random, over the --range boxes.
+    #[arg(long, value_enum)]
+    sample: Option<SampleArg>,
+    /// Number of sampled cases.
+    #[arg(long, value_name = "N")]
+    n: Option<i64>,
+    /// Seed of the sampled design.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Range NAME=LOW:HIGH of a sampled parameter (repeatable).
+    #[arg(long, value_name = "NAME=LOW:HIGH")]
+    range: Vec<String>,
+
+    /// Metrics to report, comma-separated (default: the file's, else all).
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    metrics: Vec<String>,
+    /// Output CSV file.
+    #[arg(long, short, value_name = "FILE", default_value = "sweep.csv")]
+    out: PathBuf,
+    /// Continue an interrupted sweep in the output file (same sweep, same header).
+    #[arg(long)]
+    resume: bool,
+    /// Re-run this many cases (spread over the design) with DOPRI5 and report the worst
+    /// difference from the fixed-step results.
+    #[arg(long, value_name = "N")]
+    check: Option<usize>,
+    /// Plot the trade-off map (.svg or .png): --map-y against --map-x with the Pareto
+    /// front marked, and list the front's cases.
+    #[arg(long, value_name = "FILE")]
+    map: Option<PathBuf>,
+    /// Metric on the map's x axis.
+    #[arg(long, default_value = "rms_tyre_load")]
+    map_x: String,
+    /// Metric on the map's y axis.
+    #[arg(long, default_value = "aw")]
+    map_y: String,
+    /// Instruction set: avx512, avx2 or portable (default: the best this CPU has).
+    #[arg(long, value_name = "ISA")]
+    isa: Option<String>,
+    /// Worker threads (default: every core).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// No progress bar or summary.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum ModelArg {
+    Linear,
+    Nonlinear,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum FormArg {
+    Literal,
+    SignPreserving,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum SolverArg {
+    Rk4,
+    Exact,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum SampleArg {
+    Lhs,
+    Random,
+}
+
+/// Exit code after Ctrl-C (128 + SIGINT), the file holding the finished rows.
+const EXIT_INTERRUPTED: u8 = 130;
+
+fn input(msg: String) -> anyhow::Error {
+    InputError(msg).into()
+}
+
+impl Args {
+    /// The sweep file's contents with the flags applied.
+    fn sweep_file(&self) -> anyhow::Result<SweepFile> {
+        let mut f = match &self.file {
+            Some(p) => SweepFile::from_toml(&read_input(p)?, &p.display().to_string())?,
+            None => SweepFile::default(),
+        };
+        if let Some(p) = &self.base {
+            f.base = Scenario::from_toml(&read_input(p)?, &p.display().to_string())?;
+        }
+        let b = &mut f.base;
+        if let Some(p) = &self.preset {
+            b.vehicle.preset = Some(p.clone());
+        }
+        if let Some(m) = self.model {
+            b.vehicle.model = Some(match m {
+                ModelArg::Linear => ModelKind::Linear,
+                ModelArg::Nonlinear => ModelKind::Nonlinear,
+            });
+        }
+        if let Some(fm) = self.form {
+            b.vehicle.form = Some(match fm {
+                FormArg::Literal => PolynomialForm::Literal,
+                FormArg::SignPreserving => PolynomialForm::SignPreserving,
+            });
+        }
+        for (name, v) in &self.set {
+            b.vehicle.set(name, *v)?;
+        }
+        if let Some(r) = &self.road {
+            b.road = parse_road(r)?;
+        }
+        if let Some(s) = self.solver {
+            b.solver.method = match s {
+                SolverArg::Rk4 => MethodKind::Rk4,
+                SolverArg::Exact => MethodKind::Exact,
+            };
+        }
+        if let Some(h) = self.step {
+            b.solver.step = Some(h);
+        }
+        if let Some(d) = self.duration {
+            b.duration = d;
+        }
+        if !self.metrics.is_empty() {
+            f.metrics = Some(self.metrics.clone());
+        }
+        Ok(f)
+    }
+
+    /// The design from the flags, if any design flag is given.
+    fn flag_design(&self) -> anyhow::Result<Option<Design>> {
+        let sampled = self.sample.is_some() || self.n.is_some() || !self.range.is_empty();
+        if !self.grid.is_empty() && sampled {
+            return Err(input(
+                "give either --grid axes or a sampled design (--sample, --n, --range), not both"
+                    .into(),
+            ));
+        }
+        if !self.grid.is_empty() {
+            let mut params = Vec::new();
+            let mut values = Vec::new();
+            for g in &self.grid {
+                let (name, vals) = g.split_once('=').ok_or_else(|| {
+                    input(format!(
+                        "invalid --grid {g:?}: expected NAME=v1,v2,... or NAME=FROM:TO:STEPS"
+                    ))
+                })?;
+                let field = format!("--grid {}", name.trim());
+                let p = Param::parse(name.trim(), &field)?;
+                values.push(grid_values(p, vals.trim(), &field)?);
+                params.push(p);
+            }
+            return Ok(Some(Design::Grid { params, values }));
+        }
+        if sampled {
+            let n = self
+                .n
+                .ok_or_else(|| input("a sampled design needs --n N".into()))?;
+            if n < 0 {
+                return Err(qcar::error::invalid("--n", n, "a number of cases >= 1").into());
+            }
+            let mut params = Vec::new();
+            let mut ranges = Vec::new();
+            for r in &self.range {
+                let (name, span) = r.split_once('=').ok_or_else(|| {
+                    input(format!("invalid --range {r:?}: expected NAME=LOW:HIGH"))
+                })?;
+                let field = format!("--range {}", name.trim());
+                params.push(Param::parse(name.trim(), &field)?);
+                let parts: Vec<&str> = span.split(':').collect();
+                let nums: Option<Vec<f64>> = parts.iter().map(|s| s.trim().parse().ok()).collect();
+                match nums.as_deref() {
+                    Some([lo, hi]) => ranges.push([*lo, *hi]),
+                    _ => {
+                        return Err(
+                            qcar::error::invalid(field, span, "LOW:HIGH, two numbers").into()
+                        )
+                    }
+                }
+            }
+            let method = match self.sample.unwrap_or(SampleArg::Lhs) {
+                SampleArg::Lhs => Sampling::LatinHypercube,
+                SampleArg::Random => Sampling::Random,
+            };
+            return Ok(Some(Design::Sample {
+                params,
+                ranges,
+                n: n as usize,
+                method,
+                seed: self.seed,
+            }));
+        }
+        Ok(None)
+    }
+}
+
+/// `v1,v2,...` or `FROM:TO:STEPS`.
+fn grid_values(p: Param, text: &str, field: &str) -> anyhow::Result<Vec<Value>> {
+    if p == Param::RoadType {
+        return text
+            .split(',')
+            .map(|s| Value::kind(s.trim(), field).map_err(Into::into))
+            .collect();
+    }
+    let parts: Vec<&str> = text.split(':').collect();
+    if parts.len() == 3 {
+        let nums: Option<Vec<f64>> = parts.iter().map(|s| s.trim().parse().ok()).collect();
+        return match nums.as_deref() {
+            Some([a, b, n]) => Ok(sweep::linspace(*a, *b, *n, field)?),
+            _ => Err(qcar::error::invalid(field, text, "FROM:TO:STEPS, three numbers").into()),
+        };
+    }
+    text.split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<f64>()
+                .map(Value::Num)
+                .map_err(|_| qcar::error::invalid(field, s.trim(), "a number").into())
+        })
+        .collect()
+}
+
+pub fn main(args: Args) -> anyhow::Result<u8> {
+    let file = args.sweep_file()?;
+    let design = match args.flag_design()? {
+        Some(d) => {
+            if file.grid.is_some() || file.list.is_some() || file.sample.is_some() {
+                return Err(input(
+                    "the design is given twice: in the sweep file and by flags".into(),
+                ));
+            }
+            d
+        }
+        None => {
+            if file.grid.is_none() && file.list.is_none() && file.sample.is_none() {
+                return Err(qcar::error::invalid(
+                    "design",
+                    "none",
+                    "a design: --grid NAME=..., --sample with --n and --range, or a sweep file with [grid], [list] or [sample]",
+                )
+                .into());
+            }
+            file.design()?
+        }
+    };
+    let plan = Plan::new(&file.base, design, file.metrics()?)?;
+    let isa =
+        match &args.isa {
+            None => None,
+            Some(name) => Some(Isa::from_name(name).filter(|i| i.available()).ok_or_else(
+                || {
+                    qcar::error::invalid(
+                        "--isa",
+                        name,
+                        format!("one this CPU has: {}", Isa::supported_names().join(", ")),
+                    )
+                },
+            )?),
+        };
+    let map_metrics = match &args.map {
+        Some(_) => Some(map_axes(&plan, &args.map_x, &args.map_y)?),
+        None => None,
+    };
+    if let Some(p) = &args.map {
+        super::run::figure_format(p)?;
+    }
+    if let Some(t) = args.threads {
+        if t == 0 {
+            return Err(qcar::error::invalid("--threads", 0, "at least 1").into());
+        }
+        // Only fails when a global pool exists already, which nothing here creates.
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global();
+    }
+
+    let header = plan.header();
+    let out_path = &args.out;
+    let start = if args.resume && out_path.exists() {
+        let (rows, keep) = sweep::resume_point(out_path, &header)?;
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(out_path)
+            .with_context(|| format!("opening {}", out_path.display()))?;
+        f.set_len(keep)
+            .with_context(|| format!("truncating {}", out_path.display()))?;
+        rows
+    } else {
+        0
+    };
+    // Rows are streamed straight into the output file rather than written atomically:
+    // the point is that an interrupted sweep leaves its finished rows, whole lines only,
+    // to be resumed. Each chunk is written with one call and flushed.
+    let mut out = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(out_path)
+        .with_context(|| format!("opening {}", out_path.display()))?;
+    if start == 0 {
+        out.set_len(0)
+            .with_context(|| format!("truncating {}", out_path.display()))?;
+    }
+    if out.metadata().map(|m| m.len()).unwrap_or(0) == 0 {
+        out.write_all(header.as_bytes())
+            .with_context(|| format!("writing {}", out_path.display()))?;
+    }
+
+    let opts = RunOptions {
+        isa,
+        ..RunOptions::default()
+    };
+    let cancel = opts.cancel.clone();
+    // A second Ctrl-C while the chunk finishes is ignored; the handler can only be set
+    // once per process, which this is.
+    let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::Relaxed));
+
+    let total = plan.design.len();
+    let bar = if !args.quiet && std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(total as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {human_pos}/{human_len} cases  {per_sec}  elapsed {elapsed}  ETA {eta}",
+        ) {
+            b.set_style(style);
+        }
+        b.set_position(start as u64);
+        b.reset_eta();
+        Some(b)
+    } else {
+        None
+    };
+    let t0 = Instant::now();
+    let progress = sweep::run(&plan, start, &opts, |rows, p| {
+        out.write_all(rows.as_bytes())
+            .and_then(|_| out.flush())
+            .map_err(|source| qcar::Error::Io {
+                path: out_path.clone(),
+                source,
+            })?;
+        if let Some(b) = &bar {
+            b.set_position(p.done as u64);
+        }
+        Ok(())
+    })?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let secs = t0.elapsed().as_secs_f64();
+    let ran = progress.done - start;
+    let isa_used = isa.unwrap_or_else(Isa::detect);
+    if !args.quiet {
+        eprintln!(
+            "{} of {} cases in {:.2} s ({:.0} cases/s, {} threads, {}, {} h = {} s){}",
+            ran,
+            total,
+            secs,
+            ran as f64 / secs.max(1e-9),
+            rayon::current_num_threads(),
+            isa_used.name(),
+            plan.spec.method.name(),
+            plan.spec.step,
+            if start > 0 {
+                format!(", resumed at case {start}")
+            } else {
+                String::new()
+            }
+        );
+        if progress.failed > 0 {
+            eprintln!("{} cases diverged (status column)", progress.failed);
+        }
+        eprintln!("rows in {}", out_path.display());
+    }
+    if progress.cancelled {
+        eprintln!(
+            "interrupted: {} of {} cases are in {}; continue with the same command and --resume",
+            progress.done,
+            total,
+            out_path.display()
+        );
+        return Ok(EXIT_INTERRUPTED);
+    }
+    if let Some(n) = args.check {
+        let c = sweep::check(&plan, n, isa)?;
+        report_check(&plan, &c);
+    }
+    if let (Some(path), Some((x, y))) = (&args.map, map_metrics) {
+        let text = trade_off_map(&plan, out_path, path, x, y)?;
+        if !args.quiet {
+            print!("{text}");
+        }
+    }
+    Ok(0)
+}
+
+fn report_check(plan: &Plan, c: &sweep::Check) {
+    match c.at {
+        Some((case, m, a, b)) => {
+            println!(
+                "accuracy check: {} cases re-run with DOPRI5 (rtol 1e-10); worst difference {:.3e} (relative) in {} at case {}: {} vs {}",
+                c.cases,
+                c.worst,
+                m.name(),
+                case,
+                num(a),
+                num(b)
+            );
+            if c.worst > 1e-2 {
+                println!(
+                    "warning: the fixed step {} s is too coarse for some cases (over 1 % off); rerun with a smaller --step",
+                    plan.spec.step
+                );
+            }
+        }
+        None => println!(
+            "accuracy check: {} cases re-run with DOPRI5; no difference",
+            c.cases
+        ),
+    }
+    if c.failed > 0 {
+        println!(
+            "{} checked cases failed in one solver or the other",
+            c.failed
+        );
+    }
+}
+
+fn map_axes(plan: &Plan, x: &str, y: &str) -> anyhow::Result<(Metric, Metric)> {
+    let m = sweep::parse_metrics(&[x, y], "--map-x/--map-y")?;
+    for k in &m {
+        if !plan.metrics.contains(k) {
+            return Err(qcar::error::invalid(
+                "--map-x/--map-y",
+                k.name(),
+                "a metric the sweep reports (add it to --metrics)",
+            )
+            .into());
+        }
+    }
+    Ok((m[0], m[1]))
+}
+
+/// Most points drawn on the map; larger sweeps are thinned evenly (the front is always
+/// drawn whole).
+const MAP_POINTS: usize = 50_000;
+
+/// Read the sweep's rows back (streaming), plot `y` against `x` with the Pareto front
+/// and return the front's cases as a table.
+fn trade_off_map(
+    plan: &Plan,
+    csv: &Path,
+    out: &Path,
+    x: Metric,
+    y: Metric,
+) -> anyhow::Result<String> {
+    let params = plan.design.params().len();
+    let col = |m: Metric| 1 + params + plan.metrics.iter().position(|k| *k == m).unwrap_or(0);
+    let (cx, cy) = (col(x), col(y));
+    let total = plan.design.len();
+    let stride = total.div_ceil(MAP_POINTS).max(1);
+    let reader = std::io::BufReader::new(
+        std::fs::File::open(csv).with_context(|| format!("reading {}", csv.display()))?,
+    );
+    let mut front = StreamingFront::new();
+    let (mut px, mut py) = (Vec::new(), Vec::new());
+    let mut rows_of_front: std::collections::HashMap<usize, String> = Default::default();
+    for (i, line) in reader.lines().enumerate().skip(1) {
+        let line = line.with_context(|| format!("reading {}", csv.display()))?;
+        let f: Vec<&str> = line.split(',').collect();
+        let (Some(a), Some(b)) = (
+            f.get(cx).and_then(|s| s.parse::<f64>().ok()),
+            f.get(cy).and_then(|s| s.parse::<f64>().ok()),
+        ) else {
+            continue;
+        };
+        let case = i - 1;
+        if case % stride == 0 {
+            px.push(a);
+            py.push(b);
+        }
+        front.push(a, b, case);
+        rows_of_front.insert(case, line.clone());
+        if rows_of_front.len() > 4 * MAP_POINTS {
+            // Keep only rows still on the front: bounded memory.
+            let keep: std::collections::HashSet<usize> = front
+                .clone()
+                .into_sorted()
+                .into_iter()
+                .map(|p| p.2)
+                .collect();
+            rows_of_front.retain(|k, _| keep.contains(k));
+        }
+    }
+    let front = front.into_sorted();
+    let label = |m: Metric| format!("{} [{}]", m.name(), m.unit());
+    let fig = Figure {
+        title: format!("trade-off map: {} against {}", y.name(), x.name()),
+        panels: vec![Panel {
+            title: format!("{} cases, {} on the Pareto front", total, front.len()),
+            x_label: label(x),
+            y_label: label(y),
+            series: vec![
+                Series::line("cases", px, py).styled(Style::Points),
+                Series::line(
+                    "Pareto front",
+                    front.iter().map(|p| p.0).collect(),
+                    front.iter().map(|p| p.1).collect(),
+                )
+                .colored(1),
+            ],
+            log_x: false,
+            log_y: false,
+        }],
+        columns: 1,
+        ..Figure::default()
+    };
+    super::run::write_figure(&fig, out)?;
+    let mut headers = vec!["case".to_string()];
+    headers.extend(plan.design.params().iter().map(|p| p.name()));
+    headers.push(label(x));
+    headers.push(label(y));
+    let mut t = Table::new(headers);
+    for p in &front {
+        let Some(line) = rows_of_front.get(&p.2) else {
+            continue;
+        };
+        let f: Vec<&str> = line.split(',').collect();
+        let mut row = vec![p.2.to_string()];
+        row.extend(f[1..=params].iter().map(|s| s.to_string()));
+        row.push(num(p.0));
+        row.push(num(p.1));
+        t.row(row);
+    }
+    Ok(format!(
+        "Pareto front ({} cases, lower is better on both axes; map in {}):\n{}",
+        front.len(),
+        out.display(),
+        t.render()
+    ))
+}
