@@ -25,6 +25,9 @@ enum Command {
     /// Run many cases (a grid, a list or a sample of parameters) through the batch
     /// engine; one CSV row of metrics per case, a trade-off map with its Pareto front.
     Sweep(Box<commands::sweep::Args>),
+    /// Batch engine throughput as JSON (for bench/compare.py).
+    #[command(hide = true)]
+    BenchBatch(commands::bench::Args),
 }
 
 /// Exit code for input that was rejected before any work (usage, values, files).
@@ -45,6 +48,7 @@ fn main() -> ExitCode {
         Command::Run(a) => commands::run::main(*a).map(|()| 0),
         Command::Presets(a) => commands::presets::main(a).map(|()| 0),
         Command::Sweep(a) => commands::sweep::main(*a),
+        Command::BenchBatch(a) => commands::bench::main(a).map(|()| 0),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -23,12 +23,13 @@
 //! (the interval then sees the value after the jump at its start and the left limit at
 //! its end); for a smooth road it converges at second order in `h`.
 
+use crate::batch::lanes::Lanes;
 use crate::linear::StateSpace;
 use crate::model::QuarterCar;
 use crate::problem::{State, ABSURD_STATE};
 use crate::road::Road;
 use crate::solver::{OutputGrid, SolveError, SolverStats, Trajectory};
-use nalgebra::{Matrix4, SMatrix, Vector4};
+use nalgebra::{Matrix4, Vector4};
 
 /// The propagator over one interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,20 +47,12 @@ pub struct Propagator {
 impl Propagator {
     /// The propagator of the linear part of `car` over `h > 0`.
     pub fn new(car: &QuarterCar, h: f64) -> Self {
-        let ss = StateSpace::of(car);
-        let mut m = SMatrix::<f64, 6, 6>::zeros();
-        m.fixed_view_mut::<4, 4>(0, 0).copy_from(&ss.a);
-        m.fixed_view_mut::<4, 2>(0, 4).copy_from(&ss.b);
-        m[(4, 5)] = 1.0;
-        let e = (m * h).exp();
-        let phi: Matrix4<f64> = e.fixed_view::<4, 4>(0, 0).into();
-        let gr: Vector4<f64> = e.fixed_view::<4, 1>(0, 4).into();
-        let gs: Vector4<f64> = e.fixed_view::<4, 1>(0, 5).into();
+        let e = exp_lanes::<1>(&augmented(std::slice::from_ref(car), h));
         Self {
             h,
-            phi,
-            g0: gr - gs / h,
-            g1: gs / h,
+            phi: Matrix4::from_fn(|r, c| e[r][c].0[0]),
+            g0: Vector4::from_fn(|r, _| e[r][4].0[0] - e[r][5].0[0] / h),
+            g1: Vector4::from_fn(|r, _| e[r][5].0[0] / h),
         }
     }
 
@@ -170,5 +163,138 @@ impl Exact {
                 rhs_evals: 0,
             },
         })
+    }
+}
+
+/// A 6 x 6 matrix per lane.
+pub(crate) type Mat6<const L: usize> = [[Lanes<L>; 6]; 6];
+
+/// The augmented matrix `M h` (see the module docs) of each car, one per lane.
+pub(crate) fn augmented<const L: usize>(cars: &[QuarterCar], h: f64) -> Mat6<L> {
+    let ss: Vec<StateSpace> = (0..L)
+        .map(|i| StateSpace::of(&cars[i.min(cars.len() - 1)]))
+        .collect();
+    std::array::from_fn(|r| {
+        std::array::from_fn(|c| {
+            Lanes::from_fn(|i| {
+                let v = match (r, c) {
+                    (0..=3, 0..=3) => ss[i].a[(r, c)],
+                    (0..=3, 4..=5) => ss[i].b[(r, c - 4)],
+                    (4, 5) => 1.0,
+                    _ => 0.0,
+                };
+                v * h
+            })
+        })
+    })
+}
+
+/// Lanes with `|X| <= 2^-3` after scaling: the Taylor series then converges to well
+/// below an ulp by its 10th term (`(1/8)^11 / 11! < 1e-17`).
+const SCALED_NORM: f64 = 0.125;
+/// Taylor terms.
+const TERMS: usize = 10;
+
+/// `exp(X)` of one 6 x 6 matrix per lane, by scaling and squaring with a Taylor
+/// polynomial: `X / 2^s` with `s` chosen per lane from the largest row sum, Horner's
+/// rule for the series, then `s` squarings. Every lane does exactly the operations it
+/// would do alone (lanes needing fewer squarings keep their value through the extra
+/// rounds), so a batch of cases gets the same bits as [`Propagator::new`].
+///
+/// Written out rather than calling nalgebra's `exp` so that it runs across lanes, which
+/// makes the per-case set-up of the batch propagator a small part of its cost.
+#[inline(always)]
+pub(crate) fn exp_lanes<const L: usize>(x: &Mat6<L>) -> Mat6<L> {
+    let mut shifts = [0u32; L];
+    let mut scale = [1.0f64; L];
+    for i in 0..L {
+        let norm = (0..6)
+            .map(|r| (0..6).map(|c| x[r][c].0[i].abs()).sum::<f64>())
+            .fold(0.0f64, f64::max);
+        while norm * scale[i] > SCALED_NORM && shifts[i] < 1000 {
+            scale[i] *= 0.5;
+            shifts[i] += 1;
+        }
+    }
+    let scale = Lanes(scale);
+    let xs: Mat6<L> = std::array::from_fn(|r| std::array::from_fn(|c| x[r][c] * scale));
+    let one = Lanes::splat(1.0);
+    let zero = Lanes::splat(0.0);
+    let identity = |r: usize, c: usize| if r == c { one } else { zero };
+    // E = I + X/1 (I + X/2 (I + ... (I + X/TERMS))).
+    let mut e: Mat6<L> = std::array::from_fn(|r| std::array::from_fn(|c| identity(r, c)));
+    for k in (1..=TERMS).rev() {
+        let p = matmul(&xs, &e);
+        let inv = 1.0 / k as f64;
+        e = std::array::from_fn(|r| std::array::from_fn(|c| identity(r, c) + p[r][c] * inv));
+    }
+    let rounds = shifts.iter().copied().max().unwrap_or(0);
+    for j in 0..rounds {
+        let sq = matmul(&e, &e);
+        let take = crate::batch::lanes::Mask(std::array::from_fn(|i| j < shifts[i]));
+        e = std::array::from_fn(|r| {
+            std::array::from_fn(|c| Lanes::select(take, sq[r][c], e[r][c]))
+        });
+    }
+    e
+}
+
+#[inline(always)]
+fn matmul<const L: usize>(a: &Mat6<L>, b: &Mat6<L>) -> Mat6<L> {
+    std::array::from_fn(|r| {
+        std::array::from_fn(|c| {
+            let mut acc = a[r][0] * b[0][c];
+            for k in 1..6 {
+                acc = acc + a[r][k] * b[k][c];
+            }
+            acc
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::SMatrix;
+
+    #[test]
+    fn lane_exponential_matches_nalgebra_and_is_lane_independent() {
+        let mut state = 99u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for scale in [0.01, 1.0, 30.0] {
+            let m: Mat6<4> = std::array::from_fn(|_| {
+                std::array::from_fn(|_| Lanes::from_fn(|i| next() * scale * (1.0 + i as f64)))
+            });
+            let e = exp_lanes(&m);
+            for i in 0..4 {
+                let n = SMatrix::<f64, 6, 6>::from_fn(|r, c| m[r][c].0[i]);
+                let want = n.exp();
+                let size = want.abs().max();
+                for r in 0..6 {
+                    for c in 0..6 {
+                        let got = e[r][c].0[i];
+                        assert!(
+                            (got - want[(r, c)]).abs() <= 1e-12 * size,
+                            "scale {scale} lane {i} ({r},{c}): {got} vs {}",
+                            want[(r, c)]
+                        );
+                    }
+                }
+                // The same matrix alone gives the same bits.
+                let alone: Mat6<1> =
+                    std::array::from_fn(|r| std::array::from_fn(|c| Lanes([m[r][c].0[i]])));
+                let e1 = exp_lanes(&alone);
+                for r in 0..6 {
+                    for c in 0..6 {
+                        assert_eq!(e1[r][c].0[0].to_bits(), e[r][c].0[i].to_bits());
+                    }
+                }
+            }
+        }
     }
 }

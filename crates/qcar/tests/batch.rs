@@ -31,11 +31,17 @@ fn scalar(spec: &BatchSpec, case: &Case) -> Option<Metrics> {
 }
 
 /// Every metric within `rel` of the reference, relative to the metric's own size (with
-/// a floor for metrics that are zero by symmetry).
-fn assert_close(got: &Metrics, want: &Metrics, rel: f64, what: &str) {
+/// a floor for metrics that are zero by symmetry). The smallest wheel load is the static
+/// load less the largest tyre force, two nearly equal numbers when the tyre almost
+/// lifts off, so it is judged against the static load.
+fn assert_close(got: &Metrics, want: &Metrics, static_load: f64, rel: f64, what: &str) {
     for &m in Metric::ALL {
         let (g, w) = (got.get(m), want.get(m));
-        let scale = w.abs().max(1e-9);
+        let scale = if m == Metric::MinWheelLoad {
+            w.abs().max(static_load)
+        } else {
+            w.abs().max(1e-9)
+        };
         assert!(
             (g - w).abs() <= rel * scale,
             "{what}: {} = {g:e}, scalar {w:e} (rel {:e})",
@@ -56,9 +62,13 @@ fn check(spec: BatchSpec, cases: &[Case]) {
         for (i, (g, c)) in got.iter().zip(cases).enumerate() {
             let want = scalar(&spec, c);
             match (g, want) {
-                (Ok(g), Some(w)) => {
-                    assert_close(g, &w, 1e-12, &format!("{} case {i} {c:?}", isa.name()))
-                }
+                (Ok(g), Some(w)) => assert_close(
+                    g,
+                    &w,
+                    c.car.static_wheel_load(),
+                    1e-12,
+                    &format!("{} case {i} {c:?}", isa.name()),
+                ),
                 (Err(_), None) => {}
                 (g, w) => panic!("case {i}: batch {g:?}, scalar {w:?}"),
             }

@@ -12,7 +12,7 @@ use super::rk4::{locate, Event, Outcome, System};
 use super::road::LaneRoad;
 use crate::model::QuarterCar;
 use crate::problem::ABSURD_STATE;
-use crate::propagator::Propagator;
+use crate::propagator::{augmented, exp_lanes, Propagator};
 use crate::solver::OutputGrid;
 
 /// One propagator per lane in structure-of-arrays form.
@@ -23,13 +23,14 @@ struct Packed<const L: usize> {
 }
 
 impl<const L: usize> Packed<L> {
-    fn new(p: &[Propagator; L]) -> Self {
+    /// The propagators of `cars` over `h`, computed across lanes with the same
+    /// operations as [`Propagator::new`].
+    fn new(cars: &[QuarterCar; L], h: f64) -> Self {
+        let e = exp_lanes(&augmented::<L>(cars, h));
         Self {
-            phi: std::array::from_fn(|r| {
-                std::array::from_fn(|c| Lanes::from_fn(|i| p[i].phi[(r, c)]))
-            }),
-            g0: std::array::from_fn(|r| Lanes::from_fn(|i| p[i].g0[r])),
-            g1: std::array::from_fn(|r| Lanes::from_fn(|i| p[i].g1[r])),
+            phi: std::array::from_fn(|r| std::array::from_fn(|c| e[r][c])),
+            g0: std::array::from_fn(|r| e[r][4] - e[r][5] / h),
+            g1: std::array::from_fn(|r| e[r][5] / h),
         }
     }
 
@@ -59,10 +60,9 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     let (t0, t_end) = (steps.start(), steps.end());
     let n = steps.len() - 1;
     let h = steps.step();
-    let main = Packed::new(&std::array::from_fn(|i| Propagator::new(&cars[i], h)));
+    let main = Packed::new(cars, h);
     let h_last = t_end - steps.time(n.saturating_sub(1));
-    let last = ((h_last - h).abs() > 1e-12 * h)
-        .then(|| Packed::new(&std::array::from_fn(|i| Propagator::new(&cars[i], h_last))));
+    let last = ((h_last - h).abs() > 1e-12 * h).then(|| Packed::new(cars, h_last));
     let seg_tol = 1e-12 * t_end.abs().max(t0.abs()).max(1.0);
     let step_tol = 1e-12 * t_end.abs().max(1.0);
     let mut events = [Event::None; L];
@@ -84,20 +84,28 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     let mut fail_t = Lanes::splat(f64::NAN);
     let mut fail_y = y;
     let mut road_a = sys.road.at(Lanes::splat(t0));
+    let mut cursor = sys.road.cursor(steps);
     for k in 0..n {
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
         let (r_a, rate_a) = road_a;
         let (_, ft, a1) = sys.forces_at(r_a, rate_a, &y);
         acc.push(weighting, &Sample { y, a1, ft });
-        let road_b = sys.road.at(Lanes::splat(t_b));
+        let hit = events.iter().any(|e| event_k(e) == k);
+        let road_b = if hit {
+            let r = sys.road.at(Lanes::splat(t_b));
+            sys.road.resync(&mut cursor, k + 1, t_b);
+            r
+        } else {
+            let th = (t_a + 0.5 * (t_b - t_a)).min(t_b);
+            sys.road.advance(&mut cursor, k, t_a, th, t_b).1
+        };
         let p = match &last {
             Some(p) if k + 1 == n => p,
             _ => &main,
         };
         let y_before = y;
         let mut r_b = road_b.0;
-        let hit = events.iter().any(|e| event_k(e) == k);
         if hit {
             let left = sys.road.at(Lanes::splat(t_b.next_down())).0;
             let clamp = Mask(std::array::from_fn(|i| events[i] == Event::Clamp(k)));

@@ -11,7 +11,7 @@
 use super::forces::LaneForces;
 use super::lanes::{Lanes, Mask};
 use super::metrics::{within, Accumulator, Sample, Weighting};
-use super::road::LaneRoad;
+use super::road::{LaneRoad, RoadLanes};
 use crate::problem::ABSURD_STATE;
 use crate::solver::OutputGrid;
 
@@ -62,10 +62,23 @@ impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
         th: Lanes<L>,
         tf: Lanes<L>,
     ) -> State<L> {
+        self.step_with(y, k1, h, self.road.at(th), self.road.at(tf))
+    }
+
+    /// One RK4 step over `h` with `k1` known and the road at the mid and end stages.
+    #[inline(always)]
+    fn step_with(
+        &self,
+        y: &State<L>,
+        k1: &State<L>,
+        h: Lanes<L>,
+        mid: RoadLanes<L>,
+        end: RoadLanes<L>,
+    ) -> State<L> {
         let half = 0.5 * h;
-        let k2 = self.eval(th, &axpy(y, half, k1)).0;
-        let k3 = self.eval(th, &axpy(y, half, &k2)).0;
-        let k4 = self.eval(tf, &axpy(y, h, &k3)).0;
+        let k2 = self.forces_at(mid.0, mid.1, &axpy(y, half, k1)).0;
+        let k3 = self.forces_at(mid.0, mid.1, &axpy(y, half, &k2)).0;
+        let k4 = self.forces_at(end.0, end.1, &axpy(y, h, &k3)).0;
         let h6 = h / 6.0;
         let mut o = *y;
         for i in 0..4 {
@@ -176,23 +189,25 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     let mut ok = Mask::splat(true);
     let mut fail_t = Lanes::splat(f64::NAN);
     let mut fail_y = y;
+    let mut cursor = sys.road.cursor(steps);
+    // The road at the current step's start: the previous step's end value, as the scalar
+    // solver reuses it.
+    let mut road_a = sys.road.at(Lanes::splat(t0));
     for k in 0..n {
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
-        let (k1, ft) = sys.eval(Lanes::splat(t_a), &y);
-        acc.push(weighting, &Sample { y, a1: k1[1], ft });
+        let (k1, ft, a1) = sys.forces_at(road_a.0, road_a.1, &y);
+        acc.push(weighting, &Sample { y, a1, ft });
         if k != next_event {
             let h = t_b - t_a;
             let th = (t_a + 0.5 * h).min(t_b);
-            y = sys.step(
-                &y,
-                &k1,
-                Lanes::splat(h),
-                Lanes::splat(th),
-                Lanes::splat(t_b),
-            );
+            let (mid, end) = sys.road.advance(&mut cursor, k, t_a, th, t_b);
+            y = sys.step_with(&y, &k1, Lanes::splat(h), mid, end);
+            road_a = end;
         } else {
             y = event_step_pair(sys, &events, k, t_a, t_b, &y, &k1);
+            road_a = sys.road.at(Lanes::splat(t_b));
+            sys.road.resync(&mut cursor, k + 1, t_b);
             next_event = events
                 .iter()
                 .map(event_step)
@@ -208,8 +223,8 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         }
         ok = ok.and(good);
     }
-    let (k1, ft) = sys.eval(Lanes::splat(t_end), &y);
-    acc.push(weighting, &Sample { y, a1: k1[1], ft });
+    let (_, ft, a1) = sys.forces_at(road_a.0, road_a.1, &y);
+    acc.push(weighting, &Sample { y, a1, ft });
     Outcome {
         acc,
         ok,

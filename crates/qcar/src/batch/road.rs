@@ -8,11 +8,40 @@
 use super::lanes::Lanes;
 use super::trig;
 use crate::road::{Road, Sine, Step};
+use crate::solver::OutputGrid;
+
+/// Elevation and rate of `L` roads, as a pair of lanes.
+pub type RoadLanes<const L: usize> = (Lanes<L>, Lanes<L>);
 
 /// Elevation and rate of `L` roads.
 pub trait LaneRoad<const L: usize> {
+    /// What a road remembers from one step to the next (see [`LaneRoad::advance`]).
+    type Cursor;
+
     /// `(r(t), r'(t))` lane by lane; right-continuous like [`Road`].
-    fn at(&self, t: Lanes<L>) -> (Lanes<L>, Lanes<L>);
+    fn at(&self, t: Lanes<L>) -> RoadLanes<L>;
+
+    /// A cursor for stepping along `steps` from its start.
+    fn cursor(&self, steps: &OutputGrid) -> Self::Cursor;
+
+    /// The road at the mid time `th` and the end `t_b` of regular step `k` (from
+    /// `t_a`), the same for every lane. By default [`LaneRoad::at`] at both times; a
+    /// road may instead carry values along with its cursor.
+    #[inline(always)]
+    fn advance(
+        &self,
+        _cursor: &mut Self::Cursor,
+        _k: usize,
+        _t_a: f64,
+        th: f64,
+        t_b: f64,
+    ) -> (RoadLanes<L>, RoadLanes<L>) {
+        (self.at(Lanes::splat(th)), self.at(Lanes::splat(t_b)))
+    }
+
+    /// Re-anchor the cursor at the start `t` of step `k` after a step taken without it.
+    fn resync(&self, _cursor: &mut Self::Cursor, _k: usize, _t: f64) {}
+
     /// The time inside `(t0, t1)` where lane `lane`'s road jumps, if any. The batch engine
     /// handles at most one per lane (every road kind so far has at most one).
     fn discontinuity(&self, lane: usize, t0: f64, t1: f64) -> Option<f64>;
@@ -44,12 +73,85 @@ impl<const L: usize> SineLanes<L> {
     }
 }
 
-impl<const L: usize> LaneRoad<L> for SineLanes<L> {
+/// The sine road's cursor: `sin(w t)`, `cos(w t)` at the current step's start, and the
+/// rotations by half a step and a whole step.
+#[derive(Debug, Clone, Copy)]
+pub struct SineCursor<const L: usize> {
+    s: Lanes<L>,
+    c: Lanes<L>,
+    half: (Lanes<L>, Lanes<L>),
+    full: (Lanes<L>, Lanes<L>),
+    h: f64,
+}
+
+/// Steps between fresh evaluations of the sine; in between, angle addition.
+pub const SINE_ANCHOR_EVERY: usize = 32;
+
+impl<const L: usize> SineLanes<L> {
     #[inline(always)]
-    fn at(&self, t: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
-        let (s, c) = trig::sin_cos(self.omega * t);
+    fn scale(&self, s: Lanes<L>, c: Lanes<L>) -> RoadLanes<L> {
         (self.amplitude * s, self.amplitude_omega * c)
     }
+}
+
+impl<const L: usize> LaneRoad<L> for SineLanes<L> {
+    type Cursor = SineCursor<L>;
+
+    #[inline(always)]
+    fn at(&self, t: Lanes<L>) -> RoadLanes<L> {
+        let (s, c) = trig::sin_cos(self.omega * t);
+        self.scale(s, c)
+    }
+
+    fn cursor(&self, steps: &OutputGrid) -> SineCursor<L> {
+        let h = steps.step();
+        let (s, c) = trig::sin_cos(self.omega * steps.start());
+        SineCursor {
+            s,
+            c,
+            half: trig::sin_cos(self.omega * (0.5 * h)),
+            full: trig::sin_cos(self.omega * h),
+            h,
+        }
+    }
+
+    /// Angle addition from the step's start: `sin(a + b) = sin a cos b + cos a sin b`,
+    /// with a fresh [`trig::sin_cos`] every [`SINE_ANCHOR_EVERY`] steps and on irregular
+    /// steps, so rounding cannot build up: the values stay within about 1e-14 of the
+    /// direct ones (a few ulp per rotation, 32 rotations at most), far inside the batch
+    /// engine's 1e-12 agreement with the scalar solver.
+    #[inline(always)]
+    fn advance(
+        &self,
+        cur: &mut SineCursor<L>,
+        k: usize,
+        t_a: f64,
+        th: f64,
+        t_b: f64,
+    ) -> (RoadLanes<L>, RoadLanes<L>) {
+        let regular = ((t_b - t_a) - cur.h).abs() <= 1e-9 * cur.h && th == t_a + 0.5 * (t_b - t_a);
+        if !regular {
+            let mid = trig::sin_cos(self.omega * Lanes::splat(th));
+            let end = trig::sin_cos(self.omega * Lanes::splat(t_b));
+            (cur.s, cur.c) = end;
+            return (self.scale(mid.0, mid.1), self.scale(end.0, end.1));
+        }
+        if k % SINE_ANCHOR_EVERY == 0 {
+            (cur.s, cur.c) = trig::sin_cos(self.omega * Lanes::splat(t_a));
+        }
+        let (s, c) = (cur.s, cur.c);
+        let (sh, ch) = cur.half;
+        let (sf, cf) = cur.full;
+        let (sm, cm) = (s * ch + c * sh, c * ch - s * sh);
+        let (se, ce) = (s * cf + c * sf, c * cf - s * sf);
+        (cur.s, cur.c) = (se, ce);
+        (self.scale(sm, cm), self.scale(se, ce))
+    }
+
+    fn resync(&self, cur: &mut SineCursor<L>, _k: usize, t: f64) {
+        (cur.s, cur.c) = trig::sin_cos(self.omega * Lanes::splat(t));
+    }
+
     fn discontinuity(&self, _lane: usize, _t0: f64, _t1: f64) -> Option<f64> {
         None
     }
@@ -73,8 +175,10 @@ impl<const L: usize> StepLanes<L> {
 }
 
 impl<const L: usize> LaneRoad<L> for StepLanes<L> {
+    type Cursor = ();
+    fn cursor(&self, _steps: &OutputGrid) {}
     #[inline(always)]
-    fn at(&self, t: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+    fn at(&self, t: Lanes<L>) -> RoadLanes<L> {
         (
             Lanes::select(t.ge(self.time), self.height, Lanes::splat(0.0)),
             Lanes::splat(0.0),
@@ -100,8 +204,10 @@ impl<'a, R: Road, const L: usize> ScalarLanes<'a, R, L> {
 }
 
 impl<R: Road, const L: usize> LaneRoad<L> for ScalarLanes<'_, R, L> {
+    type Cursor = ();
+    fn cursor(&self, _steps: &OutputGrid) {}
     #[inline(always)]
-    fn at(&self, t: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+    fn at(&self, t: Lanes<L>) -> RoadLanes<L> {
         (
             Lanes::from_fn(|i| self.roads[i].elevation(t.0[i])),
             Lanes::from_fn(|i| self.roads[i].rate(t.0[i])),

@@ -1,0 +1,114 @@
+//! `qcar bench-batch` (hidden): batch engine throughput for the comparison script
+//! `bench/compare.py`; prints one JSON object.
+
+use qcar::batch::{Batch, BatchMethod, BatchSpec, Case, Isa};
+use qcar::model::{preset, ModelKind, QuarterCar};
+use qcar::road::{BuiltRoad, Sine};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Arguments of `qcar bench-batch`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Number of cases.
+    #[arg(long, default_value_t = 200_000)]
+    cases: usize,
+    /// Preset (car, bus, car-nl, bus-nl).
+    #[arg(long, default_value = "car")]
+    preset: String,
+    /// linear or nonlinear.
+    #[arg(long, default_value = "linear")]
+    model: String,
+    /// rk4 or exact.
+    #[arg(long, default_value = "rk4")]
+    method: String,
+    /// Instruction set (default: the best available).
+    #[arg(long)]
+    isa: Option<String>,
+    /// Worker threads.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Repetitions; the fastest is reported.
+    #[arg(long, default_value_t = 3)]
+    repeat: usize,
+}
+
+pub fn main(a: Args) -> anyhow::Result<()> {
+    let car = preset(&a.preset)?.car;
+    let kind = match a.model.as_str() {
+        "linear" => ModelKind::Linear,
+        "nonlinear" => ModelKind::Nonlinear,
+        other => return Err(qcar::error::invalid("--model", other, "linear or nonlinear").into()),
+    };
+    let method = match a.method.as_str() {
+        "rk4" => BatchMethod::Rk4,
+        "exact" => BatchMethod::Exact,
+        other => return Err(qcar::error::invalid("--method", other, "rk4 or exact").into()),
+    };
+    let isa =
+        match &a.isa {
+            Some(n) => Some(Isa::from_name(n).filter(|i| i.available()).ok_or_else(|| {
+                qcar::error::invalid("--isa", n, Isa::supported_names().join(", "))
+            })?),
+            None => None,
+        };
+    if a.threads == 0 || a.cases == 0 {
+        return Err(qcar::error::invalid("--threads/--cases", 0, "at least 1").into());
+    }
+    let batch = Batch::new(BatchSpec {
+        kind,
+        method,
+        isa,
+        ..BatchSpec::default()
+    })?;
+    // The study's 5 s sine case at h = 0.005 s, stiffness and damping spread by +-20 %.
+    let cases: Vec<Case> = (0..a.cases)
+        .map(|i| {
+            let f = 0.8 + 0.4 * i as f64 / a.cases as f64;
+            Case {
+                car: QuarterCar {
+                    k1: car.k1 * f,
+                    c1: car.c1 * (2.0 - f),
+                    ..car
+                },
+                road: BuiltRoad::Sine(Sine {
+                    amplitude: 0.15,
+                    omega: 30.0,
+                }),
+            }
+        })
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads)
+        .build()?;
+    let mut best = f64::INFINITY;
+    let mut peak = 0.0f64;
+    for _ in 0..a.repeat.max(1) {
+        let t0 = Instant::now();
+        let p = pool.install(|| {
+            cases
+                .par_chunks(1024)
+                .map(|c| {
+                    batch
+                        .run(c)
+                        .iter()
+                        .flatten()
+                        .map(|m| m.peak_a1)
+                        .fold(0.0f64, f64::max)
+                })
+                .reduce(|| 0.0, f64::max)
+        });
+        best = best.min(t0.elapsed().as_secs_f64());
+        peak = peak.max(p);
+    }
+    println!(
+        "{{\"cases\": {}, \"seconds\": {best}, \"cases_per_s\": {}, \"isa\": \"{}\", \"threads\": {}, \"model\": \"{}\", \"method\": \"{}\", \"peak_a1\": {peak}}}",
+        a.cases,
+        a.cases as f64 / best,
+        batch.isa().name(),
+        a.threads,
+        a.model,
+        a.method
+    );
+    Ok(())
+}
