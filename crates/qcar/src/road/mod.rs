@@ -9,9 +9,21 @@
 //! hands the concrete road type to generic code, so the hot loop is compiled once per road
 //! kind with no dispatch per evaluation. New kinds of road are new variants of both enums.
 
+mod bump;
+mod chirp;
+pub mod iso8608;
+mod pothole;
+pub mod profile;
+mod ramp;
 mod sine;
 mod step;
 
+pub use bump::{Bump, BumpShape, BumpSpec};
+pub use chirp::{Chirp, ChirpSpec, Sweep};
+pub use iso8608::{Iso8608, Iso8608Spec, RandomProfile};
+pub use pothole::PotholeSpec;
+pub use profile::{Profile, ProfileSpec};
+pub use ramp::{Ramp, RampSpec};
 pub use sine::{Sine, SineSpec};
 pub use step::{Step, StepSpec};
 
@@ -43,6 +55,18 @@ pub enum RoadSpec {
     Sine(SineSpec),
     /// A step of height h at time t0.
     Step(StepSpec),
+    /// A single half-sine or cosine bump crossed at a speed.
+    Bump(BumpSpec),
+    /// A pothole: a bump's negative.
+    Pothole(PotholeSpec),
+    /// A linear ramp up (or down) to a new level.
+    Ramp(RampSpec),
+    /// A sine sweep.
+    Chirp(ChirpSpec),
+    /// An ISO 8608 random road of class A-H.
+    Iso8608(Iso8608Spec),
+    /// A measured profile from a CSV file.
+    Profile(ProfileSpec),
 }
 
 impl Default for RoadSpec {
@@ -58,17 +82,31 @@ impl RoadSpec {
         match self {
             Self::Sine(_) => "sine",
             Self::Step(_) => "step",
+            Self::Bump(_) => "bump",
+            Self::Pothole(_) => "pothole",
+            Self::Ramp(_) => "ramp",
+            Self::Chirp(_) => "chirp",
+            Self::Iso8608(_) => "iso8608",
+            Self::Profile(_) => "profile",
         }
     }
 
     /// The names accepted by `type`.
-    pub const KINDS: &'static [&'static str] = &["sine", "step"];
+    pub const KINDS: &'static [&'static str] = &[
+        "sine", "step", "bump", "pothole", "ramp", "chirp", "iso8608", "profile",
+    ];
 
     /// Validate the description and build the road. `field` prefixes error field names.
     pub fn build(&self, field: &str) -> Result<BuiltRoad, Error> {
         Ok(match self {
             Self::Sine(s) => BuiltRoad::Sine(s.build(field)?),
             Self::Step(s) => BuiltRoad::Step(s.build(field)?),
+            Self::Bump(s) => BuiltRoad::Bump(s.build(field)?),
+            Self::Pothole(s) => BuiltRoad::Pothole(s.build(field)?),
+            Self::Ramp(s) => BuiltRoad::Ramp(s.build(field)?),
+            Self::Chirp(s) => BuiltRoad::Chirp(s.build(field)?),
+            Self::Iso8608(s) => BuiltRoad::Iso8608(Box::new(s.build(field)?)),
+            Self::Profile(s) => BuiltRoad::Profile(Box::new(s.build(field)?)),
         })
     }
 
@@ -77,6 +115,12 @@ impl RoadSpec {
         match self {
             Self::Sine(s) => s.describe(),
             Self::Step(s) => s.describe(),
+            Self::Bump(s) => s.describe(),
+            Self::Pothole(s) => s.describe(),
+            Self::Ramp(s) => s.describe(),
+            Self::Chirp(s) => s.describe(),
+            Self::Iso8608(s) => s.describe(),
+            Self::Profile(s) => s.describe(),
         }
     }
 }
@@ -88,6 +132,18 @@ pub enum BuiltRoad {
     Sine(Sine),
     /// See [`Step`].
     Step(Step),
+    /// See [`Bump`].
+    Bump(Bump),
+    /// A [`Bump`] of negative height.
+    Pothole(Bump),
+    /// See [`Ramp`].
+    Ramp(Ramp),
+    /// See [`Chirp`].
+    Chirp(Chirp),
+    /// See [`Iso8608`] (boxed: it holds its synthesised profile).
+    Iso8608(Box<Iso8608>),
+    /// See [`Profile`] (boxed: it holds the measured points).
+    Profile(Box<Profile>),
 }
 
 /// Code to run with a concrete [`Road`]; see [`BuiltRoad::with_road`].
@@ -104,6 +160,11 @@ impl BuiltRoad {
         match self {
             Self::Sine(r) => v.visit(r),
             Self::Step(r) => v.visit(r),
+            Self::Bump(r) | Self::Pothole(r) => v.visit(r),
+            Self::Ramp(r) => v.visit(r),
+            Self::Chirp(r) => v.visit(r),
+            Self::Iso8608(r) => v.visit(r.as_ref()),
+            Self::Profile(r) => v.visit(r.as_ref()),
         }
     }
 }
@@ -117,6 +178,9 @@ macro_rules! forward_road {
             fn rate(&self, t: f64) -> f64 {
                 match self { $(Self::$variant(r) => r.rate(t),)* }
             }
+            fn sample(&self, t: f64) -> (f64, f64) {
+                match self { $(Self::$variant(r) => r.sample(t),)* }
+            }
             fn discontinuities(&self, t0: f64, t1: f64) -> Vec<f64> {
                 match self { $(Self::$variant(r) => r.discontinuities(t0, t1),)* }
             }
@@ -124,7 +188,7 @@ macro_rules! forward_road {
     };
 }
 // For convenience outside hot loops (plots, tables); simulations use `with_road`.
-forward_road!(Sine, Step);
+forward_road!(Sine, Step, Bump, Pothole, Ramp, Chirp, Iso8608, Profile);
 
 /// Check that `v` is finite and > 0.
 pub(crate) fn positive(field: String, v: f64) -> Result<f64, Error> {
@@ -150,5 +214,37 @@ pub(crate) fn join(prefix: &str, name: &str) -> String {
         name.to_string()
     } else {
         format!("{prefix}.{name}")
+    }
+}
+
+/// Start time of a feature placed either at a distance (m, at `speed`) or at a time (s),
+/// not both; `default` s when neither is given.
+pub(crate) fn start_time(
+    prefix: &str,
+    distance: Option<f64>,
+    time: Option<f64>,
+    speed: f64,
+    default: f64,
+) -> Result<f64, Error> {
+    let non_negative = |name: &str, v: f64| {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(crate::error::invalid(
+                join(prefix, name),
+                v,
+                "a finite number >= 0",
+            ))
+        }
+    };
+    match (distance, time) {
+        (Some(d), None) => Ok(non_negative("distance", d)? / speed),
+        (None, Some(t)) => non_negative("time", t),
+        (None, None) => Ok(default),
+        (Some(d), Some(_)) => Err(crate::error::invalid(
+            join(prefix, "distance"),
+            d,
+            "either distance or time, not both",
+        )),
     }
 }

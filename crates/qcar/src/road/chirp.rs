@@ -1,0 +1,157 @@
+//! A chirp (sine sweep): `A sin(phi(t))` whose frequency sweeps from `f_start` to `f_end`
+//! over `sweep_time`, then stays at `f_end`.
+
+use super::{finite, join, positive, Road};
+use crate::error::{invalid, Error};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// How the instantaneous frequency moves from start to end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sweep {
+    /// `f(t) = f0 + (f1 - f0) t / T`.
+    #[default]
+    Linear,
+    /// `f(t) = f0 (f1 / f0)^(t / T)`: equal time per octave.
+    Exponential,
+}
+
+/// Description of a chirp road.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChirpSpec {
+    /// Amplitude A, m. Default 0.01.
+    #[serde(default = "default_amplitude")]
+    pub amplitude: f64,
+    /// Frequency at t = 0, Hz (> 0). Default 0.5.
+    #[serde(default = "default_f_start")]
+    pub f_start: f64,
+    /// Frequency at the end of the sweep, Hz (> 0). Default 20.
+    #[serde(default = "default_f_end")]
+    pub f_end: f64,
+    /// Duration of the sweep T, s (> 0). Default 20.
+    #[serde(default = "default_sweep_time")]
+    pub sweep_time: f64,
+    /// Linear or exponential sweep. Default `linear`.
+    #[serde(default)]
+    pub sweep: Sweep,
+}
+
+fn default_amplitude() -> f64 {
+    0.01
+}
+fn default_f_start() -> f64 {
+    0.5
+}
+fn default_f_end() -> f64 {
+    20.0
+}
+fn default_sweep_time() -> f64 {
+    20.0
+}
+
+impl Default for ChirpSpec {
+    fn default() -> Self {
+        Self {
+            amplitude: default_amplitude(),
+            f_start: default_f_start(),
+            f_end: default_f_end(),
+            sweep_time: default_sweep_time(),
+            sweep: Sweep::default(),
+        }
+    }
+}
+
+impl ChirpSpec {
+    /// Validate and build.
+    pub fn build(&self, prefix: &str) -> Result<Chirp, Error> {
+        let amplitude = finite(join(prefix, "amplitude"), self.amplitude)?;
+        let f0 = positive(join(prefix, "f_start"), self.f_start)?;
+        let f1 = positive(join(prefix, "f_end"), self.f_end)?;
+        let sweep_time = positive(join(prefix, "sweep_time"), self.sweep_time)?;
+        if self.sweep == Sweep::Exponential && f0 == f1 {
+            return Err(invalid(
+                join(prefix, "f_end"),
+                f1,
+                "a frequency different from f_start for an exponential sweep",
+            ));
+        }
+        Ok(Chirp {
+            amplitude,
+            f0,
+            f1,
+            sweep_time,
+            sweep: self.sweep,
+        })
+    }
+
+    /// One line for tables and reports.
+    pub fn describe(&self) -> String {
+        let kind = match self.sweep {
+            Sweep::Linear => "linear",
+            Sweep::Exponential => "exponential",
+        };
+        format!(
+            "{kind} chirp, A = {} m, {} to {} Hz over {} s",
+            self.amplitude, self.f_start, self.f_end, self.sweep_time
+        )
+    }
+}
+
+/// `A sin(phi(t))` with `phi' = 2 pi f(t)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Chirp {
+    /// Amplitude, m.
+    pub amplitude: f64,
+    /// Start frequency, Hz.
+    pub f0: f64,
+    /// End frequency, Hz.
+    pub f1: f64,
+    /// Sweep duration, s.
+    pub sweep_time: f64,
+    /// Law of the sweep.
+    pub sweep: Sweep,
+}
+
+impl Chirp {
+    /// Phase phi(t), rad, and instantaneous frequency f(t), Hz.
+    #[inline(always)]
+    pub fn phase(&self, t: f64) -> (f64, f64) {
+        let (f0, f1, tt) = (self.f0, self.f1, self.sweep_time);
+        let s = t.min(tt);
+        let (phi, f) = match self.sweep {
+            Sweep::Linear => {
+                let k = (f1 - f0) / tt;
+                (2.0 * PI * (f0 * s + 0.5 * k * s * s), f0 + k * s)
+            }
+            Sweep::Exponential => {
+                let l = (f1 / f0).ln();
+                let g = (l * s / tt).exp();
+                (2.0 * PI * f0 * tt / l * (g - 1.0), f0 * g)
+            }
+        };
+        if t > tt {
+            (phi + 2.0 * PI * f1 * (t - tt), f1)
+        } else {
+            (phi, f)
+        }
+    }
+}
+
+impl Road for Chirp {
+    #[inline(always)]
+    fn elevation(&self, t: f64) -> f64 {
+        self.sample(t).0
+    }
+    #[inline(always)]
+    fn rate(&self, t: f64) -> f64 {
+        self.sample(t).1
+    }
+    #[inline(always)]
+    fn sample(&self, t: f64) -> (f64, f64) {
+        let (phi, f) = self.phase(t);
+        let (s, c) = phi.sin_cos();
+        (self.amplitude * s, self.amplitude * 2.0 * PI * f * c)
+    }
+}

@@ -1,0 +1,203 @@
+//! A measured road profile: a CSV file of distance and elevation, crossed at a speed.
+//!
+//! The file holds one `distance,elevation` pair per line (metres), distances strictly
+//! increasing; blank lines and lines starting with `#` are skipped, and a first line that
+//! is not numeric is taken as a header. The road is the profile relative to its first
+//! elevation (measured profiles carry arbitrary offsets, and the car starts at rest at
+//! zero), interpolated with C1 cubic Hermite polynomials whose slopes are central
+//! differences, so r and r' are continuous along it; before the first point and after the
+//! last the road is flat at the end values, and r' jumps there (declared discontinuities).
+
+use super::{join, positive, Road};
+use crate::error::Error;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Description of a measured-profile road.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProfileSpec {
+    /// CSV file of `distance,elevation` rows, m (required).
+    pub file: PathBuf,
+    /// Vehicle speed, m/s (> 0). Default 10.
+    #[serde(default = "default_speed")]
+    pub speed: f64,
+}
+
+fn default_speed() -> f64 {
+    10.0
+}
+
+impl ProfileSpec {
+    /// Read, validate and build.
+    pub fn build(&self, prefix: &str) -> Result<Profile, Error> {
+        let speed = positive(join(prefix, "speed"), self.speed)?;
+        let text = std::fs::read_to_string(&self.file).map_err(|source| Error::Io {
+            path: self.file.clone(),
+            source,
+        })?;
+        let (x, y) = parse_profile(&text, &self.file)?;
+        Ok(Profile::new(x, y, speed))
+    }
+
+    /// One line for tables and reports.
+    pub fn describe(&self) -> String {
+        format!(
+            "measured profile {} at {} m/s",
+            self.file.display(),
+            self.speed
+        )
+    }
+}
+
+/// Parse profile text; errors name the file and line.
+pub fn parse_profile(text: &str, origin: &Path) -> Result<(Vec<f64>, Vec<f64>), Error> {
+    let err = |line: usize, message: String| Error::Parse {
+        origin: format!("{}:{line}", origin.display()),
+        message,
+    };
+    let mut x: Vec<f64> = Vec::new();
+    let mut y: Vec<f64> = Vec::new();
+    let mut seen_data_or_header = false;
+    for (i, raw) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let nums: Vec<Result<f64, _>> = cells.iter().map(|c| c.parse::<f64>()).collect();
+        if !seen_data_or_header && nums.iter().any(Result::is_err) {
+            seen_data_or_header = true; // a header
+            continue;
+        }
+        seen_data_or_header = true;
+        if cells.len() != 2 {
+            return Err(err(
+                line_no,
+                format!(
+                    "expected 2 columns (distance,elevation), found {}",
+                    cells.len()
+                ),
+            ));
+        }
+        let mut v = [0.0; 2];
+        for (k, (cell, n)) in cells.iter().zip(nums).enumerate() {
+            let name = ["distance", "elevation"][k];
+            v[k] = n.map_err(|_| err(line_no, format!("{name} {cell:?} is not a number")))?;
+            if !v[k].is_finite() {
+                return Err(err(line_no, format!("{name} {cell} is not finite")));
+            }
+        }
+        if let Some(&last) = x.last() {
+            if v[0] == last {
+                return Err(err(
+                    line_no,
+                    format!(
+                        "duplicate distance {} m (distances must strictly increase)",
+                        v[0]
+                    ),
+                ));
+            }
+            if v[0] < last {
+                return Err(err(line_no, format!("distance {} m is less than the previous {last} m (rows must be sorted by distance)", v[0])));
+            }
+        }
+        x.push(v[0]);
+        y.push(v[1]);
+    }
+    if x.len() < 2 {
+        return Err(Error::Parse {
+            origin: origin.display().to_string(),
+            message: format!(
+                "a profile needs at least 2 rows of distance,elevation; found {}",
+                x.len()
+            ),
+        });
+    }
+    Ok((x, y))
+}
+
+/// A measured profile crossed at constant speed from its first point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    /// Distances, m, increasing.
+    pub x: Vec<f64>,
+    /// Elevations relative to the first, m.
+    pub y: Vec<f64>,
+    /// Slopes at the points, m/m.
+    pub slope: Vec<f64>,
+    /// Speed, m/s.
+    pub speed: f64,
+}
+
+impl Profile {
+    /// Build from validated points (at least 2, strictly increasing distances).
+    pub fn new(x: Vec<f64>, y: Vec<f64>, speed: f64) -> Self {
+        let y0 = y[0];
+        let y: Vec<f64> = y.iter().map(|v| v - y0).collect();
+        let n = x.len();
+        let slope = (0..n)
+            .map(|i| {
+                let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+                (y[b] - y[a]) / (x[b] - x[a])
+            })
+            .collect();
+        Self { x, y, slope, speed }
+    }
+
+    /// Elevation and slope at distance `d` from the first point.
+    pub fn at(&self, d: f64) -> (f64, f64) {
+        let n = self.x.len();
+        let xa = self.x[0] + d;
+        if xa < self.x[0] {
+            return (self.y[0], 0.0);
+        }
+        if xa >= self.x[n - 1] {
+            return (self.y[n - 1], 0.0);
+        }
+        // Index j with x[j] <= xa < x[j + 1].
+        let j = self.x.partition_point(|&v| v <= xa) - 1;
+        let h = self.x[j + 1] - self.x[j];
+        let s = (xa - self.x[j]) / h;
+        let (y0, y1, m0, m1) = (
+            self.y[j],
+            self.y[j + 1],
+            self.slope[j] * h,
+            self.slope[j + 1] * h,
+        );
+        let (s2, s3) = (s * s, s * s * s);
+        let v = (2.0 * s3 - 3.0 * s2 + 1.0) * y0
+            + (s3 - 2.0 * s2 + s) * m0
+            + (3.0 * s2 - 2.0 * s3) * y1
+            + (s3 - s2) * m1;
+        let dv = (6.0 * s2 - 6.0 * s) * (y0 - y1)
+            + (3.0 * s2 - 4.0 * s + 1.0) * m0
+            + (3.0 * s2 - 2.0 * s) * m1;
+        (v, dv / h)
+    }
+}
+
+impl Road for Profile {
+    fn elevation(&self, t: f64) -> f64 {
+        self.at(self.speed * t).0
+    }
+    fn rate(&self, t: f64) -> f64 {
+        self.speed * self.at(self.speed * t).1
+    }
+    fn sample(&self, t: f64) -> (f64, f64) {
+        let (v, d) = self.at(self.speed * t);
+        (v, self.speed * d)
+    }
+    /// The last point's crossing, where r' drops to 0 (at t = 0 the car is already on
+    /// the profile).
+    fn discontinuities(&self, t0: f64, t1: f64) -> Vec<f64> {
+        let n = self.x.len();
+        let end = (self.x[n - 1] - self.x[0]) / self.speed;
+        if end > t0 && end < t1 {
+            vec![end]
+        } else {
+            Vec::new()
+        }
+    }
+}
