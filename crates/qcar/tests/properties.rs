@@ -1,0 +1,102 @@
+//! Properties over many random inputs: validation never panics, linearity, symmetry.
+
+use proptest::prelude::*;
+use qcar::model::{Model, PolynomialForm};
+use qcar::road::{RoadSpec, SineSpec, StepSpec};
+use qcar::scenario::{MethodKind, Scenario};
+use qcar::Signal;
+
+fn any_f64() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -1e7..1e7f64,
+        1 => Just(0.0),
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(1e-300),
+        1 => Just(1e300),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    /// Any values in any field: validation answers, and a validated scenario runs to an
+    /// answer (a response or an error), never a panic and never a non-finite sample.
+    #[test]
+    fn any_scenario_validates_or_errors_without_panic(
+        ms in any_f64(), k1 in any_f64(), c1 in any_f64(), k4 in any_f64(),
+        amp in any_f64(), omega in any_f64(), step in any_f64(), duration in any_f64(),
+        dopri in any::<bool>(),
+    ) {
+        let mut s = Scenario::default();
+        s.vehicle.preset = Some("car-nl".into());
+        s.vehicle.ms = Some(ms);
+        s.vehicle.k1 = Some(k1);
+        s.vehicle.c1 = Some(c1);
+        s.vehicle.k4 = Some(k4);
+        s.road = RoadSpec::Sine(SineSpec { amplitude: amp, omega: Some(omega), ..SineSpec::default() });
+        s.duration = duration.abs().min(0.5);
+        if dopri {
+            s.solver.method = MethodKind::Dopri5;
+            s.solver.rtol = Some(step.abs().clamp(1e-10, 1e-2));
+        } else {
+            s.solver.step = Some(step);
+        }
+        if let Ok(sim) = s.to_simulation() {
+            if let Ok(r) = sim.run() {
+                for &g in Signal::ALL {
+                    prop_assert!(r.get(g).iter().all(|v| v.is_finite()));
+                }
+            }
+        }
+    }
+
+    /// Arbitrary text as a scenario file is parsed or rejected, never a panic.
+    #[test]
+    fn any_text_parses_or_errors(text in "[\\[\\]a-z_=\". 0-9\\n-]{0,120}") {
+        let _ = Scenario::from_toml(&text, "fuzz");
+    }
+
+    /// The linear model is linear: twice the road, twice every signal.
+    #[test]
+    fn linear_response_scales_with_the_road(amp in 0.001..0.3f64, omega in 1.0..80.0f64, k1 in 5e3..5e4f64) {
+        let run = |a: f64| {
+            let mut s = Scenario { duration: 1.0, ..Scenario::default() };
+            s.vehicle.k1 = Some(k1);
+            s.road = RoadSpec::Sine(SineSpec { amplitude: a, omega: Some(omega), ..SineSpec::default() });
+            s.to_simulation().unwrap().run().unwrap()
+        };
+        let (one, two) = (run(amp), run(2.0 * amp));
+        for &g in Signal::ALL {
+            for (x, y) in one.get(g).iter().zip(two.get(g)) {
+                prop_assert!((2.0 * x - y).abs() <= 1e-9 * (1.0 + y.abs()), "{g:?}");
+            }
+        }
+    }
+
+    /// Sign-preserving laws are odd, so a mirrored road mirrors the response exactly;
+    /// the literal laws are not, and (with non-zero even terms) it does not.
+    #[test]
+    fn sign_preserving_response_is_odd_in_the_road(h in 0.01..0.2f64, k2 in -2e4..2e4f64) {
+        let run = |height: f64, form: PolynomialForm| {
+            let mut s = Scenario { duration: 2.0, ..Scenario::default() };
+            s.vehicle.preset = Some("car-nl".into());
+            s.vehicle.k2 = Some(k2);
+            s.road = RoadSpec::Step(StepSpec { height, time: 0.5 });
+            let mut sim = s.to_simulation().unwrap();
+            sim.model = Model::nonlinear(sim.model.car, form);
+            sim.run().unwrap()
+        };
+        let (up, down) = (run(h, PolynomialForm::SignPreserving), run(-h, PolynomialForm::SignPreserving));
+        for &g in Signal::ALL {
+            for (x, y) in up.get(g).iter().zip(down.get(g)) {
+                prop_assert!((x + y).abs() <= 1e-9 * (1.0 + x.abs()), "{g:?}");
+            }
+        }
+        let (up, down) = (run(h, PolynomialForm::Literal), run(-h, PolynomialForm::Literal));
+        let x1 = Signal::SprungDisplacement;
+        let asym = up.get(x1).iter().zip(down.get(x1)).map(|(x, y)| (x + y).abs()).fold(0.0, f64::max);
+        prop_assert!(asym > 1e-9, "literal form should be asymmetric, got {asym:e}");
+    }
+}
