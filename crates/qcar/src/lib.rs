@@ -34,6 +34,8 @@
 //! # Ok::<(), qcar::Error>(())
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod error;
 pub mod io;
 pub mod linear;

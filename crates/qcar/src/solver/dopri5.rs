@@ -173,7 +173,7 @@ impl Dopri5 {
         let mut next_out = 0usize;
         let n_out = grid.len();
         let mut attempts = 0usize;
-        let mut h = 0.0;
+        let mut h;
         sink(t0, &y);
         next_out += 1;
 
@@ -184,10 +184,10 @@ impl Dopri5 {
             let mut t = a;
             let mut k1 = p.rhs(t, &y);
             stats.rhs_evals += 1;
-            if h == 0.0 {
-                h = self.initial_step(p, t, &y, &k1, t_max, b - a);
-                stats.rhs_evals += 1;
-            }
+            // Restart the step-size sequence on every segment: the derivative jumps at a
+            // discontinuity, so the previous segment's step says little about this one.
+            h = self.initial_step(p, t, &y, &k1, t_max, b - a);
+            stats.rhs_evals += 1;
             let mut fac_old: f64 = 1e-4;
             let mut last_rejected = false;
             while t < b {
