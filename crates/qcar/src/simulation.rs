@@ -5,7 +5,7 @@ use crate::model::{ForceLaw, ForcesVisitor, Model};
 use crate::problem::{QuarterCarProblem, State};
 use crate::response::{Response, Signal};
 use crate::road::{BuiltRoad, Road, RoadVisitor};
-use crate::solver::{Dopri5, OutputGrid, Rk4, SolveError, Trajectory};
+use crate::solver::{Dopri5, OutputGrid, Rk4, SolveError, Solver, Trajectory};
 
 /// A solver choice with its options.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -9,7 +9,7 @@ use qcar::problem::QuarterCarProblem;
 use qcar::road::Road;
 use qcar::scenario::Scenario;
 use qcar::simulation::{Method, Simulation};
-use qcar::solver::{Dopri5, OdeProblem, OutputGrid, Rk4};
+use qcar::solver::{Dopri5, OdeProblem, OutputGrid, Rk4, Solver};
 use reference::Reference;
 
 fn simulation(r: &Reference, method: Method, output_step: f64) -> Simulation {

@@ -8,7 +8,7 @@
 //! and initial-step heuristic are those of Hairer, Norsett and Wanner, *Solving Ordinary
 //! Differential Equations I*, section II.4-II.6.
 
-use super::{axpy, segments, within, OdeProblem, OutputGrid, SolveError, SolverStats, Trajectory};
+use super::{axpy, segments, within, OdeProblem, OutputGrid, SolveError, Solver, SolverStats};
 
 /// Adaptive Dormand-Prince 5(4) with standard step-size control and dense output.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -135,30 +135,10 @@ impl Dopri5 {
         };
         (100.0 * h0).min(h1).min(self.max_step).min(span)
     }
+}
 
-    /// Integrate `p` from `y0` at `grid.start()` to `grid.end()`, recording the state at
-    /// every grid time through the continuous extension.
-    pub fn solve<const N: usize, P: OdeProblem<N>>(
-        &self,
-        p: &P,
-        y0: [f64; N],
-        grid: &OutputGrid,
-    ) -> Result<Trajectory<N>, SolveError> {
-        let mut t_out = Vec::with_capacity(grid.len());
-        let mut y_out = Vec::with_capacity(grid.len());
-        let stats = self.solve_with(p, y0, grid, |t, y| {
-            t_out.push(t);
-            y_out.push(*y);
-        })?;
-        Ok(Trajectory {
-            t: t_out,
-            y: y_out,
-            stats,
-        })
-    }
-
-    /// Like [`Dopri5::solve`], but hands each output point to `sink` instead of storing it.
-    pub fn solve_with<const N: usize, P: OdeProblem<N>, S: FnMut(f64, &[f64; N])>(
+impl Solver for Dopri5 {
+    fn solve_with<const N: usize, P: OdeProblem<N>, S: FnMut(f64, &[f64; N])>(
         &self,
         p: &P,
         y0: [f64; N],

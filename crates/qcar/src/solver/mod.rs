@@ -3,7 +3,7 @@
 //! A solver sees only an [`OdeProblem`]: a right-hand side over a fixed-size state and the
 //! times where that right-hand side jumps. It knows nothing of vehicles or roads.
 //!
-//! Two methods are provided:
+//! Methods implement [`Solver`]. Two are provided:
 //! - [`Rk4`]: classical fourth-order Runge-Kutta with a fixed step;
 //! - [`Dopri5`]: adaptive Dormand-Prince 5(4) with error control and dense output.
 //!
@@ -84,6 +84,35 @@ pub enum SolveError {
         /// The cap that was hit.
         max_steps: usize,
     },
+}
+
+/// A method for [`OdeProblem`]s: integrate from an initial state over an [`OutputGrid`].
+pub trait Solver {
+    /// Integrate `p` from `y0` at `grid.start()` to `grid.end()`, handing the state at
+    /// every grid time to `sink` in order, and return the work done.
+    fn solve_with<const N: usize, P: OdeProblem<N>, S: FnMut(f64, &[f64; N])>(
+        &self,
+        p: &P,
+        y0: [f64; N],
+        grid: &OutputGrid,
+        sink: S,
+    ) -> Result<SolverStats, SolveError>;
+
+    /// Integrate and keep the state at every grid time.
+    fn solve<const N: usize, P: OdeProblem<N>>(
+        &self,
+        p: &P,
+        y0: [f64; N],
+        grid: &OutputGrid,
+    ) -> Result<Trajectory<N>, SolveError> {
+        let mut t = Vec::with_capacity(grid.len());
+        let mut y = Vec::with_capacity(grid.len());
+        let stats = self.solve_with(p, y0, grid, |ti, yi| {
+            t.push(ti);
+            y.push(*yi);
+        })?;
+        Ok(Trajectory { t, y, stats })
+    }
 }
 
 /// A uniform grid of output times `t0 + i dt` for `i = 0..len`, the last clamped to `t_end`.

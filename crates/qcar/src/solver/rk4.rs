@@ -1,6 +1,6 @@
 //! Classical fourth-order Runge-Kutta with a fixed step.
 
-use super::{axpy, segments, within, OdeProblem, OutputGrid, SolveError, SolverStats, Trajectory};
+use super::{axpy, segments, within, OdeProblem, OutputGrid, SolveError, Solver, SolverStats};
 
 /// Classical RK4 with a fixed step.
 ///
@@ -62,30 +62,10 @@ impl Rk4 {
         }
         (o, u1)
     }
+}
 
-    /// Integrate `p` from `y0` at `grid.start()` to `grid.end()`, recording the state at
-    /// every grid time. Output spacing must be a whole multiple of the step.
-    pub fn solve<const N: usize, P: OdeProblem<N>>(
-        &self,
-        p: &P,
-        y0: [f64; N],
-        grid: &OutputGrid,
-    ) -> Result<Trajectory<N>, SolveError> {
-        let mut t_out = Vec::with_capacity(grid.len());
-        let mut y_out = Vec::with_capacity(grid.len());
-        let stats = self.solve_with(p, y0, grid, |t, y| {
-            t_out.push(t);
-            y_out.push(*y);
-        })?;
-        Ok(Trajectory {
-            t: t_out,
-            y: y_out,
-            stats,
-        })
-    }
-
-    /// Like [`Rk4::solve`], but hands each output point to `sink` instead of storing it.
-    pub fn solve_with<const N: usize, P: OdeProblem<N>, S: FnMut(f64, &[f64; N])>(
+impl Solver for Rk4 {
+    fn solve_with<const N: usize, P: OdeProblem<N>, S: FnMut(f64, &[f64; N])>(
         &self,
         p: &P,
         y0: [f64; N],
