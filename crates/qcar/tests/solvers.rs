@@ -297,3 +297,34 @@ fn divergence_is_an_error_with_time_and_state() {
         }
     }
 }
+
+#[test]
+fn out_of_range_options_are_errors_not_hangs() {
+    let grid = OutputGrid::new(0.0, 1.0, 0.1);
+    let bad_rk4 = [0.0, -0.1, f64::NAN, f64::INFINITY];
+    for h in bad_rk4 {
+        let e = Rk4::with_step(h).solve(&Relax, [1.0], &grid).unwrap_err();
+        assert!(e.to_string().contains("step"), "{e}");
+    }
+    for (rtol, atol) in [
+        (-1.0, 1e-9),
+        (0.0, 0.0),
+        (f64::NAN, 1e-9),
+        (1e-6, f64::INFINITY),
+    ] {
+        let e = Dopri5::with_tolerances(rtol, atol)
+            .solve(&Relax, [1.0], &grid)
+            .unwrap_err();
+        assert!(
+            matches!(e, qcar::solver::SolveError::InvalidOption { .. }),
+            "{e}"
+        );
+    }
+    let m = Dopri5 {
+        max_step: 0.0,
+        ..Dopri5::default()
+    };
+    assert!(m.solve(&Relax, [1.0], &grid).is_err());
+    let backwards = OutputGrid::new(1.0, f64::NAN, 0.1);
+    assert!(Rk4::default().solve(&Relax, [1.0], &backwards).is_err());
+}

@@ -8,7 +8,10 @@
 //! and initial-step heuristic are those of Hairer, Norsett and Wanner, *Solving Ordinary
 //! Differential Equations I*, section II.4-II.6.
 
-use super::{axpy, segments, within, OdeProblem, OutputGrid, SolveError, Solver, SolverStats};
+use super::{
+    axpy, check, check_grid, segments, within, OdeProblem, OutputGrid, SolveError, Solver,
+    SolverStats,
+};
 
 /// Adaptive Dormand-Prince 5(4) with standard step-size control and dense output.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,6 +148,23 @@ impl Solver for Dopri5 {
         grid: &OutputGrid,
         mut sink: S,
     ) -> Result<SolverStats, SolveError> {
+        check_grid(grid)?;
+        let (r, a) = (self.rtol, self.atol);
+        check(
+            "rtol",
+            r,
+            r.is_finite() && r >= 0.0,
+            "a finite tolerance >= 0",
+        )?;
+        check(
+            "atol",
+            a,
+            a.is_finite() && a >= 0.0,
+            "a finite tolerance >= 0",
+        )?;
+        check("rtol", r, r > 0.0 || a > 0.0, "rtol or atol > 0")?;
+        let m = self.max_step;
+        check("max_step", m, m > 0.0, "a step > 0 (infinity for no limit)")?;
         let (t0, t_end) = (grid.start(), grid.end());
         let bound = p.state_bound();
         let bounds = segments(p, t0, t_end);

@@ -76,6 +76,16 @@ pub enum SolveError {
         /// The rejected step size, s.
         h: f64,
     },
+    /// A solver option or the output grid is out of range.
+    #[error("invalid solver option {name} = {value}: expected {allowed}")]
+    InvalidOption {
+        /// The option, e.g. `step` or `rtol`.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
     /// More steps were needed than allowed.
     #[error("more than {max_steps} steps needed; stopped at t = {t} s")]
     TooManySteps {
@@ -222,6 +232,43 @@ pub(crate) fn segments<const N: usize, P: OdeProblem<N>>(p: &P, t0: f64, t_end: 
     }
     b.push(t_end);
     b
+}
+
+/// Check a solver option: `Ok` when `ok(value)`.
+pub(crate) fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    allowed: &'static str,
+) -> Result<(), SolveError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SolveError::InvalidOption {
+            name,
+            value,
+            allowed,
+        })
+    }
+}
+
+/// Check the output grid: finite, increasing.
+pub(crate) fn check_grid(grid: &OutputGrid) -> Result<(), SolveError> {
+    let (a, b) = (grid.start(), grid.end());
+    check("grid start", a, a.is_finite(), "a finite time")?;
+    check(
+        "grid end",
+        b,
+        b.is_finite() && b >= a,
+        "a finite time >= the start",
+    )?;
+    let dt = grid.step();
+    check(
+        "grid step",
+        dt,
+        dt.is_finite() && dt > 0.0,
+        "a finite interval > 0",
+    )
 }
 
 /// `true` when every component is finite and within `bound`.

@@ -1,6 +1,9 @@
 //! Classical fourth-order Runge-Kutta with a fixed step.
 
-use super::{axpy, segments, within, OdeProblem, OutputGrid, SolveError, Solver, SolverStats};
+use super::{
+    axpy, check, check_grid, segments, within, OdeProblem, OutputGrid, SolveError, Solver,
+    SolverStats,
+};
 
 /// Classical RK4 with a fixed step.
 ///
@@ -72,8 +75,10 @@ impl Solver for Rk4 {
         grid: &OutputGrid,
         mut sink: S,
     ) -> Result<SolverStats, SolveError> {
-        let (t0, t_end) = (grid.start(), grid.end());
+        check_grid(grid)?;
         let h = self.step;
+        check("step", h, h.is_finite() && h > 0.0, "a finite step > 0")?;
+        let (t0, t_end) = (grid.start(), grid.end());
         let per_output = if grid.len() > 1 {
             (grid.step() / h).round().max(1.0) as usize
         } else {
