@@ -47,6 +47,7 @@ pub mod road;
 pub mod scenario;
 pub mod simulation;
 pub mod solver;
+pub mod spectrum;
 
 pub use error::Error;
 pub use response::{Response, Signal};

@@ -9,7 +9,7 @@
 //! - [`weight_exact`]: multiply the record's spectrum by the analogue `W(f)` (FFT of the
 //!   zero-padded record, so the result is the causal analogue filter applied to a record
 //!   that was at rest before it started). Exact at every frequency up to Nyquist; the
-//!   default for [`comfort`].
+//!   default for [`super::comfort()`].
 //! - [`DigitalWeighting`]: the analogue sections discretised one by one with the bilinear
 //!   transform, each pre-warped at its own characteristic frequency. Streaming and cheap,
 //!   accurate well below Nyquist, but like every bilinear design it compresses the

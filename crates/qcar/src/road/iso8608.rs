@@ -275,6 +275,95 @@ impl RandomProfile {
     }
 }
 
+/// One frequency of a [`PsdCheck`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PsdBand {
+    /// Spatial frequency n, cycles/m.
+    pub n: f64,
+    /// Welch estimate of Gd(n), m^3.
+    pub estimate: f64,
+    /// The class line Gd(n), m^3.
+    pub class_value: f64,
+    /// Whether the estimate lies within the expected chi-square scatter of the line.
+    pub within: bool,
+}
+
+/// A generated profile's estimated PSD against its class line.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PsdCheck {
+    /// The full Welch estimate (frequencies in cycles/m, density in m^3).
+    pub psd: crate::spectrum::Psd,
+    /// Central probability of the scatter interval. 0.95.
+    pub coverage: f64,
+    /// The interval of estimate / class value expected with that probability.
+    pub interval: (f64, f64),
+    /// The checked frequencies: from ten estimate bins (where the window's leakage on
+    /// the steep n^-2 line is below 1 %) and twice n_min, to 0.8 n_max.
+    pub bands: Vec<PsdBand>,
+    /// Fraction of checked frequencies within the interval (about `coverage` expected).
+    pub fraction_within: f64,
+    /// Mean of ln(estimate / class value) over the checked frequencies (about 0
+    /// expected; ln 2 = 0.69 would be a factor-two error in level).
+    pub mean_log_ratio: f64,
+}
+
+impl RandomProfile {
+    /// Welch estimate of the profile's PSD with segments of `segment_length` m, checked
+    /// against the class line. `None` if the profile is shorter than one segment or the
+    /// checked band is empty.
+    pub fn check_psd(&self, segment_length: f64) -> Option<PsdCheck> {
+        let seg = (segment_length / self.dx).round() as usize;
+        let psd = crate::spectrum::welch(&self.values, self.dx, seg)?;
+        let coverage = 0.95;
+        let interval = crate::spectrum::chi_square_interval(psd.dof, coverage);
+        let (n_lo, n_hi) = self.band();
+        let lo = (10.0 * psd.frequency.get(1)?).max(2.0 * n_lo);
+        let hi = 0.8 * n_hi;
+        let bands: Vec<PsdBand> = psd
+            .frequency
+            .iter()
+            .zip(&psd.density)
+            .filter(|(&n, _)| n >= lo && n <= hi)
+            .map(|(&n, &estimate)| {
+                let class_value = self.psd(n);
+                let r = estimate / class_value;
+                PsdBand {
+                    n,
+                    estimate,
+                    class_value,
+                    within: r >= interval.0 && r <= interval.1,
+                }
+            })
+            .collect();
+        if bands.is_empty() {
+            return None;
+        }
+        let k = bands.len() as f64;
+        let fraction_within = bands.iter().filter(|b| b.within).count() as f64 / k;
+        let mean_log_ratio = bands
+            .iter()
+            .map(|b| (b.estimate / b.class_value).ln())
+            .sum::<f64>()
+            / k;
+        Some(PsdCheck {
+            psd,
+            coverage,
+            interval,
+            bands,
+            fraction_within,
+            mean_log_ratio,
+        })
+    }
+
+    /// Lowest and highest synthesised frequencies, cycles/m.
+    pub fn band(&self) -> (f64, f64) {
+        match (self.components.first(), self.components.last()) {
+            (Some(a), Some(b)) => (a.0, b.0),
+            _ => (0.0, 0.0),
+        }
+    }
+}
+
 /// An ISO 8608 road crossed at constant speed: `r(t) = w(V t) h(V t)` with the fade-in
 /// taper `w`.
 #[derive(Debug, Clone, PartialEq)]
@@ -358,6 +447,26 @@ mod tests {
         .build("road")
         .unwrap();
         assert_ne!(a.profile.values, c.profile.values);
+    }
+
+    #[test]
+    fn welch_estimate_lies_on_the_class_line_within_its_scatter() {
+        for (class, seed) in [(0usize, 11u64), (2, 12), (5, 13)] {
+            let p = RandomProfile::synthesise(class_gd_n0(class), 2000.0, 0.01, 10.0, seed);
+            let c = p.check_psd(250.0).unwrap();
+            assert!(c.bands.len() > 1000, "{}", c.bands.len());
+            assert!(c.psd.dof > 20.0, "{}", c.psd.dof);
+            assert!(
+                c.fraction_within >= 0.9,
+                "class {class}: {}",
+                c.fraction_within
+            );
+            assert!(
+                c.mean_log_ratio.abs() < 0.05,
+                "class {class}: {}",
+                c.mean_log_ratio
+            );
+        }
     }
 
     #[test]
