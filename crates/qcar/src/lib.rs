@@ -37,9 +37,11 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod frf;
 pub mod io;
 pub mod linear;
 pub mod metrics;
+pub mod modal;
 pub mod model;
 pub mod problem;
 pub mod response;
