@@ -22,6 +22,12 @@ enum Command {
     Run(Box<commands::run::Args>),
     /// List the built-in vehicles with their parameters and units.
     Presets(commands::presets::Args),
+    /// Natural frequencies, damping ratios and mode shapes of the linear model.
+    Modes(commands::modes::Args),
+    /// Transmissibility curves: linear transfer functions, or stepped sine.
+    Frf(Box<commands::frf::Args>),
+    /// Generate a road, write it, and check an ISO 8608 road's PSD against its class.
+    Road(commands::road::Args),
 }
 
 /// Exit code for input that was rejected before any work (usage, values, files).
@@ -41,6 +47,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(a) => commands::run::main(*a),
         Command::Presets(a) => commands::presets::main(a),
+        Command::Modes(a) => commands::modes::main(a),
+        Command::Frf(a) => commands::frf::main(*a),
+        Command::Road(a) => commands::road::main(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

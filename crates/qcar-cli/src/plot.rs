@@ -229,6 +229,25 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// A short tick label for a log axis: `1e-5`, `0.01`, `100`, `2.5e4` (plotters' default
+/// prints the rounding noise of powers of ten, such as `9.99999999e-5`).
+fn log_tick(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e4).contains(&a) {
+        let s = format!("{v:.2e}");
+        match s.split_once('e') {
+            Some((m, e)) => {
+                let m = m.trim_end_matches('0').trim_end_matches('.');
+                format!("{m}e{e}")
+            }
+            None => s,
+        }
+    } else {
+        let s = format!("{v:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
 fn draw_panel<DB: DrawingBackend>(p: &Panel, area: &DrawingArea<DB, Shift>) -> Result<()> {
     let xs = p.series.iter().flat_map(|s| s.x.iter().copied());
     let ys = p.series.iter().flat_map(|s| s.y.iter().copied());
@@ -260,15 +279,20 @@ where
         .y_label_area_size(70)
         .build_cartesian_2d(x, y)
         .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(&p.x_label)
+    let log_label = |v: &f64| log_tick(*v);
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(&p.x_label)
         .y_desc(&p.y_label)
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(err)?;
+        .light_line_style(RGBColor(235, 235, 235));
+    if p.log_x {
+        mesh.x_label_formatter(&log_label);
+    }
+    if p.log_y {
+        mesh.y_label_formatter(&log_label);
+    }
+    mesh.draw().map_err(err)?;
     let mut labelled = false;
     for (i, s) in p.series.iter().enumerate() {
         let color = PALETTE[s.color.unwrap_or(i) % PALETTE.len()];
@@ -360,6 +384,14 @@ mod tests {
             let reader = dec.read_info().unwrap();
             assert_eq!((reader.info().width, reader.info().height), f.size());
         }
+    }
+
+    #[test]
+    fn log_ticks_are_short() {
+        assert_eq!(log_tick(9.99999999e-5), "1e-4");
+        assert_eq!(log_tick(0.001), "0.001");
+        assert_eq!(log_tick(100.0), "100");
+        assert_eq!(log_tick(25_000.0), "2.5e4");
     }
 
     #[test]

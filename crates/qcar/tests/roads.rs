@@ -181,7 +181,7 @@ fn measured_profile_errors_name_the_line() {
     std::fs::remove_file(p).ok();
     assert!(matches!(
         road("type = \"profile\"\nfile = \"/nonexistent/qcar/profile.csv\""),
-        Err(Error::Io { .. })
+        Err(Error::Invalid { .. })
     ));
 }
 

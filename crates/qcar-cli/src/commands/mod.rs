@@ -1,7 +1,11 @@
 //! One module per subcommand.
 
+pub mod frf;
+pub mod modes;
 pub mod presets;
+pub mod road;
 pub mod run;
+pub mod vehicle;
 
 use crate::{EXIT_FAILURE, EXIT_USAGE};
 use qcar::road::RoadSpec;

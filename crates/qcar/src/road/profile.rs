@@ -9,7 +9,7 @@
 //! last the road is flat at the end values, and r' jumps there (declared discontinuities).
 
 use super::{join, positive, Road};
-use crate::error::Error;
+use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -32,9 +32,12 @@ impl ProfileSpec {
     /// Read, validate and build.
     pub fn build(&self, prefix: &str) -> Result<Profile, Error> {
         let speed = positive(join(prefix, "speed"), self.speed)?;
-        let text = std::fs::read_to_string(&self.file).map_err(|source| Error::Io {
-            path: self.file.clone(),
-            source,
+        let text = std::fs::read_to_string(&self.file).map_err(|e| {
+            invalid(
+                join(prefix, "file"),
+                self.file.display(),
+                format!("a readable CSV file of distance,elevation rows (reading it failed: {e})"),
+            )
         })?;
         let (x, y) = parse_profile(&text, &self.file)?;
         Ok(Profile::new(x, y, speed))

@@ -1,0 +1,254 @@
+//! `qcar road`: generate a road and write it; for an ISO 8608 road, check the estimated
+//! PSD of the generated profile against its class line.
+
+use super::run::write_figure;
+use super::{parse_road, writing};
+use crate::plot::{Figure, Panel, Series, Style};
+use crate::table::{num, Table};
+use anyhow::Context;
+use qcar::road::iso8608::PsdCheck;
+use qcar::road::{BuiltRoad, Road, RoadSpec};
+use std::io::Write;
+use std::path::PathBuf;
+
+const EXAMPLES: &str = "\
+Examples:
+  qcar road --road iso8608:class=D,length=1000,seed=7 --csv road-d.csv --plot psd.png
+  qcar road --road bump:height=0.08,length=0.6,speed=8 --duration 2 --csv bump.csv
+
+An ISO 8608 road is written as its spatial profile (distance, elevation) and its Welch
+PSD estimate is checked against the class line; any other road is written as elevation
+and rate against time.";
+
+/// Arguments of `qcar road`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
+pub struct Args {
+    /// Road: TYPE[:key=value,...].
+    #[arg(long, value_name = "ROAD", default_value = "iso8608")]
+    road: String,
+    /// Welch segment length for the PSD check, m. Default: an eighth of the profile.
+    #[arg(long, value_name = "M")]
+    segment: Option<f64>,
+    /// Time span written for roads other than ISO 8608, s.
+    #[arg(long, default_value_t = 5.0, value_name = "S")]
+    duration: f64,
+    /// Time step written for roads other than ISO 8608, s.
+    #[arg(long, default_value_t = 0.001, value_name = "S")]
+    step: f64,
+    /// Write the road to this CSV file.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Draw the PSD check (ISO 8608) or the road (others) to this PNG or SVG file.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+}
+
+/// Run `qcar road`.
+pub fn main(args: Args) -> anyhow::Result<()> {
+    let spec = parse_road(&args.road)?;
+    let road = spec.build("--road")?;
+    match (&spec, &road) {
+        (RoadSpec::Iso8608(_), BuiltRoad::Iso8608(r)) => {
+            let p = &r.profile;
+            if let Some(path) = &args.csv {
+                qcar::io::write_atomic(path, |w| {
+                    writeln!(w, "distance [m],elevation [m]")?;
+                    for (j, v) in p.values.iter().enumerate() {
+                        writeln!(w, "{},{v}", j as f64 * p.dx)?;
+                    }
+                    Ok(())
+                })
+                .with_context(writing(path))?;
+            }
+            let seg = args.segment.unwrap_or(p.length / 8.0);
+            if !(seg.is_finite() && seg > 0.0 && seg <= p.length) {
+                return Err(qcar::error::invalid(
+                    "--segment",
+                    seg,
+                    format!("a length > 0 m and <= the profile's {} m", p.length),
+                )
+                .into());
+            }
+            let check = p.check_psd(seg).ok_or_else(|| {
+                qcar::error::invalid(
+                    "--segment",
+                    seg,
+                    "a segment long enough that ten estimate bins fit below 0.8 n_max",
+                )
+            })?;
+            print!("{}", render_check(&spec.describe(), p, &check));
+            if let Some(path) = &args.plot {
+                write_figure(&psd_figure(&spec.describe(), p, &check), path)?;
+            }
+        }
+        _ => {
+            for (v, name) in [(args.duration, "--duration"), (args.step, "--step")] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(qcar::error::invalid(name, v, "a finite time > 0 s").into());
+                }
+            }
+            let n = (args.duration / args.step).ceil() as usize;
+            if n > 10_000_000 {
+                return Err(qcar::error::invalid(
+                    "--step",
+                    args.step,
+                    "a step giving at most 10^7 samples",
+                )
+                .into());
+            }
+            let t: Vec<f64> = (0..=n)
+                .map(|i| (i as f64 * args.step).min(args.duration))
+                .collect();
+            let rs: Vec<(f64, f64)> = t.iter().map(|&ti| road.sample(ti)).collect();
+            if let Some(path) = &args.csv {
+                qcar::io::write_atomic(path, |w| {
+                    writeln!(w, "time [s],elevation [m],rate [m/s]")?;
+                    for (ti, (r, dr)) in t.iter().zip(&rs) {
+                        writeln!(w, "{ti},{r},{dr}")?;
+                    }
+                    Ok(())
+                })
+                .with_context(writing(path))?;
+            }
+            let jumps = road.discontinuities(0.0, args.duration);
+            let (lo, hi) = rs
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (r, _)| {
+                    (a.min(*r), b.max(*r))
+                });
+            println!("road            {}", spec.describe());
+            println!(
+                "elevation       {} to {} m over {} s",
+                num(lo),
+                num(hi),
+                num(args.duration)
+            );
+            let j: Vec<String> = jumps.iter().map(|v| format!("{v:.4}")).collect();
+            println!(
+                "discontinuities {}",
+                if j.is_empty() {
+                    "none".into()
+                } else {
+                    format!("{} s", j.join(", "))
+                }
+            );
+            if let Some(path) = &args.plot {
+                let fig = Figure {
+                    title: spec.describe(),
+                    panels: vec![
+                        Panel {
+                            title: "elevation".into(),
+                            x_label: "time [s]".into(),
+                            y_label: "r [m]".into(),
+                            series: vec![Series::line(
+                                "r",
+                                t.clone(),
+                                rs.iter().map(|v| v.0).collect(),
+                            )],
+                            ..Panel::default()
+                        },
+                        Panel {
+                            title: "rate".into(),
+                            x_label: "time [s]".into(),
+                            y_label: "r' [m/s]".into(),
+                            series: vec![Series::line("r'", t, rs.iter().map(|v| v.1).collect())],
+                            ..Panel::default()
+                        },
+                    ],
+                    columns: 2,
+                    ..Figure::default()
+                };
+                write_figure(&fig, path)?;
+            }
+        }
+    }
+    for (p, w) in [(&args.csv, "road"), (&args.plot, "plot")] {
+        if let Some(p) = p {
+            println!("wrote {w}: {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+fn render_check(desc: &str, p: &qcar::road::RandomProfile, c: &PsdCheck) -> String {
+    let rms = (p.values.iter().map(|v| v * v).sum::<f64>() / p.values.len() as f64).sqrt();
+    let (n_lo, n_hi) = p.band();
+    let mut t = Table::new(["", "value", "unit"]);
+    t.row(["Gd(n0 = 0.1 cycles/m)", &num(p.gd_n0), "m^3"]);
+    t.row([
+        "components".to_string(),
+        format!("{} from {} to {}", p.components.len(), num(n_lo), num(n_hi)),
+        "cycles/m".into(),
+    ]);
+    t.row(["grid spacing", &num(p.dx), "m"]);
+    t.row(["r.m.s. elevation", &num(rms), "m"]);
+    t.row([
+        "Welch segments (Hann, 50 %)".to_string(),
+        format!(
+            "{} of {} m",
+            c.psd.segments,
+            num(p.dx * 2.0 * (c.psd.frequency.len() - 1) as f64)
+        ),
+        String::new(),
+    ]);
+    t.row(["degrees of freedom", &num(c.psd.dof), ""]);
+    t.row([
+        format!("{} % scatter of estimate / line", 100.0 * c.coverage),
+        format!("{} to {}", num(c.interval.0), num(c.interval.1)),
+        String::new(),
+    ]);
+    let (b0, b1) = (c.bands[0].n, c.bands[c.bands.len() - 1].n);
+    t.row([
+        "checked band".to_string(),
+        format!("{} to {} ({} bins)", num(b0), num(b1), c.bands.len()),
+        "cycles/m".into(),
+    ]);
+    t.row([
+        "bins within the scatter".to_string(),
+        format!("{:.1} %", 100.0 * c.fraction_within),
+        "".into(),
+    ]);
+    t.row([
+        "mean ln(estimate / line)",
+        &format!("{:+.4}", c.mean_log_ratio),
+        "",
+    ]);
+    format!("road  {desc}\n{}", t.render())
+}
+
+fn psd_figure(desc: &str, p: &qcar::road::RandomProfile, c: &PsdCheck) -> Figure {
+    let n: Vec<f64> = c.bands.iter().map(|b| b.n).collect();
+    let line = |k: f64| n.iter().map(|&v| k * p.psd(v)).collect::<Vec<f64>>();
+    Figure {
+        title: desc.into(),
+        panels: vec![Panel {
+            title: "displacement PSD: Welch estimate against the class line".into(),
+            x_label: "spatial frequency n [cycles/m]".into(),
+            y_label: "Gd(n) [m^3]".into(),
+            series: vec![
+                Series::line(
+                    "Welch estimate",
+                    n.clone(),
+                    c.bands.iter().map(|b| b.estimate).collect(),
+                )
+                .colored(0),
+                Series::line("class line", n.clone(), line(1.0)).colored(6),
+                Series::line(
+                    format!("{} % scatter", 100.0 * c.coverage),
+                    n.clone(),
+                    line(c.interval.0),
+                )
+                .styled(Style::Dashed)
+                .colored(1),
+                Series::line("", n.clone(), line(c.interval.1))
+                    .styled(Style::Dashed)
+                    .colored(1),
+            ],
+            log_x: true,
+            log_y: true,
+        }],
+        columns: 1,
+        panel_size: (900, 600),
+    }
+}

@@ -1,0 +1,217 @@
+//! `qcar run`'s ride section, `qcar modes`, `qcar frf` and `qcar road` as a user runs them.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn qcar(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_qcar"))
+        .args(args)
+        .output()
+        .expect("qcar runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("qcar-ride-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn ok(args: &[&str]) -> String {
+    let o = qcar(args);
+    assert!(o.status.success(), "{args:?}: {}", text(&o.stderr));
+    text(&o.stdout)
+}
+
+fn rejects(args: &[&str], needles: &[&str]) {
+    let o = qcar(args);
+    let e = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+    assert!(!e.contains("panicked"), "{args:?}: {e}");
+    for n in needles {
+        assert!(e.contains(n), "{args:?}: {e:?} lacks {n:?}");
+    }
+}
+
+#[test]
+fn run_prints_the_ride_section_and_writes_metrics_to_json() {
+    let d = temp_dir("json");
+    let json = d.join("s.json");
+    let out = ok(&[
+        "run",
+        "--road",
+        "bump:height=0.05,speed=8",
+        "--duration",
+        "3",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    for needle in [
+        "a_w (weighted r.m.s.)",
+        "VDV",
+        "MTVV (1 s)",
+        "basic r.m.s. method",
+        "dynamic tyre load r.m.s.",
+        "wheel lift-off",
+        "body settling time",
+    ] {
+        assert!(out.contains(needle), "{out}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let m = &v["metrics"];
+    assert!(m["comfort"]["a_w"].as_f64().unwrap() > 0.0);
+    assert!(m["comfort"]["reactions"].is_array());
+    assert!(m["road_holding"]["static_load"].as_f64().unwrap() > 3000.0);
+    assert!(m["travel"]["transient"]["settling_time"].as_f64().is_some());
+}
+
+#[test]
+fn digital_weighting_needs_a_fine_enough_output_step() {
+    ok(&["run", "--weighting-method", "digital", "--duration", "2"]);
+    rejects(
+        &[
+            "run",
+            "--weighting-method",
+            "digital",
+            "--output-step",
+            "0.02",
+            "--step",
+            "0.005",
+            "--duration",
+            "2",
+        ],
+        &["--output-step", "Hz"],
+    );
+}
+
+#[test]
+fn every_road_runs_from_flags() {
+    let d = temp_dir("roads");
+    let profile = d.join("p.csv");
+    std::fs::write(&profile, "distance,elevation\n0,0\n2,0.02\n4,-0.01\n6,0\n").unwrap();
+    let file = format!("profile:file={},speed=6", profile.display());
+    for road in [
+        "bump",
+        "bump:shape=half-sine",
+        "pothole:depth=0.04",
+        "ramp:height=-0.05",
+        "chirp:f_end=5",
+        "iso8608:class=B,length=100",
+        &file,
+    ] {
+        ok(&["run", "--road", road, "--duration", "2", "-q"]);
+        ok(&[
+            "run",
+            "--road",
+            road,
+            "--duration",
+            "2",
+            "--solver",
+            "dopri5",
+            "-q",
+        ]);
+    }
+}
+
+#[test]
+fn bad_road_and_analysis_values_exit_2_naming_the_field() {
+    rejects(&["run", "--road", "bump:length=0"], &["road.length", "0"]);
+    rejects(&["run", "--road", "bump:speed=-4"], &["road.speed"]);
+    rejects(
+        &["run", "--road", "iso8608:class=J"],
+        &["road.class", "J", "A, B"],
+    );
+    rejects(
+        &["run", "--road", "profile:file=/nonexistent/p.csv"],
+        &["/nonexistent/p.csv"],
+    );
+    rejects(&["frf", "--f-min", "0"], &["--f-min"]);
+    rejects(&["frf", "--f-min", "5", "--f-max", "1"], &["--f-max"]);
+    rejects(
+        &[
+            "frf",
+            "--preset",
+            "car-nl",
+            "--amplitude=-1",
+            "--points",
+            "2",
+        ],
+        &["--amplitude"],
+    );
+    rejects(
+        &["road", "--road", "iso8608:length=100", "--segment", "500"],
+        &["--segment"],
+    );
+    rejects(&["modes", "--set", "ms=-1"], &["vehicle.ms"]);
+}
+
+#[test]
+fn modes_frf_and_road_write_their_files() {
+    let d = temp_dir("outputs");
+    let out = ok(&[
+        "modes",
+        "--preset",
+        "bus",
+        "--json",
+        d.join("m.json").to_str().unwrap(),
+    ]);
+    assert!(
+        out.contains("body bounce") && out.contains("wheel hop"),
+        "{out}"
+    );
+    let modes: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("m.json")).unwrap()).unwrap();
+    assert_eq!(modes.as_array().unwrap().len(), 2);
+
+    let csv = d.join("frf.csv");
+    let png = d.join("frf.png");
+    ok(&[
+        "frf",
+        "--points",
+        "20",
+        "--weighted",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    let t = std::fs::read_to_string(&csv).unwrap();
+    assert!(t.starts_with("frequency [Hz],sprung_phase [deg],sprung_displacement [-]"));
+    assert_eq!(t.lines().count(), 21);
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+
+    let road = d.join("road.csv");
+    let svg = d.join("psd.svg");
+    let out = ok(&[
+        "road",
+        "--road",
+        "iso8608:class=A,length=400,seed=5",
+        "--csv",
+        road.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(out.contains("bins within the scatter"), "{out}");
+    assert!(std::fs::read_to_string(&road)
+        .unwrap()
+        .starts_with("distance [m],elevation [m]\n0,"));
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    // Same seed, same file.
+    let again = d.join("again.csv");
+    ok(&[
+        "road",
+        "--road",
+        "iso8608:class=A,length=400,seed=5",
+        "--csv",
+        again.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        std::fs::read(&road).unwrap(),
+        std::fs::read(&again).unwrap()
+    );
+}
