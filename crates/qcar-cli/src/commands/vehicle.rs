@@ -9,7 +9,7 @@ use std::path::PathBuf;
 /// Which vehicle to analyse: a scenario file's `[vehicle]`, a preset, overrides.
 #[derive(Debug, clap::Args)]
 pub struct VehicleArgs {
-    /// Scenario file (TOML) whose [vehicle] table is used; flags override it.
+    /// Scenario file (TOML) whose `[vehicle]` table is used; flags override it.
     #[arg(long, short, value_name = "FILE")]
     config: Option<PathBuf>,
     /// Vehicle preset: car, bus, car-nl, bus-nl (see `qcar presets`).
