@@ -278,18 +278,22 @@ impl SolverSpec {
                     ));
                 }
                 let mut m = Dopri5::default();
-                if let Some(v) = self.rtol {
-                    m.rtol = pos("rtol", v)?;
-                    if v < 1e-14 {
-                        return Err(invalid(
-                            f("rtol"),
+                let within = |n: &str, v: f64, lo: f64, hi: f64, why: &str| {
+                    if v.is_finite() && (lo..=hi).contains(&v) {
+                        Ok(v)
+                    } else {
+                        Err(invalid(
+                            f(n),
                             v,
-                            "a tolerance >= 1e-14 (below that, rounding dominates)",
-                        ));
+                            format!("a tolerance from {lo:e} to {hi:e} ({why})"),
+                        ))
                     }
+                };
+                if let Some(v) = self.rtol {
+                    m.rtol = within("rtol", v, 1e-14, 0.1, "below 1e-14 rounding dominates")?;
                 }
                 if let Some(v) = self.atol {
-                    m.atol = pos("atol", v)?;
+                    m.atol = within("atol", v, 1e-20, 1.0, "in m and m/s")?;
                 }
                 if let Some(v) = self.max_step {
                     m.max_step = pos("max_step", v)?;
@@ -331,6 +335,25 @@ impl Scenario {
         let method = self.solver.to_method("solver")?;
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return Err(invalid("duration", self.duration, "a finite time > 0 s"));
+        }
+        let mut method = method;
+        if let Method::Rk4(m) = &mut method {
+            if self.solver.step.is_none() {
+                // The default step, shortened for horizons shorter than it.
+                m.step = m.step.min(self.duration);
+            }
+        }
+        if let Method::Dopri5(m) = method {
+            if self.duration / m.max_step > m.max_steps as f64 {
+                return Err(invalid(
+                    "solver.max_step",
+                    m.max_step,
+                    format!(
+                        "a step giving at most {} steps over {} s",
+                        m.max_steps, self.duration
+                    ),
+                ));
+            }
         }
         let default_out = match method {
             Method::Rk4(m) => m.step,

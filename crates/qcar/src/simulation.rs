@@ -53,7 +53,7 @@ pub struct Simulation {
 
 impl Simulation {
     /// Cap on output samples: a guard against a mistyped step filling memory.
-    pub const MAX_SAMPLES: usize = 5_000_000;
+    pub const MAX_SAMPLES: usize = 2_000_000;
 
     /// The output grid.
     pub fn grid(&self) -> OutputGrid {
@@ -82,6 +82,17 @@ impl Simulation {
         problem: &QuarterCarProblem<'_, F, R>,
     ) -> Result<Trajectory<4>, Error> {
         let grid = self.grid();
+        if grid.len() > Self::MAX_SAMPLES {
+            return Err(crate::error::invalid(
+                "output_step",
+                self.output_step,
+                format!(
+                    "an interval giving at most {} output samples over {} s",
+                    Self::MAX_SAMPLES,
+                    self.duration
+                ),
+            ));
+        }
         let y0: State = [0.0; 4];
         let result = match self.method {
             Method::Rk4(m) => m.solve(problem, y0, &grid),
@@ -120,7 +131,7 @@ impl ProblemVisitor for RunResponse {
         problem: &QuarterCarProblem<'_, F, R>,
     ) -> Self::Output {
         let traj = sim.solve(problem)?;
-        Ok(assemble(sim, problem, traj))
+        assemble(sim, problem, traj)
     }
 }
 
@@ -168,12 +179,13 @@ impl<F: ForceLaw, V: ProblemVisitor> RoadVisitor for Roads<'_, F, V> {
     }
 }
 
-/// Every signal at every output point, from the model's equations.
+/// Every signal at every output point, from the model's equations. A non-finite value
+/// (possible at a last output the solver never evaluated forces at) is a divergence.
 fn assemble<F: ForceLaw, R: Road>(
     sim: &Simulation,
     problem: &QuarterCarProblem<'_, F, R>,
     traj: Trajectory<4>,
-) -> Response {
+) -> Result<Response, Error> {
     let n = traj.t.len();
     let mut cols: Vec<Vec<f64>> = (0..Signal::COUNT).map(|_| Vec::with_capacity(n)).collect();
     for (&t, y) in traj.t.iter().zip(&traj.y) {
@@ -191,16 +203,23 @@ fn assemble<F: ForceLaw, R: Road>(
             p.suspension_force,
             p.tyre_force,
         ];
+        if !row.iter().all(|v| v.is_finite()) {
+            return Err(Error::Diverged {
+                t,
+                state: *y,
+                bound: crate::problem::ABSURD_STATE,
+            });
+        }
         for (c, v) in cols.iter_mut().zip(row) {
             c.push(v);
         }
     }
-    Response::new(
+    Ok(Response::new(
         traj.t,
         cols,
         sim.model,
         sim.road_description.clone(),
         sim.method.describe(),
         traj.stats,
-    )
+    ))
 }

@@ -49,8 +49,13 @@ fn tight() -> Method {
 
 #[test]
 fn eigen_oracle_agrees_with_matrix_exponential() {
-    for name in ["car", "bus"] {
-        let car = preset(name).unwrap().car;
+    let mut damped = preset("car").unwrap().car;
+    damped.ct = 150.0;
+    for (name, car) in [
+        ("car", preset("car").unwrap().car),
+        ("bus", preset("bus").unwrap().car),
+        ("damped-tyre car", damped),
+    ] {
         for i in 0..=50 {
             let t = i as f64 * 0.1;
             let a = reference::sine(&car, 0.15, 30.0, t);
@@ -125,8 +130,9 @@ fn dopri5_error_falls_with_tolerance() {
             let tol = 10f64.powi(-k);
             let m = Method::Dopri5(Dopri5::with_tolerances(tol, tol * 1e-2));
             let (err, _) = displacement_error(&r, &simulation(&r, m, 0.005));
+            // Falls with the tolerance until rounding (about 1e-13 m here) dominates.
             assert!(
-                err < last,
+                err < last || err < 1e-12,
                 "{}: error {err:e} at tol {tol:e} not below {last:e}",
                 r.name
             );
@@ -206,7 +212,8 @@ fn polynomial_with_zero_higher_terms_equals_linear() {
 
 #[test]
 fn dopri5_lands_on_the_step_and_counts_its_work() {
-    let r = &reference::all()[6]; // step at 1.0025 s, between output points
+    let all = reference::all();
+    let r = all.iter().find(|r| r.name.contains("1.0025")).unwrap();
     let sim = simulation(r, tight(), 0.005);
     let traj = sim.run_states().unwrap();
     assert_eq!(traj.t.len(), 1001);
@@ -325,6 +332,70 @@ fn out_of_range_options_are_errors_not_hangs() {
         ..Dopri5::default()
     };
     assert!(m.solve(&Relax, [1.0], &grid).is_err());
+    // Output spacing that is not a whole number of steps.
+    let e = Rk4::with_step(0.03)
+        .solve(&Relax, [1.0], &grid)
+        .unwrap_err();
+    assert!(e.to_string().contains("whole number"), "{e}");
+    // Absurd step counts are refused before any allocation, in debug and release alike.
+    let e = Rk4::with_step(1e-300).solve(&Relax, [1.0], &OutputGrid::new(0.0, 1.0, 1.0));
+    assert!(
+        matches!(e, Err(qcar::solver::SolveError::TooManySteps { .. })),
+        "{e:?}"
+    );
+    let huge = OutputGrid::new(0.0, 1e300, 1e-300);
+    assert!(huge.len() > 1);
+    // Tiny tolerances still start with a usable step.
+    let t = Dopri5::with_tolerances(1e-13, 1e-300).solve(&Relax, [1.0], &grid);
+    assert!(t.is_ok(), "{t:?}");
     let backwards = OutputGrid::new(1.0, f64::NAN, 0.1);
     assert!(Rk4::default().solve(&Relax, [1.0], &backwards).is_err());
+}
+
+#[test]
+fn rk4_converges_at_fourth_order_on_the_nonlinear_cars() {
+    // No closed form: compare with DOPRI5 at tight tolerance on the same grid.
+    for name in ["car-nl", "bus-nl"] {
+        for form in [PolynomialForm::Literal, PolynomialForm::SignPreserving] {
+            let run = |method: Method| {
+                let mut s = Scenario {
+                    duration: 3.0,
+                    output_step: Some(0.004),
+                    ..Scenario::default()
+                };
+                s.vehicle.preset = Some(name.into());
+                s.solver.step = Some(match method {
+                    Method::Rk4(m) => m.step,
+                    Method::Dopri5(_) => 0.004,
+                });
+                let mut sim = s.to_simulation().unwrap();
+                sim.model = Model::nonlinear(sim.model.car, form);
+                sim.method = method;
+                sim.run_states().unwrap()
+            };
+            let reference = run(Method::Dopri5(Dopri5::with_tolerances(1e-12, 1e-14)));
+            let err = |h: f64| {
+                let t = run(Method::Rk4(Rk4::with_step(h)));
+                t.y.iter()
+                    .zip(&reference.y)
+                    .flat_map(|(a, b)| [(a[0] - b[0]).abs(), (a[2] - b[2]).abs()])
+                    .fold(0.0, f64::max)
+            };
+            let (e1, e2, e3) = (err(0.002), err(0.001), err(0.0005));
+            // The literal laws are polynomials, so smooth: order 4. The sign-preserving
+            // ones have a kink in their second derivative where d, w or e cross zero
+            // (d|d| is only C1), which costs RK4 about one order: measured 3.1.
+            let orders = match form {
+                PolynomialForm::Literal => 3.7..=4.3,
+                PolynomialForm::SignPreserving => 2.8..=4.3,
+            };
+            for (a, b) in [(e1, e2), (e2, e3)] {
+                let order = (a / b).log2();
+                assert!(
+                    orders.contains(&order),
+                    "{name} {form:?}: errors {e1:e} {e2:e} {e3:e}, order {order:.2}"
+                );
+            }
+        }
+    }
 }

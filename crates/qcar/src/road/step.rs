@@ -50,6 +50,10 @@ impl StepSpec {
 }
 
 /// `r(t) = 0` for `t < t0`, `h` for `t >= t0`.
+///
+/// The rate is 0 everywhere: with a damped tyre (`ct > 0`) the impulse `ct h` that an
+/// ideal step would deliver at `t0` (an instantaneous change `ct h / Mus` of the wheel's
+/// velocity) is not applied. Where that matters, model the step as a steep ramp.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {
     /// Height h, m.

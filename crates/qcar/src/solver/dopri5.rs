@@ -136,7 +136,13 @@ impl Dopri5 {
         } else {
             (0.01 / dm).powf(0.2)
         };
-        (100.0 * h0).min(h1).min(self.max_step).min(span)
+        let h = (100.0 * h0).min(h1).min(self.max_step).min(span);
+        // Overflowing norms (tiny tolerances, huge rates) must not give a zero step.
+        if h.is_finite() && h > 0.0 {
+            h
+        } else {
+            (1e-6 * span).min(self.max_step)
+        }
     }
 }
 
@@ -156,13 +162,14 @@ impl Solver for Dopri5 {
             r.is_finite() && r >= 0.0,
             "a finite tolerance >= 0",
         )?;
+        // atol = 0 is refused: a component that is exactly zero (a state at rest) would
+        // make its error ratio 0/0.
         check(
             "atol",
             a,
-            a.is_finite() && a >= 0.0,
-            "a finite tolerance >= 0",
+            a.is_finite() && a > 0.0,
+            "a finite tolerance > 0",
         )?;
-        check("rtol", r, r > 0.0 || a > 0.0, "rtol or atol > 0")?;
         let m = self.max_step;
         check("max_step", m, m > 0.0, "a step > 0 (infinity for no limit)")?;
         let (t0, t_end) = (grid.start(), grid.end());

@@ -115,8 +115,11 @@ pub trait Solver {
         y0: [f64; N],
         grid: &OutputGrid,
     ) -> Result<Trajectory<N>, SolveError> {
-        let mut t = Vec::with_capacity(grid.len());
-        let mut y = Vec::with_capacity(grid.len());
+        // Reserve up front, but never more than a modest amount before the solver has
+        // checked its step budget.
+        let reserve = grid.len().min(1 << 20);
+        let mut t = Vec::with_capacity(reserve);
+        let mut y = Vec::with_capacity(reserve);
         let stats = self.solve_with(p, y0, grid, |ti, yi| {
             t.push(ti);
             y.push(*yi);
@@ -153,7 +156,9 @@ impl OutputGrid {
             } else {
                 steps.ceil()
             };
-            steps as usize + 1
+            // Saturating: an absurd number of steps gives a huge length (refused by the
+            // solvers' step caps), never an overflow.
+            (steps as usize).saturating_add(1)
         } else {
             1
         };
@@ -221,11 +226,12 @@ pub struct Trajectory<const N: usize> {
 /// Boundaries of the smooth segments of `[t0, t_end]`: `t0`, the discontinuities strictly
 /// inside (merged when closer than a rounding error), then `t_end`.
 pub(crate) fn segments<const N: usize, P: OdeProblem<N>>(p: &P, t0: f64, t_end: f64) -> Vec<f64> {
-    let tol = 1e-12 * t_end.abs().max(t0.abs()).max(1.0);
     let mut b = Vec::with_capacity(4);
     b.push(t0);
     for d in p.discontinuities(t0, t_end) {
         let last = *b.last().unwrap_or(&t0);
+        // Merge only jumps a few rounding errors apart (or from the ends).
+        let tol = 8.0 * f64::EPSILON * d.abs().max(last.abs()).max(t_end.abs());
         if d > last + tol && d < t_end - tol {
             b.push(d);
         }

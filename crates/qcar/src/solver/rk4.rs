@@ -9,7 +9,7 @@ use super::{
 ///
 /// Steps sit on the grid `t0 + k h`; a discontinuity of the problem inside a step splits
 /// it in two, so no step straddles a jump. The output grid's spacing must be a whole
-/// multiple of the step (checked by [`Rk4::solve`]).
+/// multiple of the step (checked when solving).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rk4 {
     /// Step size, s.
@@ -80,7 +80,15 @@ impl Solver for Rk4 {
         check("step", h, h.is_finite() && h > 0.0, "a finite step > 0")?;
         let (t0, t_end) = (grid.start(), grid.end());
         let per_output = if grid.len() > 1 {
-            (grid.step() / h).round().max(1.0) as usize
+            let ratio = grid.step() / h;
+            let whole = ratio.round();
+            check(
+                "output spacing / step",
+                ratio,
+                whole >= 1.0 && (ratio - whole).abs() <= 1e-9 * whole,
+                "a whole number: outputs fall on steps",
+            )?;
+            whole as usize
         } else {
             1
         };
@@ -114,12 +122,19 @@ impl Solver for Rk4 {
                 seg += 1;
                 splits += 1;
             }
+            // A jump at the step's end, to within rounding: the step sees its left limit and
+            // the next one its right limit, whichever side of `t_b` it fell on.
             let at_jump = seg + 1 < bounds.len() && (bounds[seg] - t_b).abs() <= tol;
-            let t_max = if at_jump { t_b.next_down() } else { t_b };
+            let (t_max, t_right) = if at_jump {
+                let td = bounds[seg];
+                (t_b.min(td).next_down(), t_b.max(td))
+            } else {
+                (t_b, t_b)
+            };
             (y, u) = Self::step(p, t, t_b, &y, &u, t_max);
             if at_jump {
                 seg += 1;
-                u = p.input(t_b);
+                u = p.input(t_right);
             }
             if !within(&y, bound) {
                 return Err(SolveError::Diverged {

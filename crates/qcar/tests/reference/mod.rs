@@ -192,6 +192,20 @@ pub fn all() -> Vec<Reference> {
             duration: 5.0,
         },
         Reference {
+            // 140 * 0.005 = 0.7000000000000001: the jump falls a rounding error before a
+            // step end, which must still be treated as the step's end.
+            name: "car, step a rounding error off the grid (0.7 s)",
+            car: car("car"),
+            road: step(0.7),
+            duration: 3.0,
+        },
+        Reference {
+            name: "damped-tyre car, step at 0.35 s",
+            car: damped_tyre,
+            road: step(0.35),
+            duration: 3.0,
+        },
+        Reference {
             name: "car, step between grid points (1.0025 s)",
             car: car("car"),
             road: step(1.0025),
