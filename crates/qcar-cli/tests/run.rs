@@ -217,7 +217,7 @@ fn invalid_solver_and_horizon_values_are_rejected() {
     );
     rejects(
         &["run", "--solver", "dopri5", "--output-step", "1e-7"],
-        &["output_step", "5000000 output samples"],
+        &["output_step", "2000000 output samples", "50000001"],
     );
     rejects(&["run", "--step", "1e-9"], &["solver.step", "steps"]);
     rejects(&["run", "--rtol", "1e-6"], &["solver.rtol", "dopri5"]);
