@@ -227,7 +227,15 @@ fn invalid_solver_and_horizon_values_are_rejected() {
     );
     rejects(
         &["run", "--solver", "dopri5", "--rtol", "0"],
-        &["solver.rtol", "> 0"],
+        &["solver.rtol", "1e-14 to 1e-1"],
+    );
+    rejects(
+        &["run", "--solver", "dopri5", "--atol", "0"],
+        &["solver.atol", "1e-20"],
+    );
+    rejects(
+        &["run", "--solver", "dopri5", "--max-step", "1e-9"],
+        &["solver.max_step", "steps"],
     );
     rejects(&["run", "--solver", "euler"], &["euler", "rk4", "dopri5"]);
 }
