@@ -137,4 +137,13 @@ impl<F: ForceLaw, R: Road> OdeProblem<4> for QuarterCarProblem<'_, F, R> {
     fn state_bound(&self) -> f64 {
         ABSURD_STATE
     }
+
+    const HAS_EVENTS: bool = F::CAN_LEAVE_ROAD;
+
+    /// The tyre's contact margin (total load of the unclamped law, N).
+    #[inline(always)]
+    fn switch(&self, _t: f64, u: &RoadInput, y: &State) -> f64 {
+        self.forces
+            .contact_margin(y[2] - u.elevation, y[3] - u.rate)
+    }
 }

@@ -22,7 +22,7 @@
 //! ```
 
 use crate::error::{invalid, Error};
-use crate::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, PARAMETERS};
+use crate::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, TyreContact, PARAMETERS};
 use crate::road::RoadSpec;
 use crate::simulation::{Method, Simulation};
 use crate::solver::{Dopri5, Rk4};
@@ -83,6 +83,10 @@ pub struct VehicleSpec {
     /// Form of the even powers in the non-linear laws. Default `literal`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub form: Option<PolynomialForm>,
+    /// Tyre contact: `bilateral` (can pull the wheel down) or `unilateral` (the wheel
+    /// leaves the road). Default `bilateral`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tyre: Option<TyreContact>,
     /// Sprung mass, kg.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ms: Option<f64>,
@@ -201,7 +205,13 @@ impl VehicleSpec {
         car.validate(prefix)?;
         let kind = self.model.unwrap_or(p.default_model);
         let form = self.form.unwrap_or_default();
-        Ok(Model { car, kind, form })
+        let tyre = self.tyre.unwrap_or_default();
+        Ok(Model {
+            car,
+            kind,
+            form,
+            tyre,
+        })
     }
 }
 

@@ -7,7 +7,7 @@ use anyhow::Context;
 use clap::ValueEnum;
 use qcar::metrics::iso2631::Weighting;
 use qcar::metrics::{analyse, MetricsOptions, RideMetrics, WeightingMethod};
-use qcar::model::{ModelKind, PolynomialForm};
+use qcar::model::{ModelKind, PolynomialForm, TyreContact};
 use qcar::scenario::{MethodKind, Scenario};
 use qcar::{io, Response, Signal};
 use std::path::PathBuf;
@@ -41,6 +41,9 @@ pub struct Args {
     /// Form of the even powers of the non-linear laws.
     #[arg(long, value_enum)]
     form: Option<Form>,
+    /// Tyre contact: bilateral (can pull the wheel down) or unilateral (the wheel flies).
+    #[arg(long, value_enum)]
+    tyre: Option<TyreArg>,
     /// Override one vehicle parameter, e.g. --set k1=25000 (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, f64)>,
@@ -96,6 +99,12 @@ pub struct Args {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
+enum TyreArg {
+    Bilateral,
+    Unilateral,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
 enum Model {
     Linear,
     Nonlinear,
@@ -145,6 +154,12 @@ impl Args {
             s.vehicle.form = Some(match f {
                 Form::Literal => PolynomialForm::Literal,
                 Form::SignPreserving => PolynomialForm::SignPreserving,
+            });
+        }
+        if let Some(t) = self.tyre {
+            s.vehicle.tyre = Some(match t {
+                TyreArg::Bilateral => TyreContact::Bilateral,
+                TyreArg::Unilateral => TyreContact::Unilateral,
             });
         }
         for (k, v) in &self.set {
@@ -333,8 +348,13 @@ pub fn render(scenario: &Scenario, r: &Response) -> String {
     } else {
         String::new()
     };
+    let tyre = if m.tyre == TyreContact::Unilateral {
+        ", unilateral tyre"
+    } else {
+        ""
+    };
     out.push_str(&format!(
-        "vehicle  {preset} ({} model{form})\n",
+        "vehicle  {preset} ({} model{form}{tyre})\n",
         m.kind.name()
     ));
     out.push_str(&format!("road     {}\n", r.road));

@@ -2,7 +2,7 @@
 
 use super::{parse_assignment, read_input};
 use clap::ValueEnum;
-use qcar::model::{Model, ModelKind, PolynomialForm};
+use qcar::model::{Model, ModelKind, PolynomialForm, TyreContact};
 use qcar::Scenario;
 use std::path::PathBuf;
 
@@ -21,9 +21,18 @@ pub struct VehicleArgs {
     /// Form of the even powers of the non-linear laws.
     #[arg(long, value_enum)]
     form: Option<FormArg>,
+    /// Tyre contact: bilateral (can pull the wheel down) or unilateral (the wheel flies).
+    #[arg(long, value_enum)]
+    tyre: Option<TyreArg>,
     /// Override one vehicle parameter, e.g. --set k1=25000 (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, f64)>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum TyreArg {
+    Bilateral,
+    Unilateral,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -59,6 +68,12 @@ impl VehicleArgs {
             v.form = Some(match f {
                 FormArg::Literal => PolynomialForm::Literal,
                 FormArg::SignPreserving => PolynomialForm::SignPreserving,
+            });
+        }
+        if let Some(t) = self.tyre {
+            v.tyre = Some(match t {
+                TyreArg::Bilateral => TyreContact::Bilateral,
+                TyreArg::Unilateral => TyreContact::Unilateral,
             });
         }
         for (k, val) in &self.set {

@@ -18,6 +18,17 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug {
     /// Tyre force `Ft(e, e')` for tyre deflection `e = x2 - r` (m) and its rate (m/s), N,
     /// measured from the static load and positive when the tyre pulls the wheel down.
     fn tyre(&self, e: f64, e_rate: f64) -> f64;
+
+    /// Whether the tyre can leave the road (see [`super::Unilateral`]). Known at compile
+    /// time, so laws that cannot compile no contact handling.
+    const CAN_LEAVE_ROAD: bool = false;
+
+    /// How far the tyre is from losing contact: the total load its unclamped law would
+    /// give, N (positive in contact). Only meaningful when [`Self::CAN_LEAVE_ROAD`].
+    #[inline(always)]
+    fn contact_margin(&self, _e: f64, _e_rate: f64) -> f64 {
+        f64::INFINITY
+    }
 }
 
 /// Tyre damping, as a type: [`Undamped`] (the study's tyre) or [`Damped`].

@@ -14,9 +14,11 @@
 //! `Fc = c1 w + c2 w^2 + c3 w^3` and tyre `Ft = kt1 e + kt2 e^2 + ct e'`. The linear model
 //! keeps only `k1`, `c1`, `kt1` and `ct`. Even powers follow a [`PolynomialForm`].
 
+mod contact;
 mod forces;
 mod presets;
 
+pub use contact::{TyreContact, Unilateral};
 pub use forces::{
     Damped, EvenPower, ForceLaw, LinearForces, Literal, PolynomialForces, SignPreserving,
     TyreDamping, Undamped,
@@ -225,6 +227,8 @@ pub struct Model {
     pub kind: ModelKind,
     /// Form of the even powers (non-linear model only).
     pub form: PolynomialForm,
+    /// Whether the tyre can pull the wheel down (bilateral) or lets it fly (unilateral).
+    pub tyre: TyreContact,
 }
 
 impl Model {
@@ -234,6 +238,7 @@ impl Model {
             car,
             kind: ModelKind::Linear,
             form: PolynomialForm::Literal,
+            tyre: TyreContact::Bilateral,
         }
     }
 
@@ -243,12 +248,28 @@ impl Model {
             car,
             kind: ModelKind::Nonlinear,
             form,
+            tyre: TyreContact::Bilateral,
         }
     }
 
     /// Calls `v` with this model's force law as a concrete type, so that code generic over
     /// [`ForceLaw`] is monomorphised once per law rather than branching on each call.
     pub fn with_forces<V: ForcesVisitor>(&self, v: V) -> V::Output {
+        match self.tyre {
+            TyreContact::Bilateral => self.with_bilateral_forces(v),
+            TyreContact::Unilateral => self.with_bilateral_forces(UnilateralVisitor {
+                v,
+                static_load: self.car.static_wheel_load(),
+            }),
+        }
+    }
+
+    /// The same model with a unilateral tyre.
+    pub fn with_tyre(self, tyre: TyreContact) -> Self {
+        Self { tyre, ..self }
+    }
+
+    fn with_bilateral_forces<V: ForcesVisitor>(&self, v: V) -> V::Output {
         fn damping<D: TyreDamping, V: ForcesVisitor>(m: &Model, v: V) -> V::Output {
             let c = &m.car;
             match (m.kind, m.form) {
@@ -266,6 +287,19 @@ impl Model {
         } else {
             damping::<Damped, V>(self, v)
         }
+    }
+}
+
+/// Wraps the bilateral law in [`Unilateral`] before handing it on.
+struct UnilateralVisitor<V> {
+    v: V,
+    static_load: f64,
+}
+
+impl<V: ForcesVisitor> ForcesVisitor for UnilateralVisitor<V> {
+    type Output = V::Output;
+    fn visit<F: ForceLaw>(self, f: F) -> V::Output {
+        self.v.visit(Unilateral::new(f, self.static_load))
     }
 }
 

@@ -152,8 +152,38 @@ impl Solver for Dopri5 {
         p: &P,
         y0: [f64; N],
         grid: &OutputGrid,
-        mut sink: S,
+        sink: S,
     ) -> Result<SolverStats, SolveError> {
+        self.solve_with_events(p, y0, grid, sink, |_, _| {})
+    }
+}
+
+/// Time resolution of located events relative to `max(1, |t|)`, s.
+const EVENT_TOL: f64 = 1e-13;
+/// A root closer than this (relative to `max(1, |t|)`) to the start of a step is the
+/// event just handled, seen again through rounding: it is not located a second time.
+const EVENT_GAP: f64 = 1e-10;
+
+impl Dopri5 {
+    /// Like [`Solver::solve_with`], and for problems with [`OdeProblem::HAS_EVENTS`]
+    /// also locates every sign change of the switching function: on an accepted step
+    /// whose ends differ in sign, the crossing is found by bisection on the dense output,
+    /// the step is redone to end exactly there (so no stage straddles the change of form),
+    /// `on_event(t, y)` is called, and integration restarts from the event with a fresh
+    /// step-size history.
+    pub fn solve_with_events<const N: usize, P, S, E>(
+        &self,
+        p: &P,
+        y0: [f64; N],
+        grid: &OutputGrid,
+        mut sink: S,
+        mut on_event: E,
+    ) -> Result<SolverStats, SolveError>
+    where
+        P: OdeProblem<N>,
+        S: FnMut(f64, &[f64; N]),
+        E: FnMut(f64, &[f64; N]),
+    {
         check_grid(grid)?;
         let (r, a) = (self.rtol, self.atol);
         check(
@@ -197,6 +227,15 @@ impl Solver for Dopri5 {
             stats.rhs_evals += 1;
             let mut fac_old: f64 = 1e-4;
             let mut last_rejected = false;
+            // Event state: g at the step's start, and whether the step being attempted
+            // was shortened to end on a located event.
+            let mut g0 = if P::HAS_EVENTS {
+                p.switch(t, &p.input(t.min(t_max)), &y)
+            } else {
+                1.0
+            };
+            let mut to_event = false;
+            let mut h_resume = 0.0;
             while t < b {
                 attempts += 1;
                 if attempts > self.max_steps {
@@ -207,7 +246,11 @@ impl Solver for Dopri5 {
                 }
                 h = h.min(self.max_step);
                 // Land exactly on the segment end; avoid a sliver of a last step.
-                let landing = t + 1.01 * h >= b;
+                let landing = if P::HAS_EVENTS && to_event {
+                    t + h >= b
+                } else {
+                    t + 1.01 * h >= b
+                };
                 if landing {
                     h = b - t;
                 } else if h <= 16.0 * f64::EPSILON * t.abs().max(b.abs()) {
@@ -265,6 +308,7 @@ impl Solver for Dopri5 {
                     stats.rejected += 1;
                     h *= FAC_MIN;
                     last_rejected = true;
+                    to_event = false; // the shorter step no longer ends on the event
                     continue;
                 }
                 // PI step-size controller.
@@ -273,44 +317,86 @@ impl Solver for Dopri5 {
                 fac = (fac / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
                 let h_new = h / fac;
                 if err <= 1.0 {
+                    let t_new = if landing { b } else { t + h };
+                    let dense = |theta: f64| -> [f64; N] {
+                        let th1 = 1.0 - theta;
+                        let mut yo = [0.0; N];
+                        for i in 0..N {
+                            let r2 = y_new[i] - y[i];
+                            let r3 = h * k1[i] - r2;
+                            let r4 = r2 - h * k7[i] - r3;
+                            let r5 = h
+                                * (D1 * k1[i]
+                                    + D3 * k3[i]
+                                    + D4 * k4[i]
+                                    + D5 * k5[i]
+                                    + D6 * k6[i]
+                                    + D7 * k7[i]);
+                            yo[i] = y[i] + theta * (r2 + th1 * (r3 + theta * (r4 + th1 * r5)));
+                        }
+                        yo
+                    };
+                    let mut g1 = 1.0;
+                    if P::HAS_EVENTS && !to_event {
+                        let g = |theta: f64, yy: &[f64; N]| {
+                            let tt = (t + theta * h).min(t_max);
+                            p.switch(tt, &p.input(tt), yy)
+                        };
+                        g1 = g(1.0, &y_new);
+                        if g0 * g1 < 0.0 {
+                            // Bisection on the dense output for the crossing.
+                            let scale = t.abs().max(1.0);
+                            let (mut lo, mut hi) = (0.0, 1.0);
+                            while (hi - lo) * h > EVENT_TOL * scale {
+                                let mid = 0.5 * (lo + hi);
+                                if g(mid, &dense(mid)) * g0 > 0.0 {
+                                    lo = mid;
+                                } else {
+                                    hi = mid;
+                                }
+                            }
+                            if hi * h > EVENT_GAP * scale && hi < 1.0 {
+                                // Redo the step to end on the event.
+                                h_resume = h_new;
+                                h *= hi;
+                                to_event = true;
+                                continue;
+                            }
+                        }
+                    }
                     fac_old = err.max(1e-4);
                     stats.steps += 1;
-                    let t_new = if landing { b } else { t + h };
                     // Dense output for the grid times in (t, t_new].
                     while next_out < n_out && grid.time(next_out) <= t_new {
                         let to = grid.time(next_out);
                         if to == t_new {
                             sink(to, &y_new);
                         } else {
-                            let theta = (to - t) / h;
-                            let th1 = 1.0 - theta;
-                            let mut yo = [0.0; N];
-                            for i in 0..N {
-                                let r2 = y_new[i] - y[i];
-                                let r3 = h * k1[i] - r2;
-                                let r4 = r2 - h * k7[i] - r3;
-                                let r5 = h
-                                    * (D1 * k1[i]
-                                        + D3 * k3[i]
-                                        + D4 * k4[i]
-                                        + D5 * k5[i]
-                                        + D6 * k6[i]
-                                        + D7 * k7[i]);
-                                yo[i] = y[i] + theta * (r2 + th1 * (r3 + theta * (r4 + th1 * r5)));
-                            }
-                            sink(to, &yo);
+                            sink(to, &dense((to - t) / h));
                         }
                         next_out += 1;
                     }
                     y = y_new;
-                    k1 = k7;
+                    k1 = k7; // the right-hand side is continuous at an event: FSAL holds
                     t = t_new;
                     h = if last_rejected { h_new.min(h) } else { h_new };
                     last_rejected = false;
+                    if P::HAS_EVENTS {
+                        if to_event {
+                            on_event(t, &y);
+                            // Restart: the derivative of the right-hand side jumps here.
+                            to_event = false;
+                            fac_old = 1e-4;
+                            h = h_resume.max(h);
+                            g1 = p.switch(t, &p.input(t.min(t_max)), &y);
+                        }
+                        g0 = g1;
+                    }
                 } else {
                     stats.rejected += 1;
                     h /= (fac11 / SAFETY).min(1.0 / FAC_MIN);
                     last_rejected = true;
+                    to_event = false; // the shorter step no longer ends on the event
                 }
             }
         }

@@ -53,6 +53,20 @@ pub trait OdeProblem<const N: usize> {
     fn state_bound(&self) -> f64 {
         f64::MAX
     }
+
+    /// Whether the problem has state events: a switching function [`OdeProblem::switch`]
+    /// whose sign changes mark where the right-hand side changes form (a tyre leaving or
+    /// meeting the road). Known at compile time, so solvers compile event handling only
+    /// for problems that have events.
+    const HAS_EVENTS: bool = false;
+
+    /// The switching function `g(t, u, y)`; the right-hand side changes form where `g`
+    /// changes sign and must stay continuous there. [`Dopri5`] locates the crossings on
+    /// its dense output and restarts there; [`Rk4`] steps straight through them.
+    #[inline(always)]
+    fn switch(&self, _t: f64, _u: &Self::Input, _y: &[f64; N]) -> f64 {
+        1.0
+    }
 }
 
 /// Why a solution could not be completed.

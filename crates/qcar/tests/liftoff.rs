@@ -1,0 +1,200 @@
+//! Wheel lift-off: detection from the tyre load, and the unilateral tyre whose contact
+//! changes are located as events by DOPRI5.
+
+use qcar::linear::exact_sine;
+use qcar::metrics::road_holding;
+use qcar::model::{preset, LinearForces, TyreContact, Undamped, Unilateral};
+use qcar::problem::QuarterCarProblem;
+use qcar::road::Sine;
+use qcar::solver::{Dopri5, OutputGrid, Rk4, Solver};
+use qcar::Scenario;
+
+fn scenario(road: &str, tyre: &str, solver: &str) -> Scenario {
+    Scenario::from_toml(
+        &format!("duration = 3.0\noutput_step = 0.001\n[vehicle]\npreset = \"car\"\ntyre = \"{tyre}\"\n[road]\n{road}\n[solver]\nmethod = \"{solver}\"\n{}",
+            if solver == "rk4" { "step = 0.0005" } else { "rtol = 1e-9\natol = 1e-12" }),
+        "test",
+    )
+    .unwrap()
+}
+
+const BIG_BUMP: &str =
+    "type = \"bump\"\nshape = \"half-sine\"\nheight = 0.1\nlength = 0.5\nspeed = 10.0";
+const SMALL_BUMP: &str = "type = \"bump\"\nheight = 0.01\nlength = 1.0\nspeed = 5.0";
+
+#[test]
+fn a_big_fast_bump_lifts_the_wheel_and_a_small_slow_one_does_not() {
+    for solver in ["rk4", "dopri5"] {
+        let big = road_holding(
+            &scenario(BIG_BUMP, "bilateral", solver)
+                .to_simulation()
+                .unwrap()
+                .run()
+                .unwrap(),
+        );
+        assert!(
+            !big.lift_off.is_empty() && big.min_total_load < 0.0,
+            "{solver}: {big:?}"
+        );
+        let small = road_holding(
+            &scenario(SMALL_BUMP, "bilateral", solver)
+                .to_simulation()
+                .unwrap()
+                .run()
+                .unwrap(),
+        );
+        assert!(
+            small.lift_off.is_empty() && small.min_total_load > 0.5 * small.static_load,
+            "{solver}: {small:?}"
+        );
+        // With a tyre that cannot pull, the wheel flies instead: load exactly 0 there.
+        let uni = road_holding(
+            &scenario(BIG_BUMP, "unilateral", solver)
+                .to_simulation()
+                .unwrap()
+                .run()
+                .unwrap(),
+        );
+        assert!(!uni.lift_off.is_empty(), "{solver}: {uni:?}");
+        assert!(
+            uni.min_total_load >= 0.0 && uni.min_total_load < 1e-9,
+            "{solver}: {}",
+            uni.min_total_load
+        );
+        let same = road_holding(
+            &scenario(SMALL_BUMP, "unilateral", solver)
+                .to_simulation()
+                .unwrap()
+                .run()
+                .unwrap(),
+        );
+        assert_eq!(
+            same, small,
+            "{solver}: no lift-off, the unilateral tyre changes nothing"
+        );
+    }
+}
+
+/// The study's sine road (0.15 m at 30 rad/s) lifts the car's wheel within 0.06 s.
+fn first_lift_off_exact() -> f64 {
+    let car = preset("car").unwrap().car;
+    let fz = car.static_wheel_load();
+    // Before contact is first lost the unilateral car is the linear car: bisect the
+    // exact solution's total load static - kt (x2 - r).
+    let load = |t: f64| {
+        let y = exact_sine(&car, 0.15, 30.0, t).unwrap();
+        fz - car.kt1 * (y[2] - 0.15 * (30.0 * t).sin())
+    };
+    let (mut lo, mut hi) = (0.0, 0.1);
+    assert!(load(lo) > 0.0 && load(hi) < 0.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if load(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+fn events(rtol: f64) -> (Vec<f64>, Vec<[f64; 4]>) {
+    let car = preset("car").unwrap().car;
+    let road = Sine {
+        amplitude: 0.15,
+        omega: 30.0,
+    };
+    let forces = Unilateral::new(LinearForces::<Undamped>::new(&car), car.static_wheel_load());
+    let p = QuarterCarProblem::new(car.ms, car.mus, forces, &road);
+    let mut at = Vec::new();
+    let mut states = Vec::new();
+    Dopri5::with_tolerances(rtol, rtol * 1e-3)
+        .solve_with_events(
+            &p,
+            [0.0; 4],
+            &OutputGrid::new(0.0, 1.0, 0.01),
+            |_, _| {},
+            |t, y| {
+                at.push(t);
+                states.push(*y);
+            },
+        )
+        .unwrap();
+    (at, states)
+}
+
+#[test]
+fn dopri5_locates_the_lift_off_instant_of_the_exact_solution() {
+    let exact = first_lift_off_exact();
+    let car = preset("car").unwrap().car;
+    for rtol in [1e-8, 1e-11] {
+        let (at, states) = events(rtol);
+        assert!(at.len() >= 4, "{at:?}");
+        let err = (at[0] - exact).abs();
+        eprintln!(
+            "rtol {rtol:e}: first lift-off at {} s, exact {exact} s, error {err:e} s; {} events",
+            at[0],
+            at.len()
+        );
+        assert!(
+            err < 1e3 * rtol,
+            "rtol {rtol}: {} vs {exact} ({err:e})",
+            at[0]
+        );
+        // At every event the unclamped load is zero: the state sits on the switch.
+        for (t, y) in at.iter().zip(&states) {
+            let r = 0.15 * (30.0 * t).sin();
+            let margin = car.static_wheel_load() - car.kt1 * (y[2] - r);
+            assert!(
+                margin.abs() < 1e-6 * car.static_wheel_load(),
+                "t = {t}: {margin}"
+            );
+        }
+    }
+    // Later events (contact regained after flight, lost again) converge too.
+    let (a, _) = events(1e-8);
+    let (b, _) = events(1e-11);
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() < 1e-5, "{x} vs {y}");
+    }
+}
+
+#[test]
+fn rk4_steps_through_contact_changes_and_still_converges() {
+    // RK4 applies the clamp at every stage and does not locate the events, so its
+    // error near lift-off converges at a reduced order; it still converges.
+    let car = preset("car").unwrap().car;
+    let road = Sine {
+        amplitude: 0.15,
+        omega: 30.0,
+    };
+    let forces = Unilateral::new(LinearForces::<Undamped>::new(&car), car.static_wheel_load());
+    let p = QuarterCarProblem::new(car.ms, car.mus, forces, &road);
+    let grid = OutputGrid::new(0.0, 1.0, 0.01);
+    let reference = Dopri5::with_tolerances(1e-12, 1e-15)
+        .solve(&p, [0.0; 4], &grid)
+        .unwrap();
+    let err = |h: f64| {
+        let s = Rk4::with_step(h).solve(&p, [0.0; 4], &grid).unwrap();
+        s.y.iter()
+            .zip(&reference.y)
+            .map(|(a, b)| (a[2] - b[2]).abs())
+            .fold(0.0, f64::max)
+    };
+    let (e1, e2, e3) = (err(1e-3), err(5e-4), err(2.5e-4));
+    let (o1, o2) = ((e1 / e2).log2(), (e2 / e3).log2());
+    assert!(e3 < e2 && e2 < e1, "{e1:e} {e2:e} {e3:e}");
+    assert!(o1 > 1.5 && o2 > 1.5, "observed orders {o1:.2}, {o2:.2}");
+    eprintln!("RK4 with a unilateral tyre: errors {e1:e} {e2:e} {e3:e}, orders {o1:.2} {o2:.2}");
+}
+
+#[test]
+fn tyre_contact_is_read_from_scenarios_and_rejected_when_unknown() {
+    let s = scenario(SMALL_BUMP, "unilateral", "dopri5");
+    assert_eq!(
+        s.to_simulation().unwrap().model.tyre,
+        TyreContact::Unilateral
+    );
+    assert!(Scenario::from_toml("[vehicle]\ntyre = \"sticky\"", "t").is_err());
+}
