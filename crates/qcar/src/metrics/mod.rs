@@ -56,6 +56,6 @@ pub fn analyse(r: &Response, opts: &MetricsOptions) -> Result<RideMetrics, Error
     Ok(RideMetrics {
         comfort: comfort(r, &opts.comfort)?,
         road_holding: road_holding(r),
-        travel: travel(r, &opts.travel),
+        travel: travel(r, &opts.travel)?,
     })
 }

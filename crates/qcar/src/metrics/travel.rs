@@ -6,6 +6,7 @@
 //! displacement is expected to settle at that final elevation (a step of h leaves the
 //! body h higher; a bump leaves it where it was).
 
+use crate::error::{invalid, Error};
 use crate::response::{Response, Signal};
 use serde::{Deserialize, Serialize};
 
@@ -64,10 +65,27 @@ pub struct Transient {
     pub overshoot_percent: f64,
 }
 
+impl TravelOptions {
+    /// Check the options; errors name the field.
+    pub fn validate(&self) -> Result<(), Error> {
+        let b = self.settling_band;
+        if b.is_finite() && b > 0.0 && b < 1.0 {
+            Ok(())
+        } else {
+            Err(invalid(
+                "settling_band",
+                b,
+                "a fraction between 0 and 1 (0.02 for 2 %)",
+            ))
+        }
+    }
+}
+
 /// Working space and transient figures of response `r`.
-pub fn travel(r: &Response, opts: &TravelOptions) -> Travel {
+pub fn travel(r: &Response, opts: &TravelOptions) -> Result<Travel, Error> {
+    opts.validate()?;
     let s = r.summary(Signal::SuspensionTravel);
-    Travel {
+    Ok(Travel {
         peak: s.peak,
         peak_time: s.peak_time,
         rms: s.rms,
@@ -79,7 +97,7 @@ pub fn travel(r: &Response, opts: &TravelOptions) -> Travel {
             r.get(Signal::SprungDisplacement),
             opts.settling_band,
         ),
-    }
+    })
 }
 
 /// Settling of `x` after the road `road` (both at times `t`) reaches its final value.
@@ -171,6 +189,14 @@ mod tests {
         // Not settled: the record ends inside the ringing.
         let short = transient(&t[..12_000], &road[..12_000], &x[..12_000], 0.02).unwrap();
         assert_eq!(short.settling_time, None);
+    }
+
+    #[test]
+    fn bad_settling_bands_are_rejected() {
+        for b in [0.0, -0.1, 1.0, f64::NAN] {
+            let e = TravelOptions { settling_band: b }.validate().unwrap_err();
+            assert!(matches!(e, Error::Invalid { ref field, .. } if field == "settling_band"));
+        }
     }
 
     #[test]
