@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProfileSpec {
-    /// CSV file of `distance,elevation` rows, m (required).
+    /// CSV file of `distance,elevation` rows, m (required; a relative path is taken from
+    /// the working directory).
     pub file: PathBuf,
     /// Vehicle speed, m/s (> 0). Default 10.
     #[serde(default = "default_speed")]
