@@ -251,9 +251,9 @@ impl OdeProblem<1> for Relax {
 fn solvers_are_generic_over_problems() {
     let exact = |t: f64| {
         if t < 0.5 {
-            1.0 * (-t as f64).exp()
+            (-t).exp()
         } else {
-            1.0 * (-t).exp() + 1.0 - (-(t - 0.5)).exp()
+            (-t).exp() + 1.0 - (-(t - 0.5)).exp()
         }
     };
     let grid = OutputGrid::new(0.0, 2.0, 0.1);
