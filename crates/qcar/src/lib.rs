@@ -14,6 +14,8 @@
 //! 5. [`io`]: CSV and JSON, written atomically.
 //!
 //! [`linear`] holds the exact solution of the linear model, the oracle for the solvers.
+//! [`study`] redoes the reference study: its cases, its tables, and the accuracy of its
+//! fixed-step method.
 //!
 //! ```
 //! use qcar::scenario::Scenario;
@@ -44,6 +46,7 @@ pub mod road;
 pub mod scenario;
 pub mod simulation;
 pub mod solver;
+pub mod study;
 
 pub use error::Error;
 pub use response::{Response, Signal};

@@ -1,0 +1,121 @@
+//! The reference study redone: every vehicle over every road with the linear and the
+//! non-linear model, peak tables in the study's layout beside the values it reports, and
+//! the accuracy of its fixed-step method against a tight-tolerance reference.
+//!
+//! The study is data ([`StudySpec`], shipped as `scenarios/study.toml`); this module
+//! validates it into a [`Study`], runs the cases in parallel and returns plain result
+//! data ([`StudyResults`]) for the front ends to present.
+//!
+//! ```
+//! use qcar::study::{ReportedValues, StudySpec};
+//! use qcar::Signal;
+//!
+//! let study = StudySpec::builtin()?.to_study()?;
+//! assert_eq!(study.cases.len(), 8);
+//! let results = study.run(&ReportedValues::embedded()?)?;
+//! let table = results.comparison("car", "sine").expect("the car on the sine road");
+//! let a1 = table.row(Signal::SprungAcceleration).expect("sprung acceleration");
+//! assert_eq!(a1.reported.as_ref().and_then(|r| r.linear), Some(149.0));
+//! assert!(a1.linear > 20.0 && a1.linear < 30.0); // not 149: see the report
+//! # Ok::<(), qcar::Error>(())
+//! ```
+
+mod reported;
+mod results;
+mod spec;
+
+pub use reported::{ReportedRow, ReportedValues, EMBEDDED_CSV, HEADER, SOURCE};
+pub use results::{
+    relative_difference, CaseResult, Change, Comparison, ComparisonRow, Direction, PeakAccuracy,
+    StudyResults,
+};
+pub use spec::{StudyRoad, StudySpec, StudyVehicle, BUILTIN_TOML, MODELS};
+
+use crate::error::Error;
+use crate::model::ModelKind;
+use crate::response::Signal;
+use crate::simulation::Simulation;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The quantities the study tabulates, in its tables' order.
+pub const STUDY_SIGNALS: [Signal; 4] = [
+    Signal::SprungDisplacement,
+    Signal::UnsprungDisplacement,
+    Signal::SprungVelocity,
+    Signal::SprungAcceleration,
+];
+
+/// A vehicle or road of a study, as named in its file.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Entry {
+    /// Short unique name, e.g. `car`.
+    pub name: String,
+    /// Longer name for reports.
+    pub label: String,
+    /// What it is, in one line.
+    pub description: String,
+}
+
+/// One case: a vehicle, a road and a model, ready to run with both methods.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Index into [`Study::vehicles`].
+    pub vehicle: usize,
+    /// Index into [`Study::roads`].
+    pub road: usize,
+    /// Linear or non-linear.
+    pub kind: ModelKind,
+    /// The case with the method under study.
+    pub fixed: Simulation,
+    /// The case with the reference method, on the same output grid.
+    pub reference: Simulation,
+}
+
+/// A validated study (see [`StudySpec::to_study`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Study {
+    /// Title.
+    pub name: Option<String>,
+    /// Vehicles, in file order.
+    pub vehicles: Vec<Entry>,
+    /// Roads, in file order.
+    pub roads: Vec<Entry>,
+    /// Every vehicle x road x model, vehicle-major, then road, then linear before
+    /// non-linear.
+    pub cases: Vec<Case>,
+    /// The method under study, described.
+    pub method: String,
+    /// The reference method, described.
+    pub reference_method: String,
+}
+
+impl Study {
+    /// Run every case with both methods, in parallel, and tabulate. `reported` supplies
+    /// the study's values for the rows it covers (matched by vehicle and road name).
+    pub fn run(&self, reported: &ReportedValues) -> Result<StudyResults, Error> {
+        let runs: Vec<(crate::Response, crate::Response)> = self
+            .cases
+            .par_iter()
+            .map(|c| {
+                let (fixed, reference) = rayon::join(|| c.fixed.run(), || c.reference.run());
+                Ok((fixed?, reference?))
+            })
+            .collect::<Result<_, Error>>()?;
+        let cases = self
+            .cases
+            .iter()
+            .zip(runs)
+            .map(|(c, (response, reference))| {
+                CaseResult::new(
+                    &self.vehicles[c.vehicle].name,
+                    &self.roads[c.road].name,
+                    c.kind,
+                    response,
+                    reference,
+                )
+            })
+            .collect();
+        Ok(StudyResults::tabulate(self, cases, reported))
+    }
+}
