@@ -208,7 +208,10 @@ mod tests {
     #[test]
     fn malformed_rows_are_errors_naming_the_line() {
         let cases = [
-            ("car,sine,sprung_displacement,m,0.2,0.1,50\n", "7 cells, expected 8"),
+            (
+                "car,sine,sprung_displacement,m,0.2,0.1,50\n",
+                "7 cells, expected 8",
+            ),
             ("car,sine,road,m,0.2,0.1,50,reduction\n", "quantity"),
             (
                 "car,sine,sprung_displacement,m/s,0.2,0.1,50,reduction\n",

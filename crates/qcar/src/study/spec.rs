@@ -7,6 +7,7 @@ use crate::model::ModelKind;
 use crate::road::RoadSpec;
 use crate::scenario::{MethodKind, Scenario, SolverSpec, VehicleSpec};
 use crate::simulation::Method;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
 
@@ -32,8 +33,7 @@ pub const BUILTIN_TOML: &str = include_str!("../../../../scenarios/study.toml");
 /// type = "sine"
 /// omega = 30.0
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StudySpec {
     /// Optional title, shown in outputs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -60,7 +60,7 @@ pub struct StudySpec {
 }
 
 /// One `[[vehicles]]` entry: a name, and the same keys as a scenario's `[vehicle]` table.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StudyVehicle {
     /// Short unique name, e.g. `car`; matched against the study's reported values.
     pub name: String,
@@ -73,7 +73,7 @@ pub struct StudyVehicle {
 }
 
 /// One `[[roads]]` entry: a name, and the same keys as a scenario's `[road]` table.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StudyRoad {
     /// Short unique name, e.g. `sine`; matched against the study's reported values.
     pub name: String,
@@ -83,6 +83,84 @@ pub struct StudyRoad {
     /// The road.
     #[serde(flatten)]
     pub spec: RoadSpec,
+}
+
+/// The file as parsed, before each list entry is split into its name and its spec.
+///
+/// Entries are read as plain tables and then deserialised one by one, rather than with
+/// `#[serde(flatten)]`, because flattening would silently accept misspelt keys and drop
+/// the key's name from type errors.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawStudy {
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default = "default_duration")]
+    duration: f64,
+    #[serde(default)]
+    output_step: Option<f64>,
+    #[serde(default)]
+    solver: SolverSpec,
+    #[serde(default = "default_reference")]
+    reference: SolverSpec,
+    vehicles: Vec<toml::Table>,
+    roads: Vec<toml::Table>,
+}
+
+/// Split a list entry into its `name`, its `label` and the rest as a `T`.
+fn entry<T: DeserializeOwned>(
+    origin: &str,
+    prefix: &str,
+    mut table: toml::Table,
+) -> Result<(String, Option<String>, T), Error> {
+    let mut text = |key: &str, required: bool| match table.remove(key) {
+        Some(toml::Value::String(s)) => Ok(Some(s)),
+        None if !required => Ok(None),
+        None => Err(invalid(
+            format!("{prefix}.{key}"),
+            "(missing)",
+            "a short name, e.g. name = \"car\"",
+        )),
+        Some(other) => Err(invalid(format!("{prefix}.{key}"), other, "a string")),
+    };
+    let name = text("name", true)?.unwrap_or_default();
+    let label = text("label", false)?;
+    let spec = from_table(table).map_err(|e| parse_error(origin, prefix, &name, e))?;
+    Ok((name, label, spec))
+}
+
+fn from_table<T: DeserializeOwned>(table: toml::Table) -> Result<T, toml::de::Error> {
+    toml::Value::Table(table).try_into::<T>()
+}
+
+fn parse_error(origin: &str, prefix: &str, name: &str, e: toml::de::Error) -> Error {
+    Error::Parse {
+        origin: origin.to_string(),
+        message: format!(
+            "in {prefix} ({name:?}): {}",
+            e.to_string().trim_end().replace('\n', " ")
+        ),
+    }
+}
+
+/// A road entry. The known kinds are deserialised straight into their own spec, so
+/// that a type error names its key (serde's internally tagged enums lose it); any other
+/// kind goes through [`RoadSpec`]'s own deserialiser.
+fn road_entry(origin: &str, prefix: &str, table: toml::Table) -> Result<StudyRoad, Error> {
+    let (name, label, mut rest) = entry::<toml::Table>(origin, prefix, table)?;
+    let spec = match rest.get("type").and_then(|t| t.as_str()) {
+        Some("sine") => {
+            rest.remove("type");
+            from_table(rest).map(RoadSpec::Sine)
+        }
+        Some("step") => {
+            rest.remove("type");
+            from_table(rest).map(RoadSpec::Step)
+        }
+        _ => from_table(rest),
+    }
+    .map_err(|e| parse_error(origin, prefix, &name, e))?;
+    Ok(StudyRoad { name, label, spec })
 }
 
 fn default_duration() -> f64 {
@@ -104,10 +182,43 @@ pub const MODELS: [ModelKind; 2] = [ModelKind::Linear, ModelKind::Nonlinear];
 impl StudySpec {
     /// Parse a TOML study. `origin` (a path, say) prefixes error messages.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, Error> {
-        toml::from_str(text).map_err(|e| Error::Parse {
+        let raw: RawStudy = toml::from_str(text).map_err(|e| Error::Parse {
             origin: origin.to_string(),
             message: e.to_string().trim_end().to_string(),
+        })?;
+        let vehicles = raw
+            .vehicles
+            .into_iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let (name, label, spec) = entry(origin, &format!("vehicles[{i}]"), t)?;
+                Ok(StudyVehicle { name, label, spec })
+            })
+            .collect::<Result<_, Error>>()?;
+        let roads = raw
+            .roads
+            .into_iter()
+            .enumerate()
+            .map(|(i, t)| road_entry(origin, &format!("roads[{i}]"), t))
+            .collect::<Result<_, Error>>()?;
+        Ok(Self {
+            name: raw.name,
+            duration: raw.duration,
+            output_step: raw.output_step,
+            solver: raw.solver,
+            reference: raw.reference,
+            vehicles,
+            roads,
         })
+    }
+
+    /// Read and parse a TOML study file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml(&text, &path.display().to_string())
     }
 
     /// The reference study as shipped in `scenarios/study.toml`.
