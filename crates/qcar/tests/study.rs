@@ -406,3 +406,44 @@ fn bad_studies_are_errors_naming_the_field() {
         "{e}"
     );
 }
+
+#[test]
+fn results_carry_the_exact_linear_peaks() {
+    for (v, r) in PAIRS {
+        let (car, road) = spec_parts(v, r, ModelKind::Linear);
+        let exact = peaks(&exact_rows(&car, &road));
+        let c = results().case(v, r, ModelKind::Linear).unwrap();
+        for (k, s) in STUDY_SIGNALS.iter().enumerate() {
+            let got = c.peak(*s).unwrap().exact.unwrap();
+            assert!(relative_difference(got, exact[k]) < 1e-12, "{v} {r} {s:?}");
+        }
+        let nl = results().case(v, r, ModelKind::Nonlinear).unwrap();
+        assert!(nl.peaks.iter().all(|p| p.exact.is_none()));
+    }
+}
+
+#[test]
+fn refining_the_step_converges_to_the_reference() {
+    let study = StudySpec::builtin().unwrap().to_study().unwrap();
+    let i = study
+        .cases
+        .iter()
+        .position(|c| {
+            study.vehicles[c.vehicle].name == "bus"
+                && study.roads[c.road].name == "step"
+                && c.kind == ModelKind::Nonlinear
+        })
+        .unwrap();
+    let steps = study.refine(i, 4).unwrap();
+    assert_eq!(steps.len(), 4);
+    assert!((steps[3].step - 0.005 / 16.0).abs() < 1e-15);
+    let reference = results().case("bus", "step", ModelKind::Nonlinear).unwrap();
+    let a1 = reference.peak(Signal::SprungAcceleration).unwrap();
+    let errors: Vec<f64> = steps
+        .iter()
+        .map(|s| relative_difference(s.peaks[3], a1.reference))
+        .collect();
+    assert!(errors.windows(2).all(|w| w[1] < w[0]), "{errors:?}");
+    assert!(errors[0] > 0.1 && errors[3] < 1e-4, "{errors:?}");
+    assert!(study.refine(99, 1).is_err());
+}

@@ -20,10 +20,12 @@
 //! # Ok::<(), qcar::Error>(())
 //! ```
 
+mod evidence;
 mod reported;
 mod results;
 mod spec;
 
+pub use evidence::{exact_peaks, Refinement};
 pub use reported::{ReportedRow, ReportedValues, EMBEDDED_CSV, HEADER, SOURCE};
 pub use results::{
     relative_difference, CaseResult, Change, Comparison, ComparisonRow, Direction, PeakAccuracy,
@@ -113,6 +115,7 @@ impl Study {
                     c.kind,
                     response,
                     reference,
+                    exact_peaks(&c.fixed),
                 )
             })
             .collect();

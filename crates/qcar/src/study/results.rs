@@ -96,6 +96,8 @@ pub struct PeakAccuracy {
     pub reference_time: f64,
     /// `|fixed - reference| / reference`.
     pub relative_difference: f64,
+    /// The exact peak on the same grid, for linear cases over a sine or step road.
+    pub exact: Option<f64>,
     /// Largest difference between the two time histories over the reference peak:
     /// `max_i |x_fixed(t_i) - x_ref(t_i)| / reference`. It also catches phase errors that
     /// leave the peak alone.
@@ -126,17 +128,20 @@ pub struct CaseResult {
 }
 
 impl CaseResult {
-    /// Summarise a case's two responses (on the same output grid).
+    /// Summarise a case's two responses (on the same output grid), with the exact peaks
+    /// of [`STUDY_SIGNALS`] where known.
     pub fn new(
         vehicle: &str,
         road: &str,
         model: ModelKind,
         response: Response,
         reference: Response,
+        exact: Option<[f64; 4]>,
     ) -> Self {
         let peaks = STUDY_SIGNALS
             .iter()
-            .map(|&s| {
+            .enumerate()
+            .map(|(i, &s)| {
                 let f = response.summary(s);
                 let r = reference.summary(s);
                 let gap = response
@@ -152,6 +157,7 @@ impl CaseResult {
                     reference: r.peak,
                     reference_time: r.peak_time,
                     relative_difference: relative_difference(f.peak, r.peak),
+                    exact: exact.map(|e| e[i]),
                     history_difference: if gap == 0.0 { 0.0 } else { gap / r.peak.abs() },
                 }
             })
