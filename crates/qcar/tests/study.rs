@@ -447,3 +447,53 @@ fn refining_the_step_converges_to_the_reference() {
     assert!(errors[0] > 0.1 && errors[3] < 1e-4, "{errors:?}");
     assert!(study.refine(99, 1).is_err());
 }
+
+#[test]
+fn natural_frequencies_solve_the_undamped_eigenproblem() {
+    for (v, _) in PAIRS {
+        let (car, _) = spec_parts(v, "sine", ModelKind::Linear);
+        let [w1, w2] = qcar::study::natural_frequencies(&car);
+        assert!(w1 < w2);
+        // det(K - w^2 M) = 0 for K = [[k, -k], [-k, k + kt]], M = diag(ms, mus).
+        for w in [w1, w2] {
+            let det =
+                (car.k1 - w * w * car.ms) * (car.k1 + car.kt1 - w * w * car.mus) - car.k1 * car.k1;
+            assert!(
+                det.abs() < 1e-9 * (car.k1 * car.kt1),
+                "{v}: {w} gives {det}"
+            );
+        }
+    }
+    // The car's body mode is near 1.1 Hz, its wheel hop near 11.4 Hz.
+    let (car, _) = spec_parts("car", "sine", ModelKind::Linear);
+    let [w1, w2] = qcar::study::natural_frequencies(&car);
+    assert!((w1 / std::f64::consts::TAU - 1.15).abs() < 0.05, "{w1}");
+    assert!((w2 / std::f64::consts::TAU - 11.4).abs() < 0.2, "{w2}");
+}
+
+#[test]
+fn steady_state_amplitudes_bound_the_late_response() {
+    // After the transient (the last second of 5 s), the linear car's sampled sine
+    // response swings at the frequency-response amplitude: to within the sampling (at
+    // 0.005 s a sample is at most w dt / 2 = 0.075 rad from a crest, 0.3 % low) and what
+    // is left of the transient (the body mode decays as e^{-1.8 t}).
+    let study = StudySpec::builtin().unwrap().to_study().unwrap();
+    let c = &study.cases[0];
+    assert_eq!(
+        (c.kind, study.roads[c.road].name.as_str()),
+        (ModelKind::Linear, "sine")
+    );
+    let amp = qcar::study::steady_sine_amplitudes(&c.fixed).unwrap();
+    let (car, road) = spec_parts("car", "sine", ModelKind::Linear);
+    let rows = exact_rows(&car, &road);
+    let late = peaks(&rows[800..]);
+    for k in 0..4 {
+        assert!(
+            relative_difference(late[k], amp[k]) < 5e-3,
+            "{k}: {} vs {}",
+            late[k],
+            amp[k]
+        );
+    }
+    assert!(qcar::study::steady_sine_amplitudes(&study.cases[1].fixed).is_none());
+}

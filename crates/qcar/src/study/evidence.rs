@@ -3,11 +3,12 @@
 
 use super::{Study, STUDY_SIGNALS};
 use crate::error::{invalid, Error};
-use crate::linear::{exact_sine, exact_step};
-use crate::model::ModelKind;
+use crate::linear::{exact_sine, exact_step, StateSpace};
+use crate::model::{ModelKind, QuarterCar};
 use crate::road::BuiltRoad;
 use crate::simulation::{Method, Simulation};
 use crate::solver::Rk4;
+use nalgebra::{Complex, Vector2};
 use serde::Serialize;
 
 /// The exact peaks of [`STUDY_SIGNALS`] of a linear simulation over a sine or step road,
@@ -34,6 +35,37 @@ pub fn exact_peaks(sim: &Simulation) -> Option<[f64; 4]> {
         }
     }
     Some(peaks)
+}
+
+/// Amplitudes of [`STUDY_SIGNALS`] in the steady state of a linear simulation over a sine
+/// road (its frequency response times the road amplitude), the level its peaks settle
+/// to once the starting transient has died out. `None` unless linear over a sine.
+pub fn steady_sine_amplitudes(sim: &Simulation) -> Option<[f64; 4]> {
+    let BuiltRoad::Sine(s) = &sim.road else {
+        return None;
+    };
+    if sim.model.kind != ModelKind::Linear {
+        return None;
+    }
+    let a = s.amplitude;
+    // r = A sin wt = Re(-iA e^{iwt}), r' = Re(A w e^{iwt}).
+    let u = Vector2::new(Complex::new(0.0, -a), Complex::new(a * s.omega, 0.0));
+    let y = StateSpace::of(&sim.model.car).harmonic(s.omega, u)?;
+    let a1 =
+        -(sim.model.car.k1 * (y[0] - y[2]) + sim.model.car.c1 * (y[1] - y[3])) / sim.model.car.ms;
+    Some([y[0].norm(), y[2].norm(), y[1].norm(), a1.norm()])
+}
+
+/// Undamped natural frequencies of the linear car, rad/s: the body (sprung-mass) mode
+/// and the wheel-hop mode, the roots of
+/// `w^4 - (k1/ms + (k1 + kt1)/mus) w^2 + k1 kt1 / (ms mus) = 0`.
+pub fn natural_frequencies(car: &QuarterCar) -> [f64; 2] {
+    let b = car.k1 / car.ms + (car.k1 + car.kt1) / car.mus;
+    let c = car.k1 * car.kt1 / (car.ms * car.mus);
+    let disc = (b * b - 4.0 * c).max(0.0).sqrt();
+    // The smaller root from c / larger, which avoids cancellation.
+    let hi = 0.5 * (b + disc);
+    [(c / hi).sqrt(), hi.sqrt()]
 }
 
 /// Peaks of one case with the method under study at a smaller step.

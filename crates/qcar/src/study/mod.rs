@@ -25,7 +25,7 @@ mod reported;
 mod results;
 mod spec;
 
-pub use evidence::{exact_peaks, Refinement};
+pub use evidence::{exact_peaks, natural_frequencies, steady_sine_amplitudes, Refinement};
 pub use reported::{ReportedRow, ReportedValues, EMBEDDED_CSV, HEADER, SOURCE};
 pub use results::{
     relative_difference, CaseResult, Change, Comparison, ComparisonRow, Direction, PeakAccuracy,
