@@ -3,6 +3,7 @@
 
 mod commands;
 mod plot;
+mod report;
 mod table;
 
 use clap::{Parser, Subcommand};
@@ -22,6 +23,9 @@ enum Command {
     Run(Box<commands::run::Args>),
     /// List the built-in vehicles with their parameters and units.
     Presets(commands::presets::Args),
+    /// Redo the reference study: 8 cases, peak tables beside the study's, figures, accuracy
+    /// against a reference solver, and a self-contained HTML report.
+    Study(commands::study::Args),
 }
 
 /// Exit code for input that was rejected before any work (usage, values, files).
@@ -41,6 +45,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(a) => commands::run::main(*a),
         Command::Presets(a) => commands::presets::main(a),
+        Command::Study(a) => commands::study::main(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

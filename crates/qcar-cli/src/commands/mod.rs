@@ -2,6 +2,7 @@
 
 pub mod presets;
 pub mod run;
+pub mod study;
 
 use crate::{EXIT_FAILURE, EXIT_USAGE};
 use qcar::road::RoadSpec;

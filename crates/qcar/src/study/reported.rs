@@ -14,6 +14,9 @@ pub const SOURCE: &str = "A. J. Santhosh, B. A. Abebe, N. Ashok et al., \"Study 
 heavy-duty vehicle suspension model performance under different road profiles\", AIP Conference \
 Proceedings 2413, 020015 (2022), doi 10.1063/5.0079102";
 
+/// [`SOURCE`] in short, for table headings.
+pub const SOURCE_SHORT: &str = "Santhosh et al., AIP Conf. Proc. 2413, 020015 (2022)";
+
 /// The header the data must carry, column by column.
 pub const HEADER: [&str; 8] = [
     "vehicle",
