@@ -363,18 +363,17 @@ fn assumptions(h: &mut String, r: &Report<'_>) {
         if let RoadSpec::Sine(s) = &road.spec {
             let w = s.angular_frequency();
             let stated = std::f64::consts::TAU * (9.5 / 3.6) / 2.0;
+            let needed = 30.0 * 2.0 / std::f64::consts::TAU;
             let _ = writeln!(
                 h,
                 "<li><b>Road frequency ({} road).</b> qcar uses &omega; = {} rad/s as the \
                  study file gives it. The study states a speed of 9.5 km/h over a 2 m \
-                 wavelength, which would give &omega; = 2&pi;v/&lambda; = {} rad/s, yet \
-                 its runs use 30 rad/s; over 2 m, 30 rad/s needs {} m/s ({} km/h). qcar \
-                 follows the runs, not the stated speed.</li>",
+                 wavelength, which would give &omega; = 2&pi;v/&lambda; = {stated:.2} rad/s, \
+                 yet its runs use 30 rad/s; over 2 m, 30 rad/s needs {needed:.2} m/s \
+                 ({:.1} km/h). The study file follows the runs, not the stated speed.</li>",
                 esc(&road.name),
                 num(w),
-                num(stated),
-                num(30.0 * 2.0 / std::f64::consts::TAU),
-                num(30.0 * 2.0 / std::f64::consts::TAU * 3.6)
+                needed * 3.6
             );
         }
     }

@@ -291,7 +291,9 @@ fn render_figures(r: &StudyResults, flagged: &[usize]) -> anyhow::Result<Vec<Ren
         let Some(w) = c.worst() else { continue };
         let duration = c.reference.time.last().copied().unwrap_or(0.0);
         let width = duration.min(1.0);
-        let start = (w.reference_time - 0.2 * width).clamp(0.0, (duration - width).max(0.0));
+        // A window of up to 1 s around the worst peak, starting on a round 0.05 s.
+        let start = ((w.reference_time - 0.2 * width) / 0.05).floor() * 0.05;
+        let start = start.clamp(0.0, (duration - width).max(0.0));
         let title = format!(
             "{}: {} against the reference, {:.2} to {:.2} s",
             case_name(c),
@@ -342,21 +344,19 @@ pub fn time_histories(
     ]
     .iter()
     .map(|&s| {
-        let mut series: Vec<Series> = responses
-            .iter()
-            .enumerate()
-            .map(|(i, (label, r))| {
-                let (x, y) = cut(r, s);
-                let style = if i == 0 { Style::Line } else { Style::Dashed };
-                Series::line(*label, x, y).styled(style).colored(i)
-            })
-            .collect();
+        let mut series = Vec::with_capacity(responses.len() + 1);
+        // The road first, so that the responses are drawn over it.
         if matches!(s, Signal::SprungDisplacement | Signal::UnsprungDisplacement) {
             if let Some((_, r)) = responses.first() {
                 let (x, y) = cut(r, Signal::Road);
                 series.push(Series::line("road", x, y).styled(Style::Dashed).colored(6));
             }
         }
+        series.extend(responses.iter().enumerate().map(|(i, (label, r))| {
+            let (x, y) = cut(r, s);
+            let style = if i == 0 { Style::Line } else { Style::Dashed };
+            Series::line(*label, x, y).styled(style).colored(i)
+        }));
         Panel {
             title: format!("{} {}", quantity(s), s.symbol()),
             x_label: "time [s]".into(),
