@@ -7,7 +7,7 @@ use qcar::model::{ModelKind, PARAMETERS};
 use qcar::road::RoadSpec;
 use qcar::study::{
     natural_frequencies, relative_difference, steady_sine_amplitudes, Comparison, Direction,
-    Refinement, Study, StudyResults, StudySpec, STUDY_SIGNALS,
+    Refinement, Study, StudyResults, StudySpec, STATED_OMEGA, STUDY_SIGNALS,
 };
 use std::fmt::Write;
 
@@ -35,6 +35,9 @@ pub struct Report<'a> {
     pub results: &'a StudyResults,
     /// Flagged cases rerun at finer steps: case index and peaks per step.
     pub refinements: &'a [(usize, Vec<Refinement>)],
+    /// Linear sine cases rerun at the study's stated speed ([`STATED_OMEGA`]): case
+    /// index and peaks of [`STUDY_SIGNALS`].
+    pub at_stated_speed: &'a [(usize, Vec<f64>)],
     /// Figures, comparisons first, then accuracy figures.
     pub figures: &'a [RenderedFigure],
     /// Other files written beside the report, with what each holds.
@@ -84,13 +87,15 @@ main { max-width: 70rem; margin: 0 auto; padding: 1rem 1.5rem 4rem; }
 h1 { font-size: 1.8rem; margin-bottom: 0.2rem; }
 h2 { margin-top: 2.5rem; border-bottom: 1px solid #ddd; padding-bottom: 0.2rem; }
 table { border-collapse: collapse; margin: 0.8rem 0 1.2rem; font-size: 0.92rem; }
-th, td { padding: 0.25rem 0.6rem; border-bottom: 1px solid #e4e4e4; text-align: right; }
+th, td { padding: 0.25rem 0.6rem; border-bottom: 1px solid #e4e4e4; text-align: right;
+         white-space: nowrap; }
 th { background: #f4f4f6; }
 td:first-child, th:first-child { text-align: left; }
 td.study, th.study { background: #fbf7ee; }
 .flag { color: #b00020; font-weight: 600; }
 .note { color: #555; font-size: 0.9rem; }
 svg.figure { width: 100%; height: auto; border: 1px solid #eee; }
+.wide { overflow-x: auto; }
 figure { margin: 1.5rem 0; }
 figcaption { color: #444; font-size: 0.92rem; }
 code { background: #f4f4f6; padding: 0 0.25rem; border-radius: 3px; }
@@ -280,7 +285,7 @@ fn setup(h: &mut String, r: &Report<'_>) {
             .unwrap_or(0.0)
     );
     // Vehicle parameters, one column per vehicle.
-    h.push_str("<table>\n<tr><th>parameter</th><th>unit</th>");
+    h.push_str("<div class=\"wide\"><table>\n<tr><th>parameter</th><th>unit</th>");
     for v in &res.vehicles {
         let _ = write!(h, "<th>{}</th>", esc(&v.name));
     }
@@ -324,11 +329,11 @@ fn setup(h: &mut String, r: &Report<'_>) {
         h.push_str("</tr>\n");
     }
     h.push_str(
-        "</table>\n<p class=\"note\">&dagger; qcar's choice (presets car-nl, bus-nl), not the \
+        "</table></div>\n<p class=\"note\">&dagger; qcar's choice (presets car-nl, bus-nl), not the \
          study's. &Dagger; set in the study file. Unmarked masses and linear terms of the \
          presets are the study's Table 1; the study has no tyre damping (ct = 0).</p>\n",
     );
-    h.push_str("<table>\n<tr><th>vehicle</th><th>described as</th><th>body mode</th><th>wheel hop</th></tr>\n");
+    h.push_str("<div class=\"wide\"><table>\n<tr><th>vehicle</th><th>described as</th><th>body mode</th><th>wheel hop</th></tr>\n");
     for (v, car) in res.vehicles.iter().zip(&cars) {
         if let Some(car) = car {
             let [w1, w2] = natural_frequencies(car);
@@ -345,7 +350,7 @@ fn setup(h: &mut String, r: &Report<'_>) {
             );
         }
     }
-    h.push_str("</table>\n<table>\n<tr><th>road</th><th>described as</th></tr>\n");
+    h.push_str("</table></div>\n<div class=\"wide\"><table>\n<tr><th>road</th><th>described as</th></tr>\n");
     for road in &res.roads {
         let _ = writeln!(
             h,
@@ -354,7 +359,7 @@ fn setup(h: &mut String, r: &Report<'_>) {
             esc(&road.description)
         );
     }
-    h.push_str("</table>\n");
+    h.push_str("</table></div>\n");
 }
 
 fn assumptions(h: &mut String, r: &Report<'_>) {
@@ -431,7 +436,7 @@ fn tables(h: &mut String, r: &Report<'_>) {
             esc(&t.road.description)
         );
         h.push_str(
-            "<table>\n<tr><th>quantity</th><th>unit</th><th>linear</th><th>non-linear</th>\
+            "<div class=\"wide\"><table>\n<tr><th>quantity</th><th>unit</th><th>linear</th><th>non-linear</th>\
              <th>change</th><th class=\"study\">study linear</th><th class=\"study\">study \
              non-linear</th><th class=\"study\">study change</th><th class=\"study\">study \
              &divide; qcar, linear</th></tr>\n",
@@ -443,21 +448,23 @@ fn tables(h: &mut String, r: &Report<'_>) {
             if mismatch {
                 if let (Some(ch), Some(x)) = (row.reported_change, rep) {
                     let (a, b) = (x.linear.unwrap_or(0.0), x.nonlinear.unwrap_or(0.0));
-                    let of_nl = if b != 0.0 {
-                        (b - a).abs() / b * 100.0
-                    } else {
-                        f64::NAN
+                    // A stated figure that is the change over the non-linear peak.
+                    let of_nl = (b != 0.0).then(|| (b - a).abs() / b * 100.0);
+                    let hint = match (of_nl, x.stated_change_percent) {
+                        (Some(p), Some(st)) if (p - st).abs() < 0.1 => format!(
+                            " Its {st} % is the change over the non-linear peak, \
+                             |{b} &minus; {a}| / {b}."
+                        ),
+                        _ => String::new(),
                     };
                     notes.push(format!(
-                        "* The study's own {} peaks, {} &rarr; {} {}, are a {}; it states {}. \
-                         Its figure is {:.1} % of the non-linear peak.",
+                        "* The study's own {} peaks, {} &rarr; {} {}, are a {}; it states {}.{hint}",
                         quantity(row.signal),
                         as_reported(x.linear),
                         as_reported(x.nonlinear),
                         unit(row.unit),
                         ch.describe(),
                         esc(&stated.replace(" *", "")),
-                        of_nl
                     ));
                 }
             }
@@ -481,7 +488,7 @@ fn tables(h: &mut String, r: &Report<'_>) {
                 ratio
             );
         }
-        h.push_str("</table>\n");
+        h.push_str("</table></div>\n");
         for n in notes {
             let _ = writeln!(h, "<p class=\"note\">{n}</p>");
         }
@@ -530,19 +537,14 @@ fn accuracy(h: &mut String, r: &Report<'_>) {
         esc(&res.reference_method),
         rel(r.flag)
     );
-    h.push_str("<table>\n<tr><th>case</th>");
+    h.push_str("<div class=\"wide\"><table>\n<tr><th>case</th>");
     for s in STUDY_SIGNALS {
         let _ = write!(h, "<th>{}</th>", s.symbol());
     }
-    h.push_str("<th>worst peak: method vs reference</th>");
-    for s in STUDY_SIGNALS {
-        let _ = write!(
-            h,
-            "<th class=\"study\">{} reference vs exact</th>",
-            s.symbol()
-        );
-    }
-    h.push_str("</tr>\n");
+    h.push_str(
+        "<th>worst peak: method vs reference</th><th class=\"study\">reference vs exact, \
+         worst of the four</th></tr>\n",
+    );
     for c in &res.cases {
         let _ = write!(h, "<tr><td>{}</td>", esc(&case_name(c)));
         for p in &c.peaks {
@@ -566,16 +568,16 @@ fn accuracy(h: &mut String, r: &Report<'_>) {
             }
             None => h.push_str("<td>-</td>"),
         }
-        for p in &c.peaks {
-            let cell = p
-                .exact
-                .map(|x| rel(relative_difference(p.reference, x)))
-                .unwrap_or_else(|| "-".into());
-            let _ = write!(h, "<td class=\"study\">{cell}</td>");
-        }
-        h.push_str("</tr>\n");
+        let exact = c
+            .peaks
+            .iter()
+            .filter_map(|p| p.exact.map(|x| relative_difference(p.reference, x)))
+            .reduce(f64::max)
+            .map(rel)
+            .unwrap_or_else(|| "-".into());
+        let _ = writeln!(h, "<td class=\"study\">{exact}</td></tr>");
     }
-    h.push_str("</table>\n");
+    h.push_str("</table></div>\n");
     let stats: Vec<String> = res
         .cases
         .iter()
@@ -610,7 +612,7 @@ fn accuracy(h: &mut String, r: &Report<'_>) {
     for (i, steps) in r.refinements {
         let Some(c) = res.cases.get(*i) else { continue };
         let _ = writeln!(h, "<h4>{}</h4>", esc(&case_name(c)));
-        h.push_str("<table>\n<tr><th>RK4 step [s]</th>");
+        h.push_str("<div class=\"wide\"><table>\n<tr><th>RK4 step [s]</th>");
         for p in &c.peaks {
             let _ = write!(h, "<th>{} [{}]</th>", p.signal.symbol(), unit(p.unit));
         }
@@ -624,7 +626,7 @@ fn accuracy(h: &mut String, r: &Report<'_>) {
                 qcar::Method::Dopri5(_) => None,
             })
             .unwrap_or(f64::NAN);
-        let _ = write!(h, "<tr><td>{} (the study's)</td>", num(step0));
+        let _ = write!(h, "<tr><td>{step0} (the study's)</td>");
         for p in &c.peaks {
             let cls = if p.relative_difference > r.flag {
                 " class=\"flag\""
@@ -635,7 +637,7 @@ fn accuracy(h: &mut String, r: &Report<'_>) {
         }
         h.push_str("</tr>\n");
         for s in steps {
-            let _ = write!(h, "<tr><td>{}</td>", num(s.step));
+            let _ = write!(h, "<tr><td>{}</td>", s.step);
             for v in &s.peaks {
                 let _ = write!(h, "<td>{}</td>", num(*v));
             }
@@ -645,7 +647,7 @@ fn accuracy(h: &mut String, r: &Report<'_>) {
         for p in &c.peaks {
             let _ = write!(h, "<td>{}</td>", num(p.reference));
         }
-        h.push_str("</tr>\n</table>\n");
+        h.push_str("</tr>\n</table></div>\n");
     }
     for f in r.figures.iter().filter(|f| f.name.starts_with("accuracy-")) {
         figure(h, f);
@@ -670,7 +672,7 @@ fn discussion(h: &mut String, r: &Report<'_>) {
          independent ways: the study's own method (fixed-step RK4), an adaptive solver at \
          a tight tolerance, and the exact solution of the linear equations (the matrix \
          exponential and the frequency response, no time stepping at all). They agree; the \
-         study does not:</p>\n<table>\n<tr><th>vehicle, road</th><th>quantity</th>\
+         study does not:</p>\n<div class=\"wide\"><table>\n<tr><th>vehicle, road</th><th>quantity</th>\
          <th>unit</th><th>fixed step</th><th>reference</th><th>exact</th><th>largest \
          spread</th><th class=\"study\">study</th><th class=\"study\">study &divide; \
          exact</th></tr>\n",
@@ -693,7 +695,7 @@ fn discussion(h: &mut String, r: &Report<'_>) {
             e.study / exact
         );
     }
-    h.push_str("</table>\n");
+    h.push_str("</table></div>\n");
     let (agree, disagree): (Vec<_>, Vec<_>) = ev.iter().partition(|e| {
         let exact = e.exact.unwrap_or(e.row.reference_linear);
         relative_difference(e.study, exact) < 0.05
@@ -711,8 +713,7 @@ fn discussion(h: &mut String, r: &Report<'_>) {
             h,
             "<p>{} of the study's {} linear peaks differ from the exact ones by factors of \
              {:.2} to {:.2}. Numerical error cannot explain that: qcar's three evaluations \
-             differ by at most {}. Nor can the road frequency: the study's runs and qcar's \
-             both use 30 rad/s. What remains is that the study's runs did not use the \
+             differ by at most {}. What remains is that the study's runs did not use the \
              parameters, inputs or equations it reports; its text does not let us say \
              which.</p>",
             disagree.len(),
@@ -720,6 +721,33 @@ fn discussion(h: &mut String, r: &Report<'_>) {
             lo,
             hi,
             rel(ev.iter().map(spread).fold(0.0, f64::max))
+        );
+    }
+    for (i, peaks) in r.at_stated_speed {
+        let Some(c) = res.cases.get(*i) else { continue };
+        let Some(t) = res.comparison(&c.vehicle, &c.road) else {
+            continue;
+        };
+        let ours: Vec<String> = t
+            .rows
+            .iter()
+            .zip(peaks)
+            .map(|(row, p)| format!("{} {}", num(*p), unit(row.unit)))
+            .collect();
+        let theirs: Vec<String> = t
+            .rows
+            .iter()
+            .map(|row| as_reported(row.reported.as_ref().and_then(|x| x.linear)))
+            .collect();
+        let _ = writeln!(
+            h,
+            "<p>Nor is it the road frequency. Run at the frequency the study's stated speed \
+             gives ({STATED_OMEGA:.2} rad/s instead of 30), the linear {} on the {} road \
+             peaks at {} (reference solver), against the study's {}: no closer.</p>",
+            esc(&c.vehicle),
+            esc(&c.road),
+            ours.join(", "),
+            theirs.join(", ")
         );
     }
     // A physical check for sine roads: the steady-state motion from the frequency
@@ -752,8 +780,9 @@ fn discussion(h: &mut String, r: &Report<'_>) {
              its body mode a passive suspension isolates the body, so in the steady state \
              the body moves less than the road: {} m for the road's {} m. qcar's peak of {} \
              m is larger only because it includes the starting transient. The study's {} m \
-             would have the body move {:.1} times as far as the road itself at {:.1} times \
-             its natural frequency, which this linear system cannot do.</p>",
+             is {:.1} times the road's own amplitude: in the steady state it would need the \
+             body to move more than the road at {:.1} times its natural frequency, where \
+             this suspension moves it {:.2} times as far.</p>",
             esc(&t.vehicle.name),
             esc(&t.road.name),
             esc(&t.vehicle.name),
@@ -765,7 +794,8 @@ fn discussion(h: &mut String, r: &Report<'_>) {
             num(x1.linear),
             study_x1,
             study_x1 / s.amplitude,
-            s.omega / w1
+            s.omega / w1,
+            amp[0] / s.amplitude
         );
     }
     if !agree.is_empty() {

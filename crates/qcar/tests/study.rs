@@ -497,3 +497,28 @@ fn steady_state_amplitudes_bound_the_late_response() {
     }
     assert!(qcar::study::steady_sine_amplitudes(&study.cases[1].fixed).is_none());
 }
+
+#[test]
+fn peaks_at_the_stated_speed_are_the_exact_ones_there() {
+    let study = StudySpec::builtin().unwrap().to_study().unwrap();
+    let w = qcar::study::STATED_OMEGA;
+    assert!((w - 8.29).abs() < 0.005, "{w}");
+    let got = study.peaks_at_omega(0, w).unwrap().unwrap();
+    let (car, _) = spec_parts("car", "sine", ModelKind::Linear);
+    let road = RoadSpec::Sine(qcar::road::SineSpec {
+        omega: Some(w),
+        ..Default::default()
+    });
+    let exact = peaks(&exact_rows(&car, &road));
+    for k in 0..4 {
+        assert!(
+            relative_difference(got[k], exact[k]) < 1e-6,
+            "{k}: {} vs {}",
+            got[k],
+            exact[k]
+        );
+    }
+    // Not a sine: no answer; a bad frequency: an error.
+    assert!(study.peaks_at_omega(2, w).is_none());
+    assert!(study.peaks_at_omega(0, -1.0).unwrap().is_err());
+}

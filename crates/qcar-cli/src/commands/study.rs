@@ -6,7 +6,9 @@ use crate::report::{self, RenderedFigure, Report};
 use crate::table::{num, Table};
 use anyhow::Context;
 use qcar::model::ModelKind;
-use qcar::study::{CaseResult, Comparison, ReportedValues, StudyResults, StudySpec, STUDY_SIGNALS};
+use qcar::study::{
+    CaseResult, Comparison, ReportedValues, StudyResults, StudySpec, STATED_OMEGA, STUDY_SIGNALS,
+};
 use qcar::{io, Response, Signal};
 use rayon::prelude::*;
 use std::io::Write;
@@ -68,6 +70,27 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         .map(|&i| Ok((i, study.refine(i, HALVINGS)?)))
         .collect::<Result<Vec<_>, qcar::Error>>()?;
 
+    // The linear sine cases the study reports values for, rerun at the frequency its
+    // stated speed gives, to show whether that would explain its numbers.
+    let at_stated_speed = results
+        .cases
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| {
+            c.model == ModelKind::Linear
+                && results.comparison(&c.vehicle, &c.road).is_some_and(|t| {
+                    t.rows
+                        .iter()
+                        .any(|r| r.reported.as_ref().is_some_and(|x| x.linear.is_some()))
+                })
+        })
+        .filter_map(|(i, _)| {
+            study
+                .peaks_at_omega(i, STATED_OMEGA)
+                .map(|r| r.map(|p| (i, p)))
+        })
+        .collect::<Result<Vec<_>, qcar::Error>>()?;
+
     let figures = render_figures(&results, &flagged)?;
     let out = &args.out;
     let files = write_outputs(out, &spec, &results, &refinements, &figures)?;
@@ -76,6 +99,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         study: &study,
         results: &results,
         refinements: &refinements,
+        at_stated_speed: &at_stated_speed,
         figures: &figures,
         files: &files,
         flag: FLAG,

@@ -68,6 +68,10 @@ pub fn natural_frequencies(car: &QuarterCar) -> [f64; 2] {
     [(c / hi).sqrt(), hi.sqrt()]
 }
 
+/// The road frequency the reference study's stated speed and wavelength give, rad/s:
+/// 9.5 km/h over 2 m, `w = 2 pi v / lambda` = 8.29 rad/s (its runs use 30 rad/s).
+pub const STATED_OMEGA: f64 = 2.0 * std::f64::consts::PI * (9.5 / 3.6) / 2.0;
+
 /// Peaks of one case with the method under study at a smaller step.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Refinement {
@@ -78,6 +82,29 @@ pub struct Refinement {
 }
 
 impl Study {
+    /// Peaks of [`STUDY_SIGNALS`] of case `case` rerun, with the reference method, over
+    /// its sine road at angular frequency `omega` instead (same amplitude). `None` when
+    /// the case's road is not a sine or `case` is out of range.
+    pub fn peaks_at_omega(&self, case: usize, omega: f64) -> Option<Result<Vec<f64>, Error>> {
+        let c = self.cases.get(case)?;
+        let BuiltRoad::Sine(s) = &c.reference.road else {
+            return None;
+        };
+        if !(omega.is_finite() && omega > 0.0) {
+            return Some(Err(invalid("omega", omega, "a finite number > 0")));
+        }
+        let road = crate::road::Sine { omega, ..*s };
+        let sim = Simulation {
+            road: BuiltRoad::Sine(road),
+            road_description: format!("sine, A = {} m, w = {omega:.4} rad/s", s.amplitude),
+            ..c.reference.clone()
+        };
+        Some(
+            sim.run()
+                .map(|r| STUDY_SIGNALS.iter().map(|&s| r.summary(s).peak).collect()),
+        )
+    }
+
     /// Rerun case `case` with RK4 at `halvings` successively halved steps (h/2, h/4,
     /// ...) on the same output grid, to show whether its fixed-step peaks have
     /// converged. An error if the method under study is not RK4 or `case` is out of range.

@@ -25,7 +25,9 @@ mod reported;
 mod results;
 mod spec;
 
-pub use evidence::{exact_peaks, natural_frequencies, steady_sine_amplitudes, Refinement};
+pub use evidence::{
+    exact_peaks, natural_frequencies, steady_sine_amplitudes, Refinement, STATED_OMEGA,
+};
 pub use reported::{ReportedRow, ReportedValues, EMBEDDED_CSV, HEADER, SOURCE, SOURCE_SHORT};
 pub use results::{
     relative_difference, CaseResult, Change, Comparison, ComparisonRow, Direction, PeakAccuracy,
