@@ -775,7 +775,7 @@ fn discussion(h: &mut String, r: &Report<'_>) {
         let [w1, _] = natural_frequencies(&case.fixed.model.car);
         let _ = writeln!(
             h,
-            "<p>A check anyone can redo by hand ({} on the {} road): the body mode of the \
+            "<p>A physical check ({} on the {} road): the body mode of the \
              linear {} is at {} rad/s, and the road at {} rad/s is {:.1} times faster. Above \
              its body mode a passive suspension isolates the body, so in the steady state \
              the body moves less than the road: {} m for the road's {} m. qcar's peak of {} \
@@ -815,10 +815,9 @@ fn discussion(h: &mut String, r: &Report<'_>) {
             .collect();
         let _ = writeln!(
             h,
-            "<p><b>Where it agrees.</b> Within 5 %: {}. A step's sprung displacement is set \
-             mostly by the step height and the body mode's overshoot, which fits the study's \
-             stated step and parameters; the other quantities, which depend on how fast the \
-             masses move, do not.</p>",
+            "<p><b>Where it agrees.</b> Within 5 %: {}. A step's sprung-displacement peak is \
+             set mostly by the step height (the body settles at it) and the overshoot of the \
+             body mode, so the study's step input looks as stated.</p>",
             list.join("; ")
         );
     }

@@ -110,9 +110,11 @@ pub fn main(args: Args) -> anyhow::Result<()> {
     if !args.quiet {
         print!("{}", render(&results));
         println!(
-            "wrote {}: report.html, {} more files (tables, figures, time series)",
-            out.display(),
-            files.len()
+            "\nwrote {} (open it in a browser) and {} more files in {}: tables (CSV, JSON), \
+             figures (SVG, PNG), time series",
+            path.display(),
+            files.len(),
+            out.display()
         );
     }
     Ok(())
