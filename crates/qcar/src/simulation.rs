@@ -5,7 +5,7 @@ use crate::model::{ForceLaw, ForcesVisitor, Model};
 use crate::problem::{QuarterCarProblem, State};
 use crate::response::{Response, Signal};
 use crate::road::{BuiltRoad, Road, RoadVisitor};
-use crate::solver::{Dopri5, OutputGrid, Rk4, Trajectory};
+use crate::solver::{Dopri5, OutputGrid, Rk4, SolveError, Solver, Trajectory};
 
 /// A solver choice with its options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,7 +53,7 @@ pub struct Simulation {
 
 impl Simulation {
     /// Cap on output samples: a guard against a mistyped step filling memory.
-    pub const MAX_SAMPLES: usize = 5_000_000;
+    pub const MAX_SAMPLES: usize = 2_000_000;
 
     /// The output grid.
     pub fn grid(&self) -> OutputGrid {
@@ -82,10 +82,29 @@ impl Simulation {
         problem: &QuarterCarProblem<'_, F, R>,
     ) -> Result<Trajectory<4>, Error> {
         let grid = self.grid();
+        if grid.len() > Self::MAX_SAMPLES {
+            return Err(crate::error::invalid(
+                "output_step",
+                self.output_step,
+                format!(
+                    "an interval giving at most {} output samples over {} s",
+                    Self::MAX_SAMPLES,
+                    self.duration
+                ),
+            ));
+        }
         let y0: State = [0.0; 4];
-        Ok(match self.method {
-            Method::Rk4(m) => m.solve(problem, y0, &grid)?,
-            Method::Dopri5(m) => m.solve(problem, y0, &grid)?,
+        let result = match self.method {
+            Method::Rk4(m) => m.solve(problem, y0, &grid),
+            Method::Dopri5(m) => m.solve(problem, y0, &grid),
+        };
+        result.map_err(|e| match e {
+            SolveError::Diverged { t, state } if state.len() == 4 => Error::Diverged {
+                t,
+                state: [state[0], state[1], state[2], state[3]],
+                bound: crate::problem::ABSURD_STATE,
+            },
+            other => Error::Solve(other),
         })
     }
 }
@@ -112,7 +131,7 @@ impl ProblemVisitor for RunResponse {
         problem: &QuarterCarProblem<'_, F, R>,
     ) -> Self::Output {
         let traj = sim.solve(problem)?;
-        Ok(assemble(sim, problem, traj))
+        assemble(sim, problem, traj)
     }
 }
 
@@ -160,12 +179,13 @@ impl<F: ForceLaw, V: ProblemVisitor> RoadVisitor for Roads<'_, F, V> {
     }
 }
 
-/// Every signal at every output point, from the model's equations.
+/// Every signal at every output point, from the model's equations. A non-finite value
+/// (possible at a last output the solver never evaluated forces at) is a divergence.
 fn assemble<F: ForceLaw, R: Road>(
     sim: &Simulation,
     problem: &QuarterCarProblem<'_, F, R>,
     traj: Trajectory<4>,
-) -> Response {
+) -> Result<Response, Error> {
     let n = traj.t.len();
     let mut cols: Vec<Vec<f64>> = (0..Signal::COUNT).map(|_| Vec::with_capacity(n)).collect();
     for (&t, y) in traj.t.iter().zip(&traj.y) {
@@ -183,16 +203,23 @@ fn assemble<F: ForceLaw, R: Road>(
             p.suspension_force,
             p.tyre_force,
         ];
+        if !row.iter().all(|v| v.is_finite()) {
+            return Err(Error::Diverged {
+                t,
+                state: *y,
+                bound: crate::problem::ABSURD_STATE,
+            });
+        }
         for (c, v) in cols.iter_mut().zip(row) {
             c.push(v);
         }
     }
-    Response::new(
+    Ok(Response::new(
         traj.t,
         cols,
         sim.model,
         sim.road_description.clone(),
         sim.method.describe(),
         traj.stats,
-    )
+    ))
 }

@@ -8,7 +8,10 @@
 //! and initial-step heuristic are those of Hairer, Norsett and Wanner, *Solving Ordinary
 //! Differential Equations I*, section II.4-II.6.
 
-use super::{axpy, segments, within, OdeProblem, OutputGrid, SolveError, SolverStats, Trajectory};
+use super::{
+    axpy, check, check_grid, segments, within, OdeProblem, OutputGrid, SolveError, Solver,
+    SolverStats,
+};
 
 /// Adaptive Dormand-Prince 5(4) with standard step-size control and dense output.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -133,38 +136,42 @@ impl Dopri5 {
         } else {
             (0.01 / dm).powf(0.2)
         };
-        (100.0 * h0).min(h1).min(self.max_step).min(span)
+        let h = (100.0 * h0).min(h1).min(self.max_step).min(span);
+        // Overflowing norms (tiny tolerances, huge rates) must not give a zero step.
+        if h.is_finite() && h > 0.0 {
+            h
+        } else {
+            (1e-6 * span).min(self.max_step)
+        }
     }
+}
 
-    /// Integrate `p` from `y0` at `grid.start()` to `grid.end()`, recording the state at
-    /// every grid time through the continuous extension.
-    pub fn solve<const N: usize, P: OdeProblem<N>>(
-        &self,
-        p: &P,
-        y0: [f64; N],
-        grid: &OutputGrid,
-    ) -> Result<Trajectory<N>, SolveError> {
-        let mut t_out = Vec::with_capacity(grid.len());
-        let mut y_out = Vec::with_capacity(grid.len());
-        let stats = self.solve_with(p, y0, grid, |t, y| {
-            t_out.push(t);
-            y_out.push(*y);
-        })?;
-        Ok(Trajectory {
-            t: t_out,
-            y: y_out,
-            stats,
-        })
-    }
-
-    /// Like [`Dopri5::solve`], but hands each output point to `sink` instead of storing it.
-    pub fn solve_with<const N: usize, P: OdeProblem<N>, S: FnMut(f64, &[f64; N])>(
+impl Solver for Dopri5 {
+    fn solve_with<const N: usize, P: OdeProblem<N>, S: FnMut(f64, &[f64; N])>(
         &self,
         p: &P,
         y0: [f64; N],
         grid: &OutputGrid,
         mut sink: S,
     ) -> Result<SolverStats, SolveError> {
+        check_grid(grid)?;
+        let (r, a) = (self.rtol, self.atol);
+        check(
+            "rtol",
+            r,
+            r.is_finite() && r >= 0.0,
+            "a finite tolerance >= 0",
+        )?;
+        // atol = 0 is refused: a component that is exactly zero (a state at rest) would
+        // make its error ratio 0/0.
+        check(
+            "atol",
+            a,
+            a.is_finite() && a > 0.0,
+            "a finite tolerance > 0",
+        )?;
+        let m = self.max_step;
+        check("max_step", m, m > 0.0, "a step > 0 (infinity for no limit)")?;
         let (t0, t_end) = (grid.start(), grid.end());
         let bound = p.state_bound();
         let bounds = segments(p, t0, t_end);
@@ -173,7 +180,7 @@ impl Dopri5 {
         let mut next_out = 0usize;
         let n_out = grid.len();
         let mut attempts = 0usize;
-        let mut h = 0.0;
+        let mut h;
         sink(t0, &y);
         next_out += 1;
 
@@ -184,10 +191,10 @@ impl Dopri5 {
             let mut t = a;
             let mut k1 = p.rhs(t, &y);
             stats.rhs_evals += 1;
-            if h == 0.0 {
-                h = self.initial_step(p, t, &y, &k1, t_max, b - a);
-                stats.rhs_evals += 1;
-            }
+            // Restart the step-size sequence on every segment: the derivative jumps at a
+            // discontinuity, so the previous segment's step says little about this one.
+            h = self.initial_step(p, t, &y, &k1, t_max, b - a);
+            stats.rhs_evals += 1;
             let mut fac_old: f64 = 1e-4;
             let mut last_rejected = false;
             while t < b {

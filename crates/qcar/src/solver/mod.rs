@@ -3,7 +3,7 @@
 //! A solver sees only an [`OdeProblem`]: a right-hand side over a fixed-size state and the
 //! times where that right-hand side jumps. It knows nothing of vehicles or roads.
 //!
-//! Two methods are provided:
+//! Methods implement [`Solver`]. Two are provided:
 //! - [`Rk4`]: classical fourth-order Runge-Kutta with a fixed step;
 //! - [`Dopri5`]: adaptive Dormand-Prince 5(4) with error control and dense output.
 //!
@@ -76,6 +76,16 @@ pub enum SolveError {
         /// The rejected step size, s.
         h: f64,
     },
+    /// A solver option or the output grid is out of range.
+    #[error("invalid solver option {name} = {value}: expected {allowed}")]
+    InvalidOption {
+        /// The option, e.g. `step` or `rtol`.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
     /// More steps were needed than allowed.
     #[error("more than {max_steps} steps needed; stopped at t = {t} s")]
     TooManySteps {
@@ -84,6 +94,38 @@ pub enum SolveError {
         /// The cap that was hit.
         max_steps: usize,
     },
+}
+
+/// A method for [`OdeProblem`]s: integrate from an initial state over an [`OutputGrid`].
+pub trait Solver {
+    /// Integrate `p` from `y0` at `grid.start()` to `grid.end()`, handing the state at
+    /// every grid time to `sink` in order, and return the work done.
+    fn solve_with<const N: usize, P: OdeProblem<N>, S: FnMut(f64, &[f64; N])>(
+        &self,
+        p: &P,
+        y0: [f64; N],
+        grid: &OutputGrid,
+        sink: S,
+    ) -> Result<SolverStats, SolveError>;
+
+    /// Integrate and keep the state at every grid time.
+    fn solve<const N: usize, P: OdeProblem<N>>(
+        &self,
+        p: &P,
+        y0: [f64; N],
+        grid: &OutputGrid,
+    ) -> Result<Trajectory<N>, SolveError> {
+        // Reserve up front, but never more than a modest amount before the solver has
+        // checked its step budget.
+        let reserve = grid.len().min(1 << 20);
+        let mut t = Vec::with_capacity(reserve);
+        let mut y = Vec::with_capacity(reserve);
+        let stats = self.solve_with(p, y0, grid, |ti, yi| {
+            t.push(ti);
+            y.push(*yi);
+        })?;
+        Ok(Trajectory { t, y, stats })
+    }
 }
 
 /// A uniform grid of output times `t0 + i dt` for `i = 0..len`, the last clamped to `t_end`.
@@ -114,7 +156,9 @@ impl OutputGrid {
             } else {
                 steps.ceil()
             };
-            steps as usize + 1
+            // Saturating: an absurd number of steps gives a huge length (refused by the
+            // solvers' step caps), never an overflow.
+            (steps as usize).saturating_add(1)
         } else {
             1
         };
@@ -182,17 +226,55 @@ pub struct Trajectory<const N: usize> {
 /// Boundaries of the smooth segments of `[t0, t_end]`: `t0`, the discontinuities strictly
 /// inside (merged when closer than a rounding error), then `t_end`.
 pub(crate) fn segments<const N: usize, P: OdeProblem<N>>(p: &P, t0: f64, t_end: f64) -> Vec<f64> {
-    let tol = 1e-12 * t_end.abs().max(t0.abs()).max(1.0);
     let mut b = Vec::with_capacity(4);
     b.push(t0);
     for d in p.discontinuities(t0, t_end) {
         let last = *b.last().unwrap_or(&t0);
+        // Merge only jumps a few rounding errors apart (or from the ends).
+        let tol = 8.0 * f64::EPSILON * d.abs().max(last.abs()).max(t_end.abs());
         if d > last + tol && d < t_end - tol {
             b.push(d);
         }
     }
     b.push(t_end);
     b
+}
+
+/// Check a solver option: `Ok` when `ok(value)`.
+pub(crate) fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    allowed: &'static str,
+) -> Result<(), SolveError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SolveError::InvalidOption {
+            name,
+            value,
+            allowed,
+        })
+    }
+}
+
+/// Check the output grid: finite, increasing.
+pub(crate) fn check_grid(grid: &OutputGrid) -> Result<(), SolveError> {
+    let (a, b) = (grid.start(), grid.end());
+    check("grid start", a, a.is_finite(), "a finite time")?;
+    check(
+        "grid end",
+        b,
+        b.is_finite() && b >= a,
+        "a finite time >= the start",
+    )?;
+    let dt = grid.step();
+    check(
+        "grid step",
+        dt,
+        dt.is_finite() && dt > 0.0,
+        "a finite interval > 0",
+    )
 }
 
 /// `true` when every component is finite and within `bound`.
