@@ -412,3 +412,30 @@ fn bad_study_files_exit_2_naming_the_field() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_diverging_case_fails_naming_it() {
+    let dir = scratch("diverge");
+    let cfg = dir.join("soft.toml");
+    std::fs::write(
+        &cfg,
+        "[[vehicles]]\nname = \"soft\"\npreset = \"car-nl\"\nk3 = -1e9\n\
+         [[roads]]\nname = \"step\"\ntype = \"step\"\n",
+    )
+    .unwrap();
+    let out = qcar(&[
+        "study",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("case soft-step-nonlinear") && stderr.contains("diverged"),
+        "{stderr}"
+    );
+    assert!(!dir.join("out").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -12,7 +12,7 @@
 //!
 //! let study = StudySpec::builtin()?.to_study()?;
 //! assert_eq!(study.cases.len(), 8);
-//! let results = study.run(&ReportedValues::embedded()?)?;
+//! let results = study.run(&ReportedValues::embedded()?).map_err(|e| e.source)?;
 //! let table = results.comparison("car", "sine").expect("the car on the sine road");
 //! let a1 = table.row(Signal::SprungAcceleration).expect("sprung acceleration");
 //! assert_eq!(a1.reported.as_ref().and_then(|r| r.linear), Some(149.0));
@@ -94,18 +94,49 @@ pub struct Study {
     pub reference_method: String,
 }
 
+/// A case of a study that could not be solved.
+#[derive(Debug, thiserror::Error)]
+#[error("case {case} with {method}")]
+pub struct CaseError {
+    /// The case, e.g. `bus-step-nonlinear`.
+    pub case: String,
+    /// The method that failed.
+    pub method: String,
+    /// Why.
+    #[source]
+    pub source: Error,
+}
+
 impl Study {
+    /// `vehicle-road-model`, e.g. `car-sine-linear`.
+    pub fn case_name(&self, c: &Case) -> String {
+        let name = |e: Option<&Entry>| e.map_or("?", |e| e.name.as_str()).to_string();
+        format!(
+            "{}-{}-{}",
+            name(self.vehicles.get(c.vehicle)),
+            name(self.roads.get(c.road)),
+            c.kind.name()
+        )
+    }
+
     /// Run every case with both methods, in parallel, and tabulate. `reported` supplies
     /// the study's values for the rows it covers (matched by vehicle and road name).
-    pub fn run(&self, reported: &ReportedValues) -> Result<StudyResults, Error> {
+    pub fn run(&self, reported: &ReportedValues) -> Result<StudyResults, CaseError> {
         let runs: Vec<(crate::Response, crate::Response)> = self
             .cases
             .par_iter()
             .map(|c| {
                 let (fixed, reference) = rayon::join(|| c.fixed.run(), || c.reference.run());
-                Ok((fixed?, reference?))
+                let fail = |method: &str, source| CaseError {
+                    case: self.case_name(c),
+                    method: method.to_string(),
+                    source,
+                };
+                let fixed = fixed.map_err(|e| fail(&self.method, e))?;
+                let reference = reference.map_err(|e| fail(&self.reference_method, e))?;
+                Ok((fixed, reference))
             })
-            .collect::<Result<_, Error>>()?;
+            .collect::<Result<_, CaseError>>()?;
         let cases = self
             .cases
             .iter()
