@@ -33,8 +33,8 @@ pub struct Report<'a> {
     pub results: &'a StudyResults,
     /// Flagged cases rerun at finer steps: case index and peaks per step.
     pub refinements: &'a [(usize, Vec<Refinement>)],
-    /// Linear sine cases rerun at the study's stated speed ([`STATED_OMEGA`]): case
-    /// index and peaks of [`STUDY_SIGNALS`].
+    /// Linear sine cases rerun at the study's stated speed ([`qcar::study::STATED_OMEGA`]): case
+    /// index and peaks of [`qcar::study::STUDY_SIGNALS`].
     pub at_stated_speed: &'a [(usize, Vec<f64>)],
     /// Figures, comparisons first, then accuracy figures.
     pub figures: &'a [RenderedFigure],
