@@ -19,13 +19,12 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Redo the reference study: its tables beside qcar's, figures, accuracy, HTML report.
+    Study(commands::study::Args),
     /// Simulate one quarter car over one road and summarise every signal.
     Run(Box<commands::run::Args>),
     /// List the built-in vehicles with their parameters and units.
     Presets(commands::presets::Args),
-    /// Redo the reference study: 8 cases, peak tables beside the study's, figures, accuracy
-    /// against a reference solver, and a self-contained HTML report.
-    Study(commands::study::Args),
 }
 
 /// Exit code for input that was rejected before any work (usage, values, files).

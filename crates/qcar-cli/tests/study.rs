@@ -439,3 +439,12 @@ fn a_diverging_case_fails_naming_it() {
     assert!(!dir.join("out").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_printed_config_is_the_shipped_study() {
+    let out = qcar(&["study", "--print-config"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let shipped = include_str!("../../../scenarios/study.toml");
+    assert_eq!(text, shipped);
+}

@@ -18,7 +18,8 @@ const EXAMPLES: &str = "\
 Examples:
   qcar study                              the study's 8 cases, report in ./qcar-study/
   qcar study --out /tmp/study             the same, written elsewhere
-  qcar study --config my-study.toml       a variant: copy scenarios/study.toml and edit it
+  qcar study --print-config > my.toml     the study's file, to edit into a variant
+  qcar study --config my.toml             run the variant
 
 Writes report.html (self-contained), comparison.csv, accuracy.csv, study.json,
 figures/*.svg and *.png, and series/*.csv (every signal of every case). Files already
@@ -37,6 +38,9 @@ pub struct Args {
     /// Print nothing to the terminal.
     #[arg(long, short)]
     quiet: bool,
+    /// Print the reference study's file (scenarios/study.toml), to copy and edit, and exit.
+    #[arg(long, conflicts_with_all = ["config", "quiet"])]
+    print_config: bool,
 }
 
 /// A peak of the method under study further than this from the reference's (relative) is
@@ -48,6 +52,10 @@ const HALVINGS: usize = 4;
 
 /// Run `qcar study`.
 pub fn main(args: Args) -> anyhow::Result<()> {
+    if args.print_config {
+        print!("{}", qcar::study::BUILTIN_TOML);
+        return Ok(());
+    }
     let spec = match &args.config {
         Some(p) => StudySpec::from_toml(&read_input(p)?, &p.display().to_string())?,
         None => StudySpec::builtin()?,
