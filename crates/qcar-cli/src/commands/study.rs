@@ -146,8 +146,10 @@ pub fn render(r: &StudyResults) -> String {
     for c in &r.comparisons {
         out.push('\n');
         out.push_str(&format!(
-            "{} ({}) on the {} road ({}): peaks\n",
-            c.vehicle.name, c.vehicle.label, c.road.name, c.road.description
+            "{} on the {} road ({}): peaks\n",
+            titled(&c.vehicle),
+            c.road.name,
+            c.road.description
         ));
         let (table, notes) = comparison_table(c);
         out.push_str(&table.render());
@@ -173,6 +175,15 @@ pub fn render(r: &StudyResults) -> String {
         ));
     }
     out
+}
+
+/// `name (label)`, or the name alone when the label says nothing more.
+pub fn titled(e: &qcar::study::Entry) -> String {
+    if e.label == e.name {
+        e.name.clone()
+    } else {
+        format!("{} ({})", e.name, e.label)
+    }
 }
 
 /// A signal's name for tables, e.g. `sprung displacement`.
@@ -310,8 +321,10 @@ fn render_figures(r: &StudyResults, flagged: &[usize]) -> anyhow::Result<Vec<Ren
             continue;
         };
         let title = format!(
-            "{} ({}), {} road: linear and non-linear, {}",
-            c.vehicle.name, c.vehicle.label, c.road.name, r.method
+            "{}, {} road: linear and non-linear, {}",
+            titled(&c.vehicle),
+            c.road.name,
+            r.method
         );
         let fig = time_histories(
             &title,

@@ -1,7 +1,7 @@
 //! The peak tables and the time-history figures.
 
 use super::{esc, inline_svg, unit, RenderedFigure, Report};
-use crate::commands::study::{as_reported, quantity, stated_change};
+use crate::commands::study::{as_reported, quantity, stated_change, titled};
 use crate::table::num;
 use std::fmt::Write;
 
@@ -20,11 +20,10 @@ pub(super) fn tables(h: &mut String, r: &Report<'_>) {
     for t in &res.comparisons {
         let _ = writeln!(
             h,
-            "<h3 id=\"table-{}-{}\">{} ({}), {} road ({})</h3>",
+            "<h3 id=\"table-{}-{}\">{}, {} road ({})</h3>",
             esc(&t.vehicle.name),
             esc(&t.road.name),
-            esc(&t.vehicle.name),
-            esc(&t.vehicle.label),
+            esc(&titled(&t.vehicle)),
             esc(&t.road.name),
             esc(&t.road.description)
         );
