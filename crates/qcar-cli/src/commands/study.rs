@@ -74,7 +74,12 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         .collect();
     let refinements = flagged
         .par_iter()
-        .filter(|&&i| matches!(study.cases[i].fixed.method, qcar::Method::Rk4(_)))
+        .filter(|&&i| {
+            study
+                .cases
+                .get(i)
+                .is_some_and(|c| matches!(c.fixed.method, qcar::Method::Rk4(_)))
+        })
         .map(|&i| Ok((i, study.refine(i, HALVINGS)?)))
         .collect::<Result<Vec<_>, qcar::Error>>()?;
 
@@ -333,8 +338,7 @@ fn render_figures(r: &StudyResults, flagged: &[usize]) -> anyhow::Result<Vec<Ren
         );
         jobs.push((format!("{}-{}", c.vehicle.name, c.road.name), title, fig));
     }
-    for &i in flagged {
-        let c = &r.cases[i];
+    for c in flagged.iter().filter_map(|&i| r.cases.get(i)) {
         let Some(w) = c.worst() else { continue };
         let duration = c.reference.time.last().copied().unwrap_or(0.0);
         let width = duration.min(1.0);
@@ -450,12 +454,13 @@ fn write_outputs(
     )?;
     let refined: Vec<_> = refinements
         .iter()
-        .map(|(i, steps)| {
-            serde_json::json!({
-                "case": r.cases[*i].id(),
-                "reference": r.cases[*i].peaks,
+        .filter_map(|(i, steps)| {
+            let c = r.cases.get(*i)?;
+            Some(serde_json::json!({
+                "case": c.id(),
+                "reference": c.peaks,
                 "steps": steps,
-            })
+            }))
         })
         .collect();
     let json = serde_json::to_string_pretty(&serde_json::json!({

@@ -155,8 +155,8 @@ pub(super) fn discussion(h: &mut String, r: &Report<'_>) {
     // response, against the body mode's frequency.
     for t in &res.comparisons {
         let Some(case) = r.study.cases.iter().find(|c| {
-            r.study.vehicles[c.vehicle].name == t.vehicle.name
-                && r.study.roads[c.road].name == t.road.name
+            r.study.vehicles.get(c.vehicle) == Some(&t.vehicle)
+                && r.study.roads.get(c.road) == Some(&t.road)
                 && c.kind == ModelKind::Linear
         }) else {
             continue;

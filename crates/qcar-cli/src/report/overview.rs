@@ -123,7 +123,7 @@ pub(super) fn setup(h: &mut String, r: &Report<'_>) {
             r.study
                 .cases
                 .iter()
-                .find(|c| r.study.vehicles[c.vehicle].name == v.name)
+                .find(|c| r.study.vehicles.get(c.vehicle) == Some(v))
                 .map(|c| c.fixed.model.car)
         })
         .collect();

@@ -142,9 +142,14 @@ impl Study {
             .iter()
             .zip(runs)
             .map(|(c, (response, reference))| {
+                let vehicle = self
+                    .vehicles
+                    .get(c.vehicle)
+                    .map_or("?", |e| e.name.as_str());
+                let road = self.roads.get(c.road).map_or("?", |e| e.name.as_str());
                 CaseResult::new(
-                    &self.vehicles[c.vehicle].name,
-                    &self.roads[c.road].name,
+                    vehicle,
+                    road,
                     c.kind,
                     response,
                     reference,
