@@ -7,7 +7,8 @@ use crate::table::{num, Table};
 use anyhow::Context;
 use qcar::model::ModelKind;
 use qcar::study::{
-    CaseResult, Comparison, ReportedValues, StudyResults, StudySpec, STATED_OMEGA, STUDY_SIGNALS,
+    relative_difference, CaseResult, Change, Comparison, ComparisonRow, ReportedValues,
+    StudyResults, StudySpec, STATED_OMEGA, STUDY_SIGNALS,
 };
 use qcar::{io, Response, Signal};
 use rayon::prelude::*;
@@ -251,18 +252,42 @@ pub fn comparison_table(c: &Comparison) -> (Table, Vec<String>) {
                 ));
             }
         }
+        let change = match inaccurate(row) {
+            Some(reference) => {
+                notes.push(format!(
+                    "  ! {}: the study's step is more than {} % off here; the reference gives \
+                     {} -> {} {}, a {}",
+                    quantity(row.signal),
+                    FLAG * 100.0,
+                    num(row.reference_linear),
+                    num(row.reference_nonlinear),
+                    row.unit,
+                    reference.describe()
+                ));
+                format!("{} !", row.change.describe())
+            }
+            None => row.change.describe(),
+        };
         t.row([
             quantity(row.signal),
             row.unit.to_string(),
             num(row.linear),
             num(row.nonlinear),
-            row.change.describe(),
+            change,
             as_reported(rep.and_then(|r| r.linear)),
             as_reported(rep.and_then(|r| r.nonlinear)),
             stated,
         ]);
     }
     (t, notes)
+}
+
+/// The change by the reference method, when either peak of the method under study is
+/// more than [`FLAG`] from the reference's.
+pub fn inaccurate(row: &ComparisonRow) -> Option<Change> {
+    let off = relative_difference(row.linear, row.reference_linear) > FLAG
+        || relative_difference(row.nonlinear, row.reference_nonlinear) > FLAG;
+    off.then(|| Change::between(row.reference_linear, row.reference_nonlinear))
 }
 
 /// Relative difference for tables: `1.2e-5`, or `63.5 %` past 1 %.

@@ -1,7 +1,7 @@
 //! The peak tables and the time-history figures.
 
 use super::{esc, inline_svg, unit, RenderedFigure, Report};
-use crate::commands::study::{as_reported, quantity, stated_change, titled};
+use crate::commands::study::{as_reported, inaccurate, quantity, rel, stated_change, titled};
 use crate::table::num;
 use std::fmt::Write;
 
@@ -13,8 +13,8 @@ pub(super) fn tables(h: &mut String, r: &Report<'_>) {
         "<p>In the layout of the study's Tables 2 and 3: qcar's peaks with {} (the \
          study's method), the change from linear to non-linear, and the study's reported \
          values beside them where it reports any (for the bus, it gives only some changes, \
-         in its text). The last column is how many times qcar's linear peak the study's \
-         is.</p>",
+         in its text). The last column divides the study's linear peak by qcar's. A \
+         <span class=\"flag\">!</span> marks a change the study's step gets wrong.</p>",
         esc(&res.method)
     );
     for t in &res.comparisons {
@@ -60,6 +60,23 @@ pub(super) fn tables(h: &mut String, r: &Report<'_>) {
                     ));
                 }
             }
+            let change = match inaccurate(row) {
+                Some(reference) => {
+                    notes.push(format!(
+                        "<span class=\"flag\">!</span> {}: the study's step is more than {} \
+                         from the reference here (see <a href=\"#accuracy\">numerical \
+                         accuracy</a>). The reference gives {} &rarr; {} {}, a {}.",
+                        quantity(row.signal),
+                        rel(r.flag),
+                        num(row.reference_linear),
+                        num(row.reference_nonlinear),
+                        unit(row.unit),
+                        reference.describe()
+                    ));
+                    format!("{} <span class=\"flag\">!</span>", row.change.describe())
+                }
+                None => row.change.describe(),
+            };
             let ratio = rep
                 .and_then(|x| x.linear)
                 .map(|s| format!("{:.2}", s / row.linear))
@@ -73,7 +90,7 @@ pub(super) fn tables(h: &mut String, r: &Report<'_>) {
                 unit(row.unit),
                 num(row.linear),
                 num(row.nonlinear),
-                row.change.describe(),
+                change,
                 as_reported(rep.and_then(|x| x.linear)),
                 as_reported(rep.and_then(|x| x.nonlinear)),
                 esc(&stated),
