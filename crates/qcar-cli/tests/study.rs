@@ -94,6 +94,19 @@ fn prints_the_car_tables_beside_the_studys_values() {
         })
         .collect();
     assert!(ends.windows(2).all(|e| e[0] == e[1]), "{block}");
+    // A change the study's step gets wrong is marked, with the reference's change: for
+    // the bus on the step road, RK4 at 0.005 s turns a rise of the acceleration peak into
+    // a fall.
+    let bus_a1 = stdout
+        .split("\n\n")
+        .find(|b| b.starts_with("bus (heavy-duty bus) on the step road"))
+        .and_then(|b| b.lines().find(|l| l.starts_with("sprung acceleration")))
+        .unwrap();
+    assert!(bus_a1.contains("17.6 % reduction !"), "{bus_a1}");
+    assert!(
+        stdout.contains("! sprung acceleration: the study's step is more than 1 % off here; the reference gives 56.86 -> 128.1 m/s^2, a 125.4 % increase"),
+        "{stdout}"
+    );
     // The accuracy table flags the bus's step case.
     let acc = stdout
         .lines()
@@ -286,6 +299,7 @@ fn the_report_is_self_contained_and_complete() {
         "128.1",
         "46.81",
         "do not follow from its own parameters",
+        "reverses a change",
     ] {
         let needle = needle.replace("&#x27;", "'");
         assert!(html.contains(&needle), "report.html lacks {needle:?}");

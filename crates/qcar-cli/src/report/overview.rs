@@ -2,7 +2,7 @@
 
 use super::discussion::{linear_evidence, spread};
 use super::{esc, unit, Report};
-use crate::commands::study::{case_name, quantity, rel};
+use crate::commands::study::{case_name, inaccurate, quantity, rel};
 use crate::table::num;
 use qcar::model::PARAMETERS;
 use qcar::road::RoadSpec;
@@ -83,6 +83,26 @@ pub(super) fn summary(h: &mut String, r: &Report<'_>) {
                 unit(w.unit),
                 rel(w.relative_difference)
             );
+        }
+    }
+    for t in &res.comparisons {
+        for row in &t.rows {
+            let Some(reference) = inaccurate(row) else {
+                continue;
+            };
+            if reference.direction != row.change.direction {
+                let _ = writeln!(
+                    h,
+                    "<li class=\"flag\">The study's step even reverses a change: for the {} on \
+                     the {} road, it has the non-linear model give a {} of the {} peak; the \
+                     reference gives a {}.</li>",
+                    esc(&t.vehicle.name),
+                    esc(&t.road.name),
+                    row.change.describe(),
+                    quantity(row.signal),
+                    reference.describe()
+                );
+            }
         }
     }
     h.push_str(
