@@ -251,7 +251,7 @@ impl OdeProblem<1> for Relax {
 fn solvers_are_generic_over_problems() {
     let exact = |t: f64| {
         if t < 0.5 {
-            1.0 * (-t as f64).exp()
+            1.0 * (-t).exp()
         } else {
             1.0 * (-t).exp() + 1.0 - (-(t - 0.5)).exp()
         }
