@@ -198,23 +198,37 @@ fn linear_peaks_agree_with_the_exact_solution() {
 
 #[test]
 fn rk4_error_is_fourth_order_in_the_step() {
-    for (v, r) in PAIRS {
+    // The study's own linear simulations, at its step and at half of it: the largest
+    // error of every state over the grid falls 16-fold.
+    let study = StudySpec::builtin().unwrap().to_study().unwrap();
+    for c in study.cases.iter().filter(|c| c.kind == ModelKind::Linear) {
+        let (v, r) = (&study.vehicles[c.vehicle].name, &study.roads[c.road].name);
         let (car, road) = spec_parts(v, r, ModelKind::Linear);
         let exact = exact_rows(&car, &road);
-        let err = |sub: usize| {
-            let rows = rk4_rows(&car, &road, sub);
-            let mut e = 0.0f64;
-            for (a, b) in rows.iter().zip(&exact) {
-                e = e.max((a[0] - b[0]).abs());
+        let err = |h: f64| {
+            let sim = qcar::Simulation {
+                method: qcar::Method::Rk4(qcar::solver::Rk4::with_step(h)),
+                ..c.fixed.clone()
+            };
+            let traj = sim.run_states().unwrap();
+            let mut e = [0.0f64; 4];
+            for (y, x) in traj.y.iter().zip(&exact) {
+                for k in 0..4 {
+                    e[k] = e[k].max((y[k] - x[k]).abs());
+                }
             }
             e
         };
-        let (e1, e2) = (err(1), err(2));
-        let order = (e1 / e2).log2();
-        assert!(
-            (3.6..4.4).contains(&order),
-            "{v} {r}: order {order} ({e1:e} -> {e2:e})"
-        );
+        let (e1, e2) = (err(DT), err(DT / 2.0));
+        for k in 0..4 {
+            let order = (e1[k] / e2[k]).log2();
+            assert!(
+                (3.6..4.4).contains(&order),
+                "{v} {r} state {k}: order {order} ({:e} -> {:e})",
+                e1[k],
+                e2[k]
+            );
+        }
     }
 }
 
