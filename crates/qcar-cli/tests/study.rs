@@ -363,7 +363,8 @@ fn a_variant_study_runs_from_a_file() {
     let cfg = dir.join("variant.toml");
     std::fs::write(
         &cfg,
-        "name = \"stiffer car\"\n[[vehicles]]\nname = \"car\"\npreset = \"car-nl\"\nk1 = 30000\n\
+        "name = \"stiffer car\"\n[[vehicles]]\nname = \"car\"\nlabel = \"<b>car & co</b>\"\n\
+         preset = \"car-nl\"\nk1 = 30000\n\
          [[roads]]\nname = \"step\"\ntype = \"step\"\nheight = 0.1\n",
     )
     .unwrap();
@@ -385,6 +386,7 @@ fn a_variant_study_runs_from_a_file() {
     let html = read(&dir.join("out/report.html"));
     check_html(&html).unwrap();
     assert!(html.contains("30000&Dagger;"), "the override is marked");
+    assert!(html.contains("&lt;b&gt;car &amp; co&lt;/b&gt;") && !html.contains("<b>car"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
