@@ -3,6 +3,7 @@
 
 mod commands;
 mod plot;
+mod report;
 mod table;
 
 use clap::{Parser, Subcommand};
@@ -18,6 +19,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Redo the reference study: its tables beside qcar's, figures, accuracy, HTML report.
+    Study(commands::study::Args),
     /// Simulate one quarter car over one road and summarise every signal.
     Run(Box<commands::run::Args>),
     /// List the built-in vehicles with their parameters and units.
@@ -41,6 +44,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(a) => commands::run::main(*a),
         Command::Presets(a) => commands::presets::main(a),
+        Command::Study(a) => commands::study::main(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
