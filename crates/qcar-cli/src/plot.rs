@@ -166,6 +166,7 @@ impl Figure {
             let mut enc = png::Encoder::new(&mut out, w, h);
             enc.set_color(png::ColorType::Rgb);
             enc.set_depth(png::BitDepth::Eight);
+            enc.set_compression(png::Compression::Best);
             let mut wr = enc.write_header().context("encoding PNG")?;
             wr.write_image_data(&buf).context("encoding PNG")?;
         }
@@ -229,6 +230,71 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// A tick label: up to four significant digits, no trailing zeros, no "-0"; values
+/// within a rounding error of zero, relative to the axis `span`, are zero.
+fn tick(v: f64, span: f64) -> String {
+    if v.abs() <= 1e-9 * span || !v.is_finite() {
+        return "0".into();
+    }
+    let a = v.abs();
+    if !(1e-3..1e5).contains(&a) {
+        return format!("{v:.1e}");
+    }
+    let decimals = (3 - a.log10().floor() as i32).clamp(0, 6) as usize;
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+/// The corner of the plot area where the legend covers the fewest data points.
+fn legend_corner(p: &Panel) -> SeriesLabelPosition {
+    let scale = |v: f64, log: bool| {
+        if log {
+            v.max(f64::MIN_POSITIVE).log10()
+        } else {
+            v
+        }
+    };
+    let xs = p
+        .series
+        .iter()
+        .flat_map(|s| s.x.iter().map(|&v| scale(v, p.log_x)));
+    let ys = p
+        .series
+        .iter()
+        .flat_map(|s| s.y.iter().map(|&v| scale(v, p.log_y)));
+    let (x0, x1) = range(xs, false);
+    let (y0, y1) = range(ys, false);
+    let mut counts = [0usize; 4]; // upper right, upper left, lower right, lower left
+    for s in &p.series {
+        for (&x, &y) in s.x.iter().zip(&s.y) {
+            let fx = (scale(x, p.log_x) - x0) / (x1 - x0);
+            let fy = (scale(y, p.log_y) - y0) / (y1 - y0);
+            let (right, left, up, down) = (fx > 0.6, fx < 0.4, fy > 0.7, fy < 0.3);
+            counts[0] += usize::from(right && up);
+            counts[1] += usize::from(left && up);
+            counts[2] += usize::from(right && down);
+            counts[3] += usize::from(left && down);
+        }
+    }
+    let best = (0..4).min_by_key(|&i| counts[i]).unwrap_or(0);
+    [
+        SeriesLabelPosition::UpperRight,
+        SeriesLabelPosition::UpperLeft,
+        SeriesLabelPosition::LowerRight,
+        SeriesLabelPosition::LowerLeft,
+    ][best]
+        .clone()
+}
+
 fn draw_panel<DB: DrawingBackend>(p: &Panel, area: &DrawingArea<DB, Shift>) -> Result<()> {
     let xs = p.series.iter().flat_map(|s| s.x.iter().copied());
     let ys = p.series.iter().flat_map(|s| s.y.iter().copied());
@@ -236,15 +302,22 @@ fn draw_panel<DB: DrawingBackend>(p: &Panel, area: &DrawingArea<DB, Shift>) -> R
     let (y0, y1) = range(ys, p.log_y);
     let x_plain = if p.log_x { 0.0..1.0 } else { x0..x1 };
     let y_plain = if p.log_y { 0.0..1.0 } else { y0..y1 };
+    let spans = (x1.abs().max(x0.abs()), y1.abs().max(y0.abs()));
     match (p.log_x, p.log_y) {
-        (false, false) => draw_in(p, area, x_plain, y_plain),
-        (true, false) => draw_in(p, area, (x0..x1).log_scale(), y_plain),
-        (false, true) => draw_in(p, area, x_plain, (y0..y1).log_scale()),
-        (true, true) => draw_in(p, area, (x0..x1).log_scale(), (y0..y1).log_scale()),
+        (false, false) => draw_in(p, area, x_plain, y_plain, spans),
+        (true, false) => draw_in(p, area, (x0..x1).log_scale(), y_plain, spans),
+        (false, true) => draw_in(p, area, x_plain, (y0..y1).log_scale(), spans),
+        (true, true) => draw_in(p, area, (x0..x1).log_scale(), (y0..y1).log_scale(), spans),
     }
 }
 
-fn draw_in<DB, X, Y>(p: &Panel, area: &DrawingArea<DB, Shift>, x: X, y: Y) -> Result<()>
+fn draw_in<DB, X, Y>(
+    p: &Panel,
+    area: &DrawingArea<DB, Shift>,
+    x: X,
+    y: Y,
+    spans: (f64, f64),
+) -> Result<()>
 where
     DB: DrawingBackend,
     X: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
@@ -266,6 +339,8 @@ where
         .y_desc(&p.y_label)
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
+        .x_label_formatter(&|v| tick(*v, spans.0))
+        .y_label_formatter(&|v| tick(*v, spans.1))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(err)?;
@@ -306,7 +381,7 @@ where
     if labelled {
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(legend_corner(p))
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(180, 180, 180))
             .label_font((FONT, 13))
@@ -360,6 +435,29 @@ mod tests {
             let reader = dec.read_info().unwrap();
             assert_eq!((reader.info().width, reader.info().height), f.size());
         }
+    }
+
+    #[test]
+    fn tick_labels_are_clean() {
+        assert_eq!(tick(-0.0, 1.0), "0");
+        assert_eq!(tick(-1e-17, 1.0), "0");
+        assert_eq!(tick(-1e-17, 1e-15), "-1.0e-17");
+        assert_eq!(tick(0.25, 1.0), "0.25");
+        assert_eq!(tick(-10.0, 10.0), "-10");
+        assert_eq!(tick(5000.0, 1e4), "5000");
+        assert_eq!(tick(1.5e6, 1e6), "1.5e6");
+    }
+
+    #[test]
+    fn legend_avoids_the_data() {
+        // A decaying curve fills the upper left: the legend goes elsewhere.
+        let x: Vec<f64> = (0..100).map(|i| i as f64).collect();
+        let y: Vec<f64> = x.iter().map(|v| (-v / 10.0).exp()).collect();
+        let p = Panel {
+            series: vec![Series::line("decay", x, y)],
+            ..Panel::default()
+        };
+        assert!(!matches!(legend_corner(&p), SeriesLabelPosition::UpperLeft));
     }
 
     #[test]
