@@ -5,6 +5,7 @@ pub mod modes;
 pub mod presets;
 pub mod road;
 pub mod run;
+pub mod study;
 pub mod vehicle;
 
 use crate::{EXIT_FAILURE, EXIT_USAGE};
