@@ -61,6 +61,11 @@ fn a_big_fast_bump_lifts_the_wheel_and_a_small_slow_one_does_not() {
             "{solver}: {}",
             uni.min_total_load
         );
+        // The flight found from the response matches the solver's located events.
+        if solver == "dopri5" {
+            let first = uni.lift_off[0];
+            assert!(first.duration() > 0.01, "{first:?}");
+        }
         let same = road_holding(
             &scenario(SMALL_BUMP, "unilateral", solver)
                 .to_simulation()
@@ -158,6 +163,34 @@ fn dopri5_locates_the_lift_off_instant_of_the_exact_solution() {
     for (x, y) in a.iter().zip(&b) {
         assert!((x - y).abs() < 1e-5, "{x} vs {y}");
     }
+}
+
+#[test]
+fn lift_off_intervals_of_a_unilateral_run_match_the_located_events() {
+    let s = Scenario::from_toml(
+        "duration = 1.0\noutput_step = 0.001\n[vehicle]\ntyre = \"unilateral\"\n[road]\ntype = \"sine\"\n[solver]\nmethod = \"dopri5\"\nrtol = 1e-10\natol = 1e-13",
+        "test",
+    )
+    .unwrap();
+    let h = road_holding(&s.to_simulation().unwrap().run().unwrap());
+    let (at, _) = events(1e-11);
+    // Events alternate loss, regain, loss, ...: pair them into flights (the last may
+    // still be in the air when the record ends).
+    assert_eq!(
+        h.lift_off.len(),
+        at.len().div_ceil(2),
+        "{:?} vs {at:?}",
+        h.lift_off
+    );
+    for (flight, pair) in h.lift_off.iter().zip(at.chunks(2)) {
+        assert!(
+            (flight.start - pair[0]).abs() < 1e-5,
+            "{flight:?} vs {pair:?}"
+        );
+        let end = pair.get(1).copied().unwrap_or(1.0);
+        assert!((flight.end - end).abs() < 1e-5, "{flight:?} vs {pair:?}");
+    }
+    assert!((h.lift_off[0].start - first_lift_off_exact()).abs() < 1e-5);
 }
 
 #[test]

@@ -4,8 +4,10 @@
 //! when the wheel load falls, so the total load on the road is `static - Ft`, with the
 //! static wheel load `(Ms + Mus) g`. The dynamic load coefficient is `rms(Ft) / static`.
 //! The wheel lifts off where the total load would have to be negative (the tyre pulling
-//! the wheel down), or is exactly zero under a unilateral tyre that has let go.
+//! the wheel down); under a unilateral tyre, where the load its unclamped law would give
+//! is negative (the clamped load is then exactly zero: the wheel is in the air).
 
+use crate::model::{ForceLaw, ForcesVisitor, TyreContact};
 use crate::response::{Response, Signal};
 use serde::Serialize;
 
@@ -55,7 +57,13 @@ pub fn road_holding(r: &Response) -> RoadHolding {
     let ft = r.get(Signal::TyreForce);
     let s = r.summary(Signal::TyreForce);
     let total: Vec<f64> = ft.iter().map(|f| fz - f).collect();
-    let lift_off = intervals_at_or_below_zero(&r.time, &total);
+    let lift_off = match r.model.tyre {
+        TyreContact::Bilateral => intervals_at_or_below_zero(&r.time, &total),
+        // The clamped load is exactly 0 all through a flight, which would place its ends
+        // only to within an output step; the unclamped law's load crosses zero smoothly
+        // at the contact changes, so interpolate that instead.
+        TyreContact::Unilateral => intervals_at_or_below_zero(&r.time, &unclamped_load(r)),
+    };
     RoadHolding {
         static_load: fz,
         dynamic_load_rms: s.rms,
@@ -67,6 +75,40 @@ pub fn road_holding(r: &Response) -> RoadHolding {
         lift_off_time: lift_off.iter().map(Interval::duration).sum(),
         lift_off,
     }
+}
+
+/// `static - Ft` of the tyre's unclamped law over the response's samples, N. The tyre
+/// deflection rate is `v2 - r'`, with `r'` from central differences of the road samples
+/// (used only by a damped tyre).
+fn unclamped_load(r: &Response) -> Vec<f64> {
+    struct Raw<'a>(&'a Response);
+    impl ForcesVisitor for Raw<'_> {
+        type Output = Vec<f64>;
+        fn visit<F: ForceLaw>(self, f: F) -> Vec<f64> {
+            let r = self.0;
+            let (t, road) = (&r.time, r.get(Signal::Road));
+            let (e, v2) = (
+                r.get(Signal::TyreDeflection),
+                r.get(Signal::UnsprungVelocity),
+            );
+            let n = t.len();
+            let fz = r.model.car.static_wheel_load();
+            (0..n)
+                .map(|i| {
+                    let rate = if F::USES_ROAD_RATE && n > 1 {
+                        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+                        v2[i] - (road[b] - road[a]) / (t[b] - t[a])
+                    } else {
+                        0.0
+                    };
+                    fz - f.tyre(e[i], rate)
+                })
+                .collect()
+        }
+    }
+    r.model
+        .with_tyre(TyreContact::Bilateral)
+        .with_forces(Raw(r))
 }
 
 /// The intervals where `y(t) <= 0`, merged over consecutive samples; each end is placed
