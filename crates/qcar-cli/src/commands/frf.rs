@@ -83,6 +83,15 @@ pub fn main(args: Args) -> anyhow::Result<()> {
     } else {
         linear.clone()
     };
+    if curves.is_empty() {
+        // Only when every frequency is an undamped eigenfrequency (c1 = ct = 0).
+        return Err(qcar::error::invalid(
+            "--f-min",
+            args.f_min,
+            "a frequency range not made only of undamped natural frequencies",
+        )
+        .into());
+    }
     let what = if stepped {
         format!(
             "{} model, stepped sine at A = {} m",
