@@ -9,6 +9,7 @@
 //! preset = "car-nl"       # car | bus | car-nl | bus-nl
 //! model = "nonlinear"     # linear | nonlinear (default: the preset's)
 //! form = "literal"        # literal | sign-preserving
+//! tyre = "bilateral"      # bilateral | unilateral (the wheel may leave the road)
 //! k3 = 1.2e6              # any parameter may be overridden
 //!
 //! [road]
