@@ -55,6 +55,7 @@ signals! {
     TyreDeflection => "tyre_deflection", "x2-r", "m", "tyre deflection x2 - r, extension positive";
     SuspensionForce => "suspension_force", "Fs", "N", "spring plus damper force, positive when it pulls the masses together";
     TyreForce => "tyre_force", "Ft", "N", "dynamic tyre force from the static load, positive when the wheel load falls";
+    TyreLoad => "tyre_load", "Fz", "N", "total load of the tyre on the road, static wheel load minus Ft (negative: the tyre would pull; 0: the wheel is off the road)";
 }
 
 impl Signal {

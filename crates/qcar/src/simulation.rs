@@ -187,6 +187,7 @@ fn assemble<F: ForceLaw, R: Road>(
     traj: Trajectory<4>,
 ) -> Result<Response, Error> {
     let n = traj.t.len();
+    let static_load = sim.model.car.static_wheel_load();
     let mut cols: Vec<Vec<f64>> = (0..Signal::COUNT).map(|_| Vec::with_capacity(n)).collect();
     for (&t, y) in traj.t.iter().zip(&traj.y) {
         let p = problem.point(t, y);
@@ -202,6 +203,7 @@ fn assemble<F: ForceLaw, R: Road>(
             y[2] - p.road,
             p.suspension_force,
             p.tyre_force,
+            static_load - p.tyre_force,
         ];
         if !row.iter().all(|v| v.is_finite()) {
             return Err(Error::Diverged {

@@ -110,7 +110,9 @@ proptest! {
             s.to_simulation().unwrap().run().unwrap()
         };
         let (one, two) = (run(amp), run(2.0 * amp));
-        for &g in Signal::ALL {
+        // Every dynamic signal; the total tyre load carries the static load as an offset
+        // (its variation is the tyre force, checked here).
+        for &g in Signal::ALL.iter().filter(|&&g| g != Signal::TyreLoad) {
             for (x, y) in one.get(g).iter().zip(two.get(g)) {
                 prop_assert!((2.0 * x - y).abs() <= 1e-9 * (1.0 + y.abs()), "{g:?}");
             }
@@ -135,7 +137,7 @@ proptest! {
             sim.run().unwrap()
         };
         let (up, down) = (run(h, PolynomialForm::SignPreserving), run(-h, PolynomialForm::SignPreserving));
-        for &g in Signal::ALL {
+        for &g in Signal::ALL.iter().filter(|&&g| g != Signal::TyreLoad) {
             for (x, y) in up.get(g).iter().zip(down.get(g)) {
                 prop_assert!((x + y).abs() <= 1e-9 * (1.0 + x.abs()), "{g:?}");
             }

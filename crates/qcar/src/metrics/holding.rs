@@ -54,11 +54,10 @@ pub struct RoadHolding {
 /// Road-holding figures of response `r`.
 pub fn road_holding(r: &Response) -> RoadHolding {
     let fz = r.model.car.static_wheel_load();
-    let ft = r.get(Signal::TyreForce);
     let s = r.summary(Signal::TyreForce);
-    let total: Vec<f64> = ft.iter().map(|f| fz - f).collect();
+    let total = r.get(Signal::TyreLoad);
     let lift_off = match r.model.tyre {
-        TyreContact::Bilateral => intervals_at_or_below_zero(&r.time, &total),
+        TyreContact::Bilateral => intervals_at_or_below_zero(&r.time, total),
         // The clamped load is exactly 0 all through a flight, which would place its ends
         // only to within an output step; the unclamped law's load crosses zero smoothly
         // at the contact changes, so interpolate that instead.
