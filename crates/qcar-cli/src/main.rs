@@ -3,6 +3,7 @@
 
 mod commands;
 mod plot;
+mod report;
 mod table;
 
 use clap::{Parser, Subcommand};
@@ -18,10 +19,18 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Redo the reference study: its tables beside qcar's, figures, accuracy, HTML report.
+    Study(commands::study::Args),
     /// Simulate one quarter car over one road and summarise every signal.
     Run(Box<commands::run::Args>),
     /// List the built-in vehicles with their parameters and units.
     Presets(commands::presets::Args),
+    /// Natural frequencies, damping ratios and mode shapes of the linear model.
+    Modes(commands::modes::Args),
+    /// Transmissibility curves: linear transfer functions, or stepped sine.
+    Frf(Box<commands::frf::Args>),
+    /// Generate a road, write it, and check an ISO 8608 road's PSD against its class.
+    Road(commands::road::Args),
     /// Run many cases (a grid, a list or a sample of parameters) through the batch
     /// engine; one CSV row of metrics per case, a trade-off map with its Pareto front.
     Sweep(Box<commands::sweep::Args>),
@@ -47,6 +56,10 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(a) => commands::run::main(*a).map(|()| 0),
         Command::Presets(a) => commands::presets::main(a).map(|()| 0),
+        Command::Modes(a) => commands::modes::main(a).map(|()| 0),
+        Command::Frf(a) => commands::frf::main(*a).map(|()| 0),
+        Command::Road(a) => commands::road::main(a).map(|()| 0),
+        Command::Study(a) => commands::study::main(a).map(|()| 0),
         Command::Sweep(a) => commands::sweep::main(*a),
         Command::BenchBatch(a) => commands::bench::main(a).map(|()| 0),
     };

@@ -14,6 +14,8 @@
 //! 5. [`io`]: CSV and JSON, written atomically.
 //!
 //! [`linear`] holds the exact solution of the linear model, the oracle for the solvers.
+//! [`study`] redoes the reference study: its cases, its tables, and the accuracy of its
+//! fixed-step method.
 //!
 //! ```
 //! use qcar::scenario::Scenario;
@@ -34,11 +36,15 @@
 //! # Ok::<(), qcar::Error>(())
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod batch;
 pub mod error;
+pub mod frf;
 pub mod io;
 pub mod linear;
 pub mod metrics;
+pub mod modal;
 pub mod model;
 pub mod problem;
 pub mod propagator;
@@ -47,6 +53,8 @@ pub mod road;
 pub mod scenario;
 pub mod simulation;
 pub mod solver;
+pub mod spectrum;
+pub mod study;
 pub mod sweep;
 
 pub use error::Error;

@@ -9,6 +9,7 @@
 //! preset = "car-nl"       # car | bus | car-nl | bus-nl
 //! model = "nonlinear"     # linear | nonlinear (default: the preset's)
 //! form = "literal"        # literal | sign-preserving
+//! tyre = "bilateral"      # bilateral | unilateral (the wheel may leave the road)
 //! k3 = 1.2e6              # any parameter may be overridden
 //!
 //! [road]
@@ -22,7 +23,7 @@
 //! ```
 
 use crate::error::{invalid, Error};
-use crate::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, PARAMETERS};
+use crate::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, TyreContact, PARAMETERS};
 use crate::propagator::Exact;
 use crate::road::RoadSpec;
 use crate::simulation::{Method, Simulation};
@@ -84,6 +85,10 @@ pub struct VehicleSpec {
     /// Form of the even powers in the non-linear laws. Default `literal`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub form: Option<PolynomialForm>,
+    /// Tyre contact: `bilateral` (can pull the wheel down) or `unilateral` (the wheel
+    /// leaves the road). Default `bilateral`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tyre: Option<TyreContact>,
     /// Sprung mass, kg.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ms: Option<f64>,
@@ -202,7 +207,13 @@ impl VehicleSpec {
         car.validate(prefix)?;
         let kind = self.model.unwrap_or(p.default_model);
         let form = self.form.unwrap_or_default();
-        Ok(Model { car, kind, form })
+        let tyre = self.tyre.unwrap_or_default();
+        Ok(Model {
+            car,
+            kind,
+            form,
+            tyre,
+        })
     }
 }
 
@@ -285,18 +296,22 @@ impl SolverSpec {
                     ));
                 }
                 let mut m = Dopri5::default();
-                if let Some(v) = self.rtol {
-                    m.rtol = pos("rtol", v)?;
-                    if v < 1e-14 {
-                        return Err(invalid(
-                            f("rtol"),
+                let within = |n: &str, v: f64, lo: f64, hi: f64, why: &str| {
+                    if v.is_finite() && (lo..=hi).contains(&v) {
+                        Ok(v)
+                    } else {
+                        Err(invalid(
+                            f(n),
                             v,
-                            "a tolerance >= 1e-14 (below that, rounding dominates)",
-                        ));
+                            format!("a tolerance from {lo:e} to {hi:e} ({why})"),
+                        ))
                     }
+                };
+                if let Some(v) = self.rtol {
+                    m.rtol = within("rtol", v, 1e-14, 0.1, "below 1e-14 rounding dominates")?;
                 }
                 if let Some(v) = self.atol {
-                    m.atol = pos("atol", v)?;
+                    m.atol = within("atol", v, 1e-20, 1.0, "in m and m/s")?;
                 }
                 if let Some(v) = self.max_step {
                     m.max_step = pos("max_step", v)?;
@@ -338,6 +353,32 @@ impl Scenario {
         let method = self.solver.to_method("solver")?;
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return Err(invalid("duration", self.duration, "a finite time > 0 s"));
+        }
+        let mut method = method;
+        if let Method::Rk4(m) = &mut method {
+            if self.solver.step.is_none() {
+                // The default step, shortened for horizons shorter than it.
+                m.step = m.step.min(self.duration);
+            }
+        }
+        if let Method::Dopri5(m) = method {
+            if self.duration / m.max_step > m.max_steps as f64 {
+                return Err(invalid(
+                    "solver.max_step",
+                    m.max_step,
+                    format!(
+                        "a step giving at most {} steps over {} s",
+                        m.max_steps, self.duration
+                    ),
+                ));
+            }
+        }
+        if matches!(method, Method::Exact(_)) && model.tyre != TyreContact::Bilateral {
+            return Err(invalid(
+                "solver.method",
+                "exact",
+                "rk4 or dopri5 with a unilateral tyre (the exact propagator is for the linear model with a bilateral tyre)",
+            ));
         }
         if matches!(method, Method::Exact(_)) && model.kind != ModelKind::Linear {
             return Err(invalid(

@@ -12,6 +12,7 @@ fn scalar(spec: &BatchSpec, case: &Case) -> Option<Metrics> {
         car: case.car,
         kind: spec.kind,
         form: spec.form,
+        tyre: qcar::model::TyreContact::Bilateral,
     };
     let method = match spec.method {
         BatchMethod::Rk4 => Method::Rk4(Rk4::with_step(spec.step)),

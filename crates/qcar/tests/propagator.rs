@@ -5,7 +5,7 @@ use qcar::model::{preset, Damped, LinearForces, QuarterCar};
 use qcar::problem::QuarterCarProblem;
 use qcar::propagator::Exact;
 use qcar::road::{Road, Sine, Step};
-use qcar::solver::{Dopri5, OutputGrid};
+use qcar::solver::{Dopri5, OutputGrid, Solver};
 
 fn scale(y: &[[f64; 4]]) -> f64 {
     y.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()))

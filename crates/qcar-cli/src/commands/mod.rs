@@ -1,9 +1,14 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod frf;
+pub mod modes;
 pub mod presets;
+pub mod road;
 pub mod run;
+pub mod study;
 pub mod sweep;
+pub mod vehicle;
 
 use crate::{EXIT_FAILURE, EXIT_USAGE};
 use qcar::road::RoadSpec;

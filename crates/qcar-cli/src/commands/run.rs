@@ -7,7 +7,7 @@ use anyhow::Context;
 use clap::ValueEnum;
 use qcar::metrics::iso2631::Weighting;
 use qcar::metrics::{analyse, MetricsOptions, RideMetrics, WeightingMethod};
-use qcar::model::{ModelKind, PolynomialForm};
+use qcar::model::{ModelKind, PolynomialForm, TyreContact};
 use qcar::scenario::{MethodKind, Scenario};
 use qcar::{io, Response, Signal};
 use std::path::PathBuf;
@@ -19,10 +19,19 @@ Examples:
   qcar run --preset bus --road sine:speed=9.5,wavelength=2
   qcar run --set k1=25000 --set c1=1800 --solver dopri5 --rtol 1e-9 --csv car.csv
   qcar run --config scenarios/car-sine.toml --json summary.json
+  qcar run --road bump:height=0.1,speed=10 --tyre unilateral --solver dopri5
+  qcar run --road iso8608:class=D,speed=25,seed=7 --duration 20 --solver dopri5
 
 Flags override the scenario file. Road parameters go after the road type:
   sine:amplitude=0.15,omega=30    or   sine:speed=9.5,wavelength=2
-  step:height=0.15,time=1";
+  step:height=0.15,time=1
+  bump:shape=half-sine,height=0.05,length=0.5,speed=5,distance=4   (or time=0.5)
+  pothole:depth=0.05,...   ramp:height=0.1,length=2,speed=5   chirp:f_start=0.5,f_end=20
+  iso8608:class=C,speed=20,length=250,seed=1   profile:file=road.csv,speed=10
+
+After the signal table comes a ride section: ISO 2631-1 comfort (a_w, crest factor,
+VDV, MTVV, reaction, whether the basic method suffices), dynamic tyre load and wheel
+lift-off, suspension working space and the body's settling; --json includes it.";
 
 /// Arguments of `qcar run`.
 #[derive(Debug, clap::Args)]
@@ -41,6 +50,9 @@ pub struct Args {
     /// Form of the even powers of the non-linear laws.
     #[arg(long, value_enum)]
     form: Option<Form>,
+    /// Tyre contact: bilateral (can pull the wheel down) or unilateral (the wheel flies).
+    #[arg(long, value_enum)]
+    tyre: Option<TyreArg>,
     /// Override one vehicle parameter, e.g. --set k1=25000 (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, f64)>,
@@ -96,6 +108,12 @@ pub struct Args {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
+enum TyreArg {
+    Bilateral,
+    Unilateral,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
 enum Model {
     Linear,
     Nonlinear,
@@ -145,6 +163,12 @@ impl Args {
             s.vehicle.form = Some(match f {
                 Form::Literal => PolynomialForm::Literal,
                 Form::SignPreserving => PolynomialForm::SignPreserving,
+            });
+        }
+        if let Some(t) = self.tyre {
+            s.vehicle.tyre = Some(match t {
+                TyreArg::Bilateral => TyreContact::Bilateral,
+                TyreArg::Unilateral => TyreContact::Unilateral,
             });
         }
         for (k, v) in &self.set {
@@ -333,8 +357,13 @@ pub fn render(scenario: &Scenario, r: &Response) -> String {
     } else {
         String::new()
     };
+    let tyre = if m.tyre == TyreContact::Unilateral {
+        ", unilateral tyre"
+    } else {
+        ""
+    };
     out.push_str(&format!(
-        "vehicle  {preset} ({} model{form})\n",
+        "vehicle  {preset} ({} model{form}{tyre})\n",
         m.kind.name()
     ));
     out.push_str(&format!("road     {}\n", r.road));

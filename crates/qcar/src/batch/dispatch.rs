@@ -7,9 +7,14 @@ use super::metrics::Metrics;
 use super::rk4::{self, System};
 use super::road::{LaneRoad, ScalarLanes, SineLanes, StepLanes};
 use super::{Batch, BatchMethod, Case};
+use crate::error::Error;
+use crate::model::Model;
 use crate::model::{Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving};
-use crate::road::{BuiltRoad, Sine, Step};
-use crate::solver::SolveError;
+use crate::problem::ABSURD_STATE;
+use crate::propagator::Exact;
+use crate::road::{BuiltRoad, Road, Sine, Step};
+use crate::simulation::{Method, Simulation};
+use crate::solver::{Rk4, SolveError};
 
 /// An instruction set the batch kernel is compiled for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -81,6 +86,8 @@ struct Groups {
     step: Vec<usize>,
     /// Roads without a vector form (or beyond its range), served lane by lane.
     other: Vec<usize>,
+    /// Roads with several jumps: one case at a time through the scalar solver.
+    scalar: Vec<usize>,
 }
 
 /// Work for one instruction set: everything below is generic over the lane count and
@@ -97,13 +104,20 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         sine: Vec::new(),
         step: Vec::new(),
         other: Vec::new(),
+        scalar: Vec::new(),
     };
     for (i, c) in cases.iter().enumerate() {
         match &c.road {
             BuiltRoad::Sine(s) if SineLanes::<1>::fits(s, t_end) => groups.sine.push(i),
             BuiltRoad::Step(_) => groups.step.push(i),
+            // The lane kernels follow one jump per case; roads with more (bumps, ramps,
+            // measured profiles) run through the scalar solver.
+            r if r.discontinuities(0.0, t_end).len() > 1 => groups.scalar.push(i),
             _ => groups.other.push(i),
         }
+    }
+    for &i in &groups.scalar {
+        out[i] = scalar_case(batch, &cases[i]);
     }
     let job = Job {
         batch,
@@ -226,17 +240,63 @@ impl Job<'_> {
             BatchMethod::Exact => exact::run(&sys, cars, &b.steps, &b.weighting),
         };
         for (lane, &case) in idx.iter().enumerate().take(used) {
-            out[case] = if outcome.ok.0[lane] {
+            out[case] = if outcome.acc.diverged(lane, ABSURD_STATE) {
+                // Rare: let the scalar solver say where, exactly as a single run would.
+                Err(self.scalar_failure(case))
+            } else {
                 Ok(outcome
                     .acc
                     .finish(&b.weighting, lane, cars[lane].static_wheel_load()))
-            } else {
-                Err(SolveError::Diverged {
-                    t: outcome.fail_t.0[lane],
-                    state: (0..4).map(|c| outcome.fail_y[c].0[lane]).collect(),
-                })
             };
         }
+    }
+
+    /// The divergence of case `i`, from the scalar solver.
+    #[inline(never)]
+    fn scalar_failure(&self, i: usize) -> SolveError {
+        match scalar_case(self.batch, &self.cases[i]) {
+            Err(e) => e,
+            // The batch saw an excursion the scalar run did not (possible only at the
+            // bound itself); report it at the end.
+            Ok(_) => SolveError::Diverged {
+                t: self.batch.spec.duration,
+                state: Vec::new(),
+            },
+        }
+    }
+}
+
+/// One case through the scalar solver and the single-run metrics.
+fn scalar_case(batch: &Batch, c: &Case) -> Result<Metrics, SolveError> {
+    let spec = &batch.spec;
+    let sim = Simulation {
+        model: Model {
+            car: c.car,
+            kind: spec.kind,
+            form: spec.form,
+            tyre: crate::model::TyreContact::Bilateral,
+        },
+        road: c.road.clone(),
+        road_description: String::new(),
+        method: match spec.method {
+            BatchMethod::Rk4 => Method::Rk4(Rk4::with_step(spec.step)),
+            BatchMethod::Exact => Method::Exact(Exact { step: spec.step }),
+        },
+        duration: spec.duration,
+        output_step: spec.step,
+    };
+    let failed = |t: f64| SolveError::Diverged {
+        t,
+        state: Vec::new(),
+    };
+    match sim.run() {
+        Ok(r) => Metrics::of_response(&r).map_err(|_| failed(spec.duration)),
+        Err(Error::Diverged { t, state, .. }) => Err(SolveError::Diverged {
+            t,
+            state: state.to_vec(),
+        }),
+        Err(Error::Solve(e)) => Err(e),
+        Err(_) => Err(failed(f64::NAN)),
     }
 }
 

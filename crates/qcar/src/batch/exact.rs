@@ -7,11 +7,10 @@
 
 use super::forces::LaneForces;
 use super::lanes::{Lanes, Mask};
-use super::metrics::{within, Accumulator, Sample, Weighting};
+use super::metrics::{Accumulator, Sample, Weighting};
 use super::rk4::{locate, Event, Outcome, System};
 use super::road::LaneRoad;
 use crate::model::QuarterCar;
-use crate::problem::ABSURD_STATE;
 use crate::propagator::{augmented, exp_lanes, Propagator};
 use crate::solver::OutputGrid;
 
@@ -75,14 +74,11 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     }
     let event_k = |e: &Event| match *e {
         Event::None => usize::MAX,
-        Event::Split(k, _) | Event::Clamp(k) => k,
+        Event::Split(k, _) | Event::Clamp(k, _) => k,
     };
 
     let mut acc = Accumulator::new(weighting);
     let mut y = [Lanes::splat(0.0); 4];
-    let mut ok = Mask::splat(true);
-    let mut fail_t = Lanes::splat(f64::NAN);
-    let mut fail_y = y;
     let mut road_a = sys.road.at(Lanes::splat(t0));
     let mut cursor = sys.road.cursor(steps);
     for k in 0..n {
@@ -108,7 +104,9 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         let mut r_b = road_b.0;
         if hit {
             let left = sys.road.at(Lanes::splat(t_b.next_down())).0;
-            let clamp = Mask(std::array::from_fn(|i| events[i] == Event::Clamp(k)));
+            let clamp = Mask(std::array::from_fn(
+                |i| matches!(events[i], Event::Clamp(j, _) if j == k),
+            ));
             r_b = Lanes::select(clamp, left, r_b);
         }
         y = p.apply(&y, r_a, r_b);
@@ -122,22 +120,10 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
             }
         }
         road_a = road_b;
-        let good = within(&y, ABSURD_STATE);
-        let newly = ok.and_not(good);
-        fail_t = Lanes::select(newly, Lanes::splat(t_b), fail_t);
-        for c in 0..4 {
-            fail_y[c] = Lanes::select(newly, y[c], fail_y[c]);
-        }
-        ok = ok.and(good);
     }
     let (_, ft, a1) = sys.forces_at(road_a.0, road_a.1, &y);
     acc.push(weighting, &Sample { y, a1, ft });
-    Outcome {
-        acc,
-        ok,
-        fail_t,
-        fail_y,
-    }
+    Outcome { acc }
 }
 
 /// Lane `i` over `[t_a, t_b]` in two parts split at its road's jump `d`, as

@@ -6,7 +6,7 @@
 //! samples (peak = largest |value|, r.m.s. = root of the mean square over all samples,
 //! summed in time order), so the batch engine and a single run agree to rounding.
 
-use super::lanes::{Lanes, Mask};
+use super::lanes::Lanes;
 use crate::error::Error;
 use crate::metrics::iso2631::{DigitalWeighting, Weighting as IsoWeighting};
 use crate::metrics::{comfort, road_holding, ComfortOptions, WeightingMethod};
@@ -267,6 +267,7 @@ impl<const L: usize> Accumulator<L> {
         p[3] = p[3].raise_to(s.y[2].abs());
         p[4] = p[4].raise_to(travel.abs());
         p[5] = p[5].raise_to(s.ft.abs());
+        p[6] = p[6].raise_to(s.y[3].abs());
         self.max_ft = self.max_ft.raise_to(s.ft);
         let aw = self.filter.push(w, s.a1);
         let aw2 = aw * aw;
@@ -313,13 +314,12 @@ impl<const L: usize> Accumulator<L> {
     }
 }
 
-/// Lanes whose state is finite and within `bound`.
-#[inline(always)]
-pub fn within<const L: usize>(y: &[Lanes<L>; 4], bound: f64) -> Mask<L> {
-    let b = Lanes::splat(bound);
-    y[0].abs()
-        .le(b)
-        .and(y[1].abs().le(b))
-        .and(y[2].abs().le(b))
-        .and(y[3].abs().le(b))
+impl<const L: usize> Accumulator<L> {
+    /// `true` when lane `i`'s state left `[-bound, bound]` or stopped being finite at
+    /// some sample: every step's end state is a sample, so the running peaks of the four
+    /// state components catch an excursion, and a NaN spreads into the sums.
+    pub fn diverged(&self, i: usize, bound: f64) -> bool {
+        let peaks = [0, 1, 3, 6].map(|k| self.peak[k].0[i]);
+        !(peaks.iter().all(|&p| p <= bound) && self.sum.iter().all(|s| s.0[i].is_finite()))
+    }
 }

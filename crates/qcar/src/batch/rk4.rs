@@ -10,9 +10,8 @@
 
 use super::forces::LaneForces;
 use super::lanes::{Lanes, Mask};
-use super::metrics::{within, Accumulator, Sample, Weighting};
+use super::metrics::{Accumulator, Sample, Weighting};
 use super::road::{LaneRoad, RoadLanes};
-use crate::problem::ABSURD_STATE;
 use crate::solver::OutputGrid;
 
 type State<const L: usize> = [Lanes<L>; 4];
@@ -115,8 +114,9 @@ pub(crate) enum Event {
     None,
     /// Strictly inside step `k`, at time `t`: the step is split there.
     Split(usize, f64),
-    /// On the end of step `k`: that step's last stage sees the left limit.
-    Clamp(usize),
+    /// At time `t` on the end of step `k` (to within rounding): that step's last stage
+    /// sees the left limit, the next step starts from the right limit.
+    Clamp(usize, f64),
 }
 
 /// Locate discontinuity `d` (already known to lie in `(t0 + tol, t_end - tol)`) on
@@ -139,7 +139,7 @@ pub(crate) fn locate(steps: &OutputGrid, d: f64, tol: f64) -> Event {
             return Event::Split(k, d);
         }
         if (d - t_b).abs() <= tol {
-            return Event::Clamp(k);
+            return Event::Clamp(k, d);
         }
         k += 1;
     }
@@ -148,14 +148,9 @@ pub(crate) fn locate(steps: &OutputGrid, d: f64, tol: f64) -> Event {
 
 /// What happened to each lane.
 pub(crate) struct Outcome<const L: usize> {
-    /// Metrics so far (meaningful for lanes that did not diverge).
+    /// Metrics, including the peaks of every state component from which
+    /// [`Accumulator::diverged`] tells the lanes that went astray.
     pub acc: Accumulator<L>,
-    /// Lanes that stayed finite and bounded.
-    pub ok: Mask<L>,
-    /// For the others, the end time of the first bad step.
-    pub fail_t: Lanes<L>,
-    /// For the others, the first bad state.
-    pub fail_y: State<L>,
 }
 
 /// Run `L` cases from rest over `steps` (every step end is an output sample).
@@ -180,15 +175,12 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     }
     let event_step = |e: &Event| match *e {
         Event::None => usize::MAX,
-        Event::Split(k, _) | Event::Clamp(k) => k,
+        Event::Split(k, _) | Event::Clamp(k, _) => k,
     };
     let mut next_event = events.iter().map(event_step).min().unwrap_or(usize::MAX);
 
     let mut acc = Accumulator::new(weighting);
     let mut y: State<L> = [Lanes::splat(0.0); 4];
-    let mut ok = Mask::splat(true);
-    let mut fail_t = Lanes::splat(f64::NAN);
-    let mut fail_y = y;
     let mut cursor = sys.road.cursor(steps);
     // The road at the current step's start: the previous step's end value, as the scalar
     // solver reuses it.
@@ -206,7 +198,13 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
             road_a = end;
         } else {
             y = event_step_pair(sys, &events, k, t_a, t_b, &y, &k1);
-            road_a = sys.road.at(Lanes::splat(t_b));
+            // The right limit: at the step's end, or just after it for a jump that
+            // rounding put there (as the scalar solver takes it).
+            let t_right = Lanes::from_fn(|i| match events[i] {
+                Event::Clamp(j, d) if j == k => t_b.max(d),
+                _ => t_b,
+            });
+            road_a = sys.road.at(t_right);
             sys.road.resync(&mut cursor, k + 1, t_b);
             next_event = events
                 .iter()
@@ -215,22 +213,10 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
                 .min()
                 .unwrap_or(usize::MAX);
         }
-        let good = within(&y, ABSURD_STATE);
-        let newly = ok.and_not(good);
-        fail_t = Lanes::select(newly, Lanes::splat(t_b), fail_t);
-        for i in 0..4 {
-            fail_y[i] = Lanes::select(newly, y[i], fail_y[i]);
-        }
-        ok = ok.and(good);
     }
     let (_, ft, a1) = sys.forces_at(road_a.0, road_a.1, &y);
     acc.push(weighting, &Sample { y, a1, ft });
-    Outcome {
-        acc,
-        ok,
-        fail_t,
-        fail_y,
-    }
+    Outcome { acc }
 }
 
 /// Step `k` for a set of lanes of which some meet their road's discontinuity in it.
@@ -260,7 +246,7 @@ fn event_step_pair<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
                 t2[i] = d;
                 any_split = true;
             }
-            Event::Clamp(j) if j == k => max1[i] = t_b.next_down(),
+            Event::Clamp(j, d) if j == k => max1[i] = t_b.min(d).next_down(),
             _ => {}
         }
     }

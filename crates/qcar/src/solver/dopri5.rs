@@ -8,7 +8,10 @@
 //! and initial-step heuristic are those of Hairer, Norsett and Wanner, *Solving Ordinary
 //! Differential Equations I*, section II.4-II.6.
 
-use super::{axpy, segments, within, OdeProblem, OutputGrid, SolveError, SolverStats, Trajectory};
+use super::{
+    axpy, check, check_grid, segments, within, OdeProblem, OutputGrid, SolveError, Solver,
+    SolverStats,
+};
 
 /// Adaptive Dormand-Prince 5(4) with standard step-size control and dense output.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -133,38 +136,72 @@ impl Dopri5 {
         } else {
             (0.01 / dm).powf(0.2)
         };
-        (100.0 * h0).min(h1).min(self.max_step).min(span)
+        let h = (100.0 * h0).min(h1).min(self.max_step).min(span);
+        // Overflowing norms (tiny tolerances, huge rates) must not give a zero step.
+        if h.is_finite() && h > 0.0 {
+            h
+        } else {
+            (1e-6 * span).min(self.max_step)
+        }
     }
+}
 
-    /// Integrate `p` from `y0` at `grid.start()` to `grid.end()`, recording the state at
-    /// every grid time through the continuous extension.
-    pub fn solve<const N: usize, P: OdeProblem<N>>(
+impl Solver for Dopri5 {
+    fn solve_with<const N: usize, P: OdeProblem<N>, S: FnMut(f64, &[f64; N])>(
         &self,
         p: &P,
         y0: [f64; N],
         grid: &OutputGrid,
-    ) -> Result<Trajectory<N>, SolveError> {
-        let mut t_out = Vec::with_capacity(grid.len());
-        let mut y_out = Vec::with_capacity(grid.len());
-        let stats = self.solve_with(p, y0, grid, |t, y| {
-            t_out.push(t);
-            y_out.push(*y);
-        })?;
-        Ok(Trajectory {
-            t: t_out,
-            y: y_out,
-            stats,
-        })
+        sink: S,
+    ) -> Result<SolverStats, SolveError> {
+        self.solve_with_events(p, y0, grid, sink, |_, _| {})
     }
+}
 
-    /// Like [`Dopri5::solve`], but hands each output point to `sink` instead of storing it.
-    pub fn solve_with<const N: usize, P: OdeProblem<N>, S: FnMut(f64, &[f64; N])>(
+/// Time resolution of located events relative to `max(1, |t|)`, s.
+const EVENT_TOL: f64 = 1e-13;
+/// A root closer than this (relative to `max(1, |t|)`) to the start of a step is the
+/// event just handled, seen again through rounding: it is not located a second time.
+const EVENT_GAP: f64 = 1e-10;
+
+impl Dopri5 {
+    /// Like [`Solver::solve_with`], and for problems with [`OdeProblem::HAS_EVENTS`]
+    /// also locates every sign change of the switching function: on an accepted step
+    /// whose ends differ in sign, the crossing is found by bisection on the dense output,
+    /// the step is redone to end exactly there (so no stage straddles the change of form),
+    /// `on_event(t, y)` is called, and integration restarts from the event with a fresh
+    /// step-size history.
+    pub fn solve_with_events<const N: usize, P, S, E>(
         &self,
         p: &P,
         y0: [f64; N],
         grid: &OutputGrid,
         mut sink: S,
-    ) -> Result<SolverStats, SolveError> {
+        mut on_event: E,
+    ) -> Result<SolverStats, SolveError>
+    where
+        P: OdeProblem<N>,
+        S: FnMut(f64, &[f64; N]),
+        E: FnMut(f64, &[f64; N]),
+    {
+        check_grid(grid)?;
+        let (r, a) = (self.rtol, self.atol);
+        check(
+            "rtol",
+            r,
+            r.is_finite() && r >= 0.0,
+            "a finite tolerance >= 0",
+        )?;
+        // atol = 0 is refused: a component that is exactly zero (a state at rest) would
+        // make its error ratio 0/0.
+        check(
+            "atol",
+            a,
+            a.is_finite() && a > 0.0,
+            "a finite tolerance > 0",
+        )?;
+        let m = self.max_step;
+        check("max_step", m, m > 0.0, "a step > 0 (infinity for no limit)")?;
         let (t0, t_end) = (grid.start(), grid.end());
         let bound = p.state_bound();
         let bounds = segments(p, t0, t_end);
@@ -173,7 +210,7 @@ impl Dopri5 {
         let mut next_out = 0usize;
         let n_out = grid.len();
         let mut attempts = 0usize;
-        let mut h = 0.0;
+        let mut h;
         sink(t0, &y);
         next_out += 1;
 
@@ -184,12 +221,21 @@ impl Dopri5 {
             let mut t = a;
             let mut k1 = p.rhs(t, &y);
             stats.rhs_evals += 1;
-            if h == 0.0 {
-                h = self.initial_step(p, t, &y, &k1, t_max, b - a);
-                stats.rhs_evals += 1;
-            }
+            // Restart the step-size sequence on every segment: the derivative jumps at a
+            // discontinuity, so the previous segment's step says little about this one.
+            h = self.initial_step(p, t, &y, &k1, t_max, b - a);
+            stats.rhs_evals += 1;
             let mut fac_old: f64 = 1e-4;
             let mut last_rejected = false;
+            // Event state: g at the step's start, and whether the step being attempted
+            // was shortened to end on a located event.
+            let mut g0 = if P::HAS_EVENTS {
+                p.switch(t, &p.input(t.min(t_max)), &y)
+            } else {
+                1.0
+            };
+            let mut to_event = false;
+            let mut h_resume = 0.0;
             while t < b {
                 attempts += 1;
                 if attempts > self.max_steps {
@@ -200,7 +246,11 @@ impl Dopri5 {
                 }
                 h = h.min(self.max_step);
                 // Land exactly on the segment end; avoid a sliver of a last step.
-                let landing = t + 1.01 * h >= b;
+                let landing = if P::HAS_EVENTS && to_event {
+                    t + h >= b
+                } else {
+                    t + 1.01 * h >= b
+                };
                 if landing {
                     h = b - t;
                 } else if h <= 16.0 * f64::EPSILON * t.abs().max(b.abs()) {
@@ -258,6 +308,7 @@ impl Dopri5 {
                     stats.rejected += 1;
                     h *= FAC_MIN;
                     last_rejected = true;
+                    to_event = false; // the shorter step no longer ends on the event
                     continue;
                 }
                 // PI step-size controller.
@@ -266,44 +317,86 @@ impl Dopri5 {
                 fac = (fac / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
                 let h_new = h / fac;
                 if err <= 1.0 {
+                    let t_new = if landing { b } else { t + h };
+                    let dense = |theta: f64| -> [f64; N] {
+                        let th1 = 1.0 - theta;
+                        let mut yo = [0.0; N];
+                        for i in 0..N {
+                            let r2 = y_new[i] - y[i];
+                            let r3 = h * k1[i] - r2;
+                            let r4 = r2 - h * k7[i] - r3;
+                            let r5 = h
+                                * (D1 * k1[i]
+                                    + D3 * k3[i]
+                                    + D4 * k4[i]
+                                    + D5 * k5[i]
+                                    + D6 * k6[i]
+                                    + D7 * k7[i]);
+                            yo[i] = y[i] + theta * (r2 + th1 * (r3 + theta * (r4 + th1 * r5)));
+                        }
+                        yo
+                    };
+                    let mut g1 = 1.0;
+                    if P::HAS_EVENTS && !to_event {
+                        let g = |theta: f64, yy: &[f64; N]| {
+                            let tt = (t + theta * h).min(t_max);
+                            p.switch(tt, &p.input(tt), yy)
+                        };
+                        g1 = g(1.0, &y_new);
+                        if g0 * g1 < 0.0 {
+                            // Bisection on the dense output for the crossing.
+                            let scale = t.abs().max(1.0);
+                            let (mut lo, mut hi) = (0.0, 1.0);
+                            while (hi - lo) * h > EVENT_TOL * scale {
+                                let mid = 0.5 * (lo + hi);
+                                if g(mid, &dense(mid)) * g0 > 0.0 {
+                                    lo = mid;
+                                } else {
+                                    hi = mid;
+                                }
+                            }
+                            if hi * h > EVENT_GAP * scale && hi < 1.0 {
+                                // Redo the step to end on the event.
+                                h_resume = h_new;
+                                h *= hi;
+                                to_event = true;
+                                continue;
+                            }
+                        }
+                    }
                     fac_old = err.max(1e-4);
                     stats.steps += 1;
-                    let t_new = if landing { b } else { t + h };
                     // Dense output for the grid times in (t, t_new].
                     while next_out < n_out && grid.time(next_out) <= t_new {
                         let to = grid.time(next_out);
                         if to == t_new {
                             sink(to, &y_new);
                         } else {
-                            let theta = (to - t) / h;
-                            let th1 = 1.0 - theta;
-                            let mut yo = [0.0; N];
-                            for i in 0..N {
-                                let r2 = y_new[i] - y[i];
-                                let r3 = h * k1[i] - r2;
-                                let r4 = r2 - h * k7[i] - r3;
-                                let r5 = h
-                                    * (D1 * k1[i]
-                                        + D3 * k3[i]
-                                        + D4 * k4[i]
-                                        + D5 * k5[i]
-                                        + D6 * k6[i]
-                                        + D7 * k7[i]);
-                                yo[i] = y[i] + theta * (r2 + th1 * (r3 + theta * (r4 + th1 * r5)));
-                            }
-                            sink(to, &yo);
+                            sink(to, &dense((to - t) / h));
                         }
                         next_out += 1;
                     }
                     y = y_new;
-                    k1 = k7;
+                    k1 = k7; // the right-hand side is continuous at an event: FSAL holds
                     t = t_new;
                     h = if last_rejected { h_new.min(h) } else { h_new };
                     last_rejected = false;
+                    if P::HAS_EVENTS {
+                        if to_event {
+                            on_event(t, &y);
+                            // Restart: the derivative of the right-hand side jumps here.
+                            to_event = false;
+                            fac_old = 1e-4;
+                            h = h_resume.max(h);
+                            g1 = p.switch(t, &p.input(t.min(t_max)), &y);
+                        }
+                        g0 = g1;
+                    }
                 } else {
                     stats.rejected += 1;
                     h /= (fac11 / SAFETY).min(1.0 / FAC_MIN);
                     last_rejected = true;
+                    to_event = false; // the shorter step no longer ends on the event
                 }
             }
         }

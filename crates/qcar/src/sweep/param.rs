@@ -68,19 +68,23 @@ impl Param {
     }
 }
 
+/// Road types `road.type` may take (their parameters are the sweepable road
+/// parameters); any road kind can be the base road.
+pub const SWEPT_ROAD_TYPES: &[&str] = &["sine", "step"];
+
 /// A value of a parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Value {
     /// A number in the parameter's SI unit.
     Num(f64),
-    /// A road type, by index into [`RoadSpec::KINDS`].
+    /// A road type, by index into [`SWEPT_ROAD_TYPES`].
     Kind(usize),
 }
 
 impl Value {
     /// A road type by name.
     pub fn kind(name: &str, field: &str) -> Result<Value, Error> {
-        RoadSpec::KINDS
+        SWEPT_ROAD_TYPES
             .iter()
             .position(|&k| k == name)
             .map(Value::Kind)
@@ -88,7 +92,10 @@ impl Value {
                 invalid(
                     field,
                     name,
-                    format!("a road type: {}", RoadSpec::KINDS.join(", ")),
+                    format!(
+                        "a road type a sweep can vary: {}",
+                        SWEPT_ROAD_TYPES.join(", ")
+                    ),
                 )
             })
     }
@@ -98,7 +105,7 @@ impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Value::Num(v) => write!(f, "{v}"),
-            Value::Kind(k) => f.write_str(RoadSpec::KINDS.get(*k).copied().unwrap_or("?")),
+            Value::Kind(k) => f.write_str(SWEPT_ROAD_TYPES.get(*k).copied().unwrap_or("?")),
         }
     }
 }
@@ -115,7 +122,7 @@ pub fn apply(
     match (param, value) {
         (Param::Car(n), Value::Num(v)) => car.set(n, v),
         (Param::RoadType, Value::Kind(k)) => {
-            *road = match RoadSpec::KINDS.get(k).copied() {
+            *road = match SWEPT_ROAD_TYPES.get(k).copied() {
                 Some("step") => RoadSpec::Step(StepSpec::default()),
                 _ => RoadSpec::Sine(SineSpec::default()),
             };
@@ -155,6 +162,11 @@ pub fn apply(
                 }
                 _ => Err(invalid(field, v, "a parameter of the step road: road.height, road.time")),
             },
+            other => Err(invalid(
+                "road.type",
+                other.kind(),
+                "sine or step for a sweep that varies road parameters",
+            )),
         },
         (_, v) => Err(invalid(field, v, "a number (road.type alone takes a road type)")),
     }
