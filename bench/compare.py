@@ -105,44 +105,48 @@ def numba_rate(p, n, nonlinear, repeat=3):
     from numba import njit
 
     @njit(cache=False, fastmath=False)
-    def run(fs_, p_ms, p_mus, k1s, c1s, k2, k3, k4, c2, c3, kt1, kt2, nl, out):
+    def rhs(t, x1, v1, x2, v2, ms, mus, k1, c1, k2, k3, k4, c2, c3, kt1, kt2, nl):
+        r = 0.15 * np.sin(30.0 * t)
+        d, w, e = x1 - x2, v1 - v2, x2 - r
+        if nl:
+            fsus = d * (k1 + d * (k2 + d * (k3 + d * k4))) + w * (c1 + w * (c2 + w * c3))
+            ft = e * (kt1 + e * kt2)
+        else:
+            fsus = k1 * d + c1 * w
+            ft = kt1 * e
+        return -fsus / ms, (fsus - ft) / mus
+
+    @njit(cache=False, fastmath=False)
+    def run(ms, mus, k1s, c1s, k2, k3, k4, c2, c3, kt1, kt2, nl, out):
         h = 0.005
         for j in range(k1s.shape[0]):
             k1, c1 = k1s[j], c1s[j]
-            y = np.zeros(4)
+            x1 = v1 = x2 = v2 = 0.0
             peak = 0.0
             for k in range(1000):
                 t = k * h
-                ks = np.zeros((4, 4))
-                for s in range(4):
-                    ts = t + (0.0, 0.5 * h, 0.5 * h, h)[s]
-                    a = (0.0, 0.5 * h, 0.5 * h, h)[s]
-                    yy = y.copy()
-                    if s > 0:
-                        for i in range(4):
-                            yy[i] = y[i] + a * ks[s - 1, i]
-                    x1, v1, x2, v2 = yy[0], yy[1], yy[2], yy[3]
-                    r = 0.15 * np.sin(30.0 * ts)
-                    d, w, e = x1 - x2, v1 - v2, x2 - r
-                    if nl:
-                        fsus = d * (k1 + d * (k2 + d * (k3 + d * k4))) + w * (c1 + w * (c2 + w * c3))
-                        ft = e * (kt1 + e * kt2)
-                    else:
-                        fsus = k1 * d + c1 * w
-                        ft = kt1 * e
-                    a1 = -fsus / p_ms
-                    ks[s, 0], ks[s, 1], ks[s, 2], ks[s, 3] = v1, a1, v2, (fsus - ft) / p_mus
-                    if s == 0 and abs(a1) > peak:
-                        peak = abs(a1)
-                for i in range(4):
-                    y[i] += h / 6.0 * (ks[0, i] + 2.0 * (ks[1, i] + ks[2, i]) + ks[3, i])
+                a1, a2 = rhs(t, x1, v1, x2, v2, ms, mus, k1, c1, k2, k3, k4, c2, c3, kt1, kt2, nl)
+                peak = max(peak, abs(a1))
+                b1, b2 = rhs(t + 0.5 * h, x1 + 0.5 * h * v1, v1 + 0.5 * h * a1, x2 + 0.5 * h * v2, v2 + 0.5 * h * a2,
+                             ms, mus, k1, c1, k2, k3, k4, c2, c3, kt1, kt2, nl)
+                u1, u2 = v1 + 0.5 * h * a1, v2 + 0.5 * h * a2
+                c1_, c2_ = rhs(t + 0.5 * h, x1 + 0.5 * h * u1, v1 + 0.5 * h * b1, x2 + 0.5 * h * u2, v2 + 0.5 * h * b2,
+                               ms, mus, k1, c1, k2, k3, k4, c2, c3, kt1, kt2, nl)
+                w1, w2 = v1 + 0.5 * h * b1, v2 + 0.5 * h * b2
+                d1, d2 = rhs(t + h, x1 + h * w1, v1 + h * c1_, x2 + h * w2, v2 + h * c2_,
+                             ms, mus, k1, c1, k2, k3, k4, c2, c3, kt1, kt2, nl)
+                z1, z2 = v1 + h * c1_, v2 + h * c2_
+                x1 += h / 6.0 * (v1 + 2.0 * (u1 + w1) + z1)
+                x2 += h / 6.0 * (v2 + 2.0 * (u2 + w2) + z2)
+                v1 += h / 6.0 * (a1 + 2.0 * (b1 + c1_) + d1)
+                v2 += h / 6.0 * (a2 + 2.0 * (b2 + c2_) + d2)
             out[j] = peak
 
     f = np.array(cars(n, p))
     k1s, c1s = p["k1"] * f, p["c1"] * (2 - f)
     out = np.zeros(n)
-    args = (0, p["ms"], p["mus"], k1s, c1s, p["k2"], p["k3"], p["k4"], p["c2"], p["c3"], p["kt1"], p["kt2"], nonlinear, out)
-    run(*[a if not isinstance(a, np.ndarray) else a[:8] for a in args[:-1]], out[:8])  # compile
+    args = (p["ms"], p["mus"], k1s, c1s, p["k2"], p["k3"], p["k4"], p["c2"], p["c3"], p["kt1"], p["kt2"], nonlinear, out)
+    run(p["ms"], p["mus"], k1s[:8], c1s[:8], p["k2"], p["k3"], p["k4"], p["c2"], p["c3"], p["kt1"], p["kt2"], nonlinear, out[:8])  # compile
     best = float("inf")
     for _ in range(repeat):
         t0 = time.perf_counter()
