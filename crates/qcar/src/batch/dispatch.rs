@@ -19,10 +19,11 @@ use crate::solver::{Rk4, SolveError};
 /// An instruction set the batch kernel is compiled for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Isa {
-    /// AVX-512F: 8 lanes of `f64` per register; 16 cases per group.
+    /// AVX-512F: 8 lanes of `f64` per register; 8 cases per group for RK4, 16 for the
+    /// exact propagator.
     Avx512,
     /// AVX2 with FMA enabled (FMA is never used for contraction): 4 lanes per register,
-    /// 8 cases per group.
+    /// 4 cases per group for RK4, 8 for the exact propagator.
     Avx2,
     /// The target's baseline (SSE2 on x86-64): 4 cases per group.
     Portable,
@@ -138,13 +139,21 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
-    job.run::<16>(out)
+    // Groups of one register for RK4 (its many live values spill beyond that), of two
+    // for the exact propagator (measured, see docs/sweep.md).
+    match job.batch.spec.method {
+        BatchMethod::Rk4 => job.run::<8>(out),
+        BatchMethod::Exact => job.run::<16>(out),
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
-    job.run::<8>(out)
+    match job.batch.spec.method {
+        BatchMethod::Rk4 => job.run::<4>(out),
+        BatchMethod::Exact => job.run::<8>(out),
+    }
 }
 
 impl Job<'_> {
