@@ -8,6 +8,7 @@
 pub struct Table {
     header: Vec<String>,
     rows: Vec<Vec<String>>,
+    left: Vec<usize>,
 }
 
 impl Table {
@@ -16,7 +17,14 @@ impl Table {
         Self {
             header: header.into_iter().map(Into::into).collect(),
             rows: Vec::new(),
+            left: vec![0],
         }
+    }
+
+    /// Left-align column `i` too (text columns such as notes and units).
+    pub fn left_aligned(mut self, i: usize) -> Self {
+        self.left.push(i);
+        self
     }
 
     /// Append a row.
@@ -24,7 +32,8 @@ impl Table {
         self.rows.push(cells.into_iter().map(Into::into).collect());
     }
 
-    /// Render: first column left-aligned, the others right-aligned, two spaces apart.
+    /// Render: the first column (and any marked with [`Table::left_aligned`]) left-aligned,
+    /// the others right-aligned, two spaces apart.
     pub fn render(&self) -> String {
         let n = self.header.len();
         let mut width = vec![0; n];
@@ -37,10 +46,11 @@ impl Table {
             let mut s = String::new();
             for (i, w) in width.iter().enumerate() {
                 let c = r.get(i).map(String::as_str).unwrap_or("");
-                if i == 0 {
-                    s.push_str(&format!("{c:<w$}"));
+                let sep = if i == 0 { "" } else { "  " };
+                if self.left.contains(&i) {
+                    s.push_str(&format!("{sep}{c:<w$}"));
                 } else {
-                    s.push_str(&format!("  {c:>w$}"));
+                    s.push_str(&format!("{sep}{c:>w$}"));
                 }
             }
             s.trim_end().to_string()

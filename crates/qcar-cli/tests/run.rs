@@ -257,6 +257,10 @@ fn invalid_roads_are_rejected() {
     );
     rejects(&["run", "--road", "step:time=-1"], &["road.time", "-1"]);
     rejects(&["run", "--road", "washboard"], &["washboard", "sine"]);
+    rejects(
+        &["run", "--road", "sine:omega=fast"],
+        &["field omega", "fast", "f64"],
+    );
     rejects(&["run", "--road", "step:height"], &["key=value"]);
 }
 
@@ -286,6 +290,11 @@ fn bad_scenario_files_are_rejected_with_their_line() {
             vec!["vehicle.ms", "-370"],
         ),
         ("unknown-table.toml", "[tyre]\nkt1 = 1\n", vec!["tyre"]),
+        (
+            "road-type.toml",
+            "[road]\ntype = \"sine\"\nomega = \"fast\"\n",
+            vec!["line 1", "field omega", "fast"],
+        ),
     ];
     for (name, text, needles) in cases {
         let p = d.join(name);

@@ -43,7 +43,8 @@ pub enum Error {
     #[error(transparent)]
     Solve(#[from] SolveError),
     /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
+    // The cause is the error's source, so it is not repeated in the message.
+    #[error("file {}", path.display())]
     Io {
         /// The file.
         path: PathBuf,

@@ -64,11 +64,7 @@ pub fn parse_road(text: &str) -> anyhow::Result<RoadSpec> {
     let spec: RoadSpec = toml::Value::Table(table)
         .try_into()
         .map_err(|e: toml::de::Error| {
-            InputError(format!(
-                "invalid --road {text:?}: {} (road types: {})",
-                e.message(),
-                RoadSpec::KINDS.join(", ")
-            ))
+            InputError(format!("invalid --road {text:?}: {}", e.message()))
         })?;
     Ok(spec)
 }

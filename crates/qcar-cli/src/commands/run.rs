@@ -400,7 +400,9 @@ pub fn render_metrics(m: &RideMetrics) -> String {
     let c = &m.comfort;
     let h = &m.road_holding;
     let tr = &m.travel;
-    let mut t = Table::new(["metric", "value", "unit", "note"]);
+    let mut t = Table::new(["metric", "value", "unit", "note"])
+        .left_aligned(2)
+        .left_aligned(3);
     let reactions: Vec<&str> = c.reactions.iter().map(|r| r.describe()).collect();
     t.row([
         "a_w (weighted r.m.s.)",

@@ -48,7 +48,10 @@ pub trait Road: Send + Sync + std::fmt::Debug {
 }
 
 /// A road as a user describes it. In TOML, a `[road]` table with `type = "..."`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// Deserialised by hand (see the `Deserialize` impl below) so that an error names the
+/// offending field: serde's derived internally tagged enums lose the field's name.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "type", rename_all = "kebab-case")]
 pub enum RoadSpec {
     /// `A sin(w t)`.
@@ -67,6 +70,60 @@ pub enum RoadSpec {
     Iso8608(Iso8608Spec),
     /// A measured profile from a CSV file.
     Profile(ProfileSpec),
+}
+
+impl<'de> Deserialize<'de> for RoadSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error as _;
+        // A TOML table as the intermediate: unlike JSON values it keeps NaN and
+        // infinities, which validation must see to name them.
+        use toml::Value;
+        let kinds = Self::KINDS.join(", ");
+        let mut table = toml::Table::deserialize(d)?;
+        let kind = match table.remove("type") {
+            Some(Value::String(k)) => k,
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "road type = {other}: expected one of {kinds}"
+                )))
+            }
+            None => {
+                return Err(D::Error::custom(format!(
+                    "a road needs a `type`, one of {kinds}"
+                )))
+            }
+        };
+        let fields = Value::Table(table);
+        fn part<T: serde::de::DeserializeOwned, E: serde::de::Error>(
+            kind: &str,
+            v: Value,
+        ) -> Result<T, E> {
+            serde_path_to_error::deserialize(v).map_err(|e| {
+                let path = e.path().to_string();
+                let inner = e.into_inner();
+                if path == "." {
+                    E::custom(format!("{kind} road: {inner}"))
+                } else {
+                    E::custom(format!("{kind} road, field {path}: {inner}"))
+                }
+            })
+        }
+        Ok(match kind.as_str() {
+            "sine" => Self::Sine(part(&kind, fields)?),
+            "step" => Self::Step(part(&kind, fields)?),
+            "bump" => Self::Bump(part(&kind, fields)?),
+            "pothole" => Self::Pothole(part(&kind, fields)?),
+            "ramp" => Self::Ramp(part(&kind, fields)?),
+            "chirp" => Self::Chirp(part(&kind, fields)?),
+            "iso8608" => Self::Iso8608(part(&kind, fields)?),
+            "profile" => Self::Profile(part(&kind, fields)?),
+            other => {
+                return Err(D::Error::custom(format!(
+                    "unknown road type `{other}`, expected one of {kinds}"
+                )))
+            }
+        })
+    }
 }
 
 impl Default for RoadSpec {
