@@ -238,7 +238,7 @@ fn tick(v: f64, span: f64) -> String {
     }
     let a = v.abs();
     if !(1e-3..1e5).contains(&a) {
-        return format!("{v:.1e}");
+        return format!("{v:.1e}").replace(".0e", "e");
     }
     let decimals = (3 - a.log10().floor() as i32).clamp(0, 6) as usize;
     let s = format!("{v:.decimals$}");
@@ -441,7 +441,8 @@ mod tests {
     fn tick_labels_are_clean() {
         assert_eq!(tick(-0.0, 1.0), "0");
         assert_eq!(tick(-1e-17, 1.0), "0");
-        assert_eq!(tick(-1e-17, 1e-15), "-1.0e-17");
+        assert_eq!(tick(-1e-17, 1e-15), "-1e-17");
+        assert_eq!(tick(2.5e-4, 1e-3), "2.5e-4");
         assert_eq!(tick(0.25, 1.0), "0.25");
         assert_eq!(tick(-10.0, 10.0), "-10");
         assert_eq!(tick(5000.0, 1e4), "5000");
