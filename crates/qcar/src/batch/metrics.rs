@@ -114,7 +114,7 @@ impl Metrics {
 
     /// The metrics of a full response, computed by the single-run analyses
     /// ([`crate::response::summarise`], [`crate::metrics::road_holding`] and
-    /// [`crate::metrics::comfort`] with the digital Wk filter): the definitions the
+    /// [`crate::metrics::comfort()`] with the digital Wk filter): the definitions the
     /// batch engine reproduces.
     pub fn of_response(r: &Response) -> Result<Self, Error> {
         let s = |g| r.summary(g);
