@@ -44,7 +44,18 @@ pub const EXIT_USAGE: u8 = 2;
 /// Exit code for a run that failed while computing (divergence, I/O).
 pub const EXIT_FAILURE: u8 = 1;
 
+/// Die quietly when the reader of our output goes away (`qcar run | head`), as command-line
+/// tools do, instead of panicking on the failed write: Rust ignores SIGPIPE by default.
+fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to the default before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    restore_sigpipe();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

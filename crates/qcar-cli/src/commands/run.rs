@@ -139,8 +139,12 @@ enum MethodArg {
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum Solver {
+    /// Fixed-step classical Runge-Kutta.
     Rk4,
+    /// Adaptive Dormand-Prince 5(4).
     Dopri5,
+    /// Exact discrete-time propagator (linear model only; uses --step).
+    Exact,
 }
 
 impl Args {
@@ -188,6 +192,7 @@ impl Args {
             let kind = match m {
                 Solver::Rk4 => MethodKind::Rk4,
                 Solver::Dopri5 => MethodKind::Dopri5,
+                Solver::Exact => MethodKind::Exact,
             };
             if kind != s.solver.method {
                 s.solver = Default::default();
