@@ -11,11 +11,15 @@
 //! 2. [`problem`]: the model driven by the road as an initial-value problem;
 //! 3. [`solver`]: generic ODE methods (RK4, DOPRI5) that know nothing of vehicles;
 //! 4. [`response`]: named signals with units on a time grid, and their summaries;
-//! 5. [`io`]: CSV and JSON, written atomically.
+//! 5. analysis, functions of a response: [`metrics`] (ISO 2631-1 comfort, road holding,
+//!    working space); and of the linear model: [`modal`], [`frf`];
+//! 6. [`io`]: CSV and JSON, written atomically.
 //!
-//! [`linear`] holds the exact solution of the linear model, the oracle for the solvers.
-//! [`study`] redoes the reference study: its cases, its tables, and the accuracy of its
-//! fixed-step method.
+//! [`linear`] holds the exact solution of the linear model, the oracle for the solvers,
+//! and [`propagator`] its exact discrete-time propagator. [`study`] redoes the reference
+//! study: its cases, its tables, and the accuracy of its fixed-step method. [`batch`] runs
+//! many cases in lock-step in SIMD registers, and [`sweep`] builds design studies on it.
+//! [`spectrum`] estimates power spectral densities (for ISO 8608 roads).
 //!
 //! ```
 //! use qcar::scenario::Scenario;
