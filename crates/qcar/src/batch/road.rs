@@ -73,19 +73,12 @@ impl<const L: usize> SineLanes<L> {
     }
 }
 
-/// The sine road's cursor: `sin(w t)`, `cos(w t)` at the current step's start, and the
-/// rotations by half a step and a whole step.
+/// The sine road's cursor: `sin(w t)`, `cos(w t)` at the current step's end.
 #[derive(Debug, Clone, Copy)]
 pub struct SineCursor<const L: usize> {
     s: Lanes<L>,
     c: Lanes<L>,
-    half: (Lanes<L>, Lanes<L>),
-    full: (Lanes<L>, Lanes<L>),
-    h: f64,
 }
-
-/// Steps between fresh evaluations of the sine; in between, angle addition.
-pub const SINE_ANCHOR_EVERY: usize = 32;
 
 impl<const L: usize> SineLanes<L> {
     #[inline(always)]
@@ -104,48 +97,28 @@ impl<const L: usize> LaneRoad<L> for SineLanes<L> {
     }
 
     fn cursor(&self, steps: &OutputGrid) -> SineCursor<L> {
-        let h = steps.step();
         let (s, c) = trig::sin_cos(self.omega * steps.start());
-        SineCursor {
-            s,
-            c,
-            half: trig::sin_cos(self.omega * (0.5 * h)),
-            full: trig::sin_cos(self.omega * h),
-            h,
-        }
+        SineCursor { s, c }
     }
 
-    /// Angle addition from the step's start: `sin(a + b) = sin a cos b + cos a sin b`,
-    /// with a fresh [`trig::sin_cos`] every [`SINE_ANCHOR_EVERY`] steps and on irregular
-    /// steps, so rounding cannot build up: the values stay within about 1e-14 of the
-    /// direct ones (a few ulp per rotation, 32 rotations at most), far inside the batch
-    /// engine's 1e-12 agreement with the scalar solver.
+    /// A fresh [`trig::sin_cos`] at the step's middle and end: the same kernel, on the
+    /// same arguments, as the scalar [`Sine`] road, so the lanes see bit-identical road
+    /// values and reproduce single runs exactly. (Angle addition between evaluations was
+    /// faster, but its rounding, amplified by the non-linear cars, broke the 1e-12
+    /// agreement with single runs.)
     #[inline(always)]
     fn advance(
         &self,
         cur: &mut SineCursor<L>,
-        k: usize,
-        t_a: f64,
+        _k: usize,
+        _t_a: f64,
         th: f64,
         t_b: f64,
     ) -> (RoadLanes<L>, RoadLanes<L>) {
-        let regular = ((t_b - t_a) - cur.h).abs() <= 1e-9 * cur.h && th == t_a + 0.5 * (t_b - t_a);
-        if !regular {
-            let mid = trig::sin_cos(self.omega * Lanes::splat(th));
-            let end = trig::sin_cos(self.omega * Lanes::splat(t_b));
-            (cur.s, cur.c) = end;
-            return (self.scale(mid.0, mid.1), self.scale(end.0, end.1));
-        }
-        if k % SINE_ANCHOR_EVERY == 0 {
-            (cur.s, cur.c) = trig::sin_cos(self.omega * Lanes::splat(t_a));
-        }
-        let (s, c) = (cur.s, cur.c);
-        let (sh, ch) = cur.half;
-        let (sf, cf) = cur.full;
-        let (sm, cm) = (s * ch + c * sh, c * ch - s * sh);
-        let (se, ce) = (s * cf + c * sf, c * cf - s * sf);
-        (cur.s, cur.c) = (se, ce);
-        (self.scale(sm, cm), self.scale(se, ce))
+        let mid = trig::sin_cos(self.omega * Lanes::splat(th));
+        let end = trig::sin_cos(self.omega * Lanes::splat(t_b));
+        (cur.s, cur.c) = end;
+        (self.scale(mid.0, mid.1), self.scale(end.0, end.1))
     }
 
     fn resync(&self, cur: &mut SineCursor<L>, _k: usize, t: f64) {

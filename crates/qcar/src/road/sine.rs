@@ -1,6 +1,7 @@
 //! The sine road `A sin(w t)`.
 
 use super::{finite, join, positive, Road};
+use crate::batch::trig;
 use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
 
@@ -107,18 +108,33 @@ pub struct Sine {
     pub omega: f64,
 }
 
+impl Sine {
+    /// `(sin, cos)` of `w t`: qcar's own branch-free kernel (within 2 ulp of the standard
+    /// library, and several times cheaper than a libm call) over its accurate range, the
+    /// standard library beyond it. The batch engine uses the same kernel.
+    #[inline(always)]
+    fn phase(&self, t: f64) -> (f64, f64) {
+        let x = self.omega * t;
+        if x.abs() <= trig::MAX_ARGUMENT {
+            trig::sin_cos_one(x)
+        } else {
+            x.sin_cos()
+        }
+    }
+}
+
 impl Road for Sine {
     #[inline(always)]
     fn elevation(&self, t: f64) -> f64 {
-        self.amplitude * (self.omega * t).sin()
+        self.amplitude * self.phase(t).0
     }
     #[inline(always)]
     fn rate(&self, t: f64) -> f64 {
-        self.amplitude * self.omega * (self.omega * t).cos()
+        self.amplitude * self.omega * self.phase(t).1
     }
     #[inline(always)]
     fn sample(&self, t: f64) -> (f64, f64) {
-        let (s, c) = (self.omega * t).sin_cos();
+        let (s, c) = self.phase(t);
         (self.amplitude * s, self.amplitude * self.omega * c)
     }
 }
