@@ -39,6 +39,10 @@ fn bench(c: &mut Criterion) {
             simulation("car", step.clone(), false),
         ),
         (
+            "car nonlinear step rk4 0.005",
+            simulation("car-nl", step.clone(), true),
+        ),
+        (
             "bus nonlinear step rk4 0.005",
             simulation("bus-nl", step, true),
         ),

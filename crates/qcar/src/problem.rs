@@ -80,6 +80,21 @@ impl<'r, F: ForceLaw, R: Road> QuarterCarProblem<'r, F, R> {
         }
     }
 
+    /// [`QuarterCarProblem::road_at`] at two times, through the road's paired evaluation.
+    #[inline(always)]
+    pub fn road_at2(&self, t: [f64; 2]) -> [RoadInput; 2] {
+        if F::USES_ROAD_RATE {
+            self.road
+                .sample2(t)
+                .map(|(elevation, rate)| RoadInput { elevation, rate })
+        } else {
+            self.road.elevation2(t).map(|elevation| RoadInput {
+                elevation,
+                rate: 0.0,
+            })
+        }
+    }
+
     /// Road, forces and accelerations at time `t` in state `y`.
     #[inline(always)]
     pub fn point(&self, t: f64, y: &State) -> Point {
@@ -94,20 +109,25 @@ impl<'r, F: ForceLaw, R: Road> QuarterCarProblem<'r, F, R> {
         )
     }
 
-    /// Forces and accelerations in state `y` over road input `u`.
+    /// Forces and accelerations in state `y` over road input `u`: `a1 = -Fs / ms`,
+    /// `a2 = (Fs - Ft) / mus` with `Fs = Fk + Fc`.
     #[inline(always)]
     pub fn point_with(&self, u: &RoadInput, y: &State) -> Point {
         let [x1, v1, x2, v2] = *y;
         let (road, road_rate) = (u.elevation, u.rate);
-        let fs = self.forces.suspension(x1 - x2, v1 - v2);
+        let (spring, damper) = self.forces.suspension_parts(x1 - x2, v1 - v2);
         let ft = self.forces.tyre(x2 - road, v2 - road_rate);
+        let fs = spring + damper;
         Point {
             road,
             road_rate,
             suspension_force: fs,
             tyre_force: ft,
             a1: -fs * self.inv_ms,
-            a2: (fs - ft) * self.inv_mus,
+            // Summed so that the damper force, the last to be known in a solver's stage
+            // (it depends on the velocities the previous stage just produced), enters
+            // once, at the end.
+            a2: (damper + (spring - ft)) * self.inv_mus,
         }
     }
 }
@@ -130,6 +150,11 @@ impl<F: ForceLaw, R: Road> OdeProblem<4> for QuarterCarProblem<'_, F, R> {
     }
 
     #[inline(always)]
+    fn input2(&self, t: [f64; 2]) -> [RoadInput; 2] {
+        self.road_at2(t)
+    }
+
+    #[inline(always)]
     fn rhs_with(&self, _t: f64, u: &RoadInput, y: &State) -> State {
         let p = self.point_with(u, y);
         [y[1], p.a1, y[3], p.a2]
@@ -144,6 +169,8 @@ impl<F: ForceLaw, R: Road> OdeProblem<4> for QuarterCarProblem<'_, F, R> {
     }
 
     const HAS_EVENTS: bool = F::CAN_LEAVE_ROAD;
+
+    const AFFINE: bool = F::LINEAR && !F::CAN_LEAVE_ROAD;
 
     /// The tyre's contact margin (total load of the unclamped law, N).
     #[inline(always)]

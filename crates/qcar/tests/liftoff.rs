@@ -73,10 +73,21 @@ fn a_big_fast_bump_lifts_the_wheel_and_a_small_slow_one_does_not() {
                 .run()
                 .unwrap(),
         );
-        assert_eq!(
-            same, small,
-            "{solver}: no lift-off, the unilateral tyre changes nothing"
-        );
+        // No lift-off: the unilateral tyre changes nothing but rounding (the bilateral
+        // linear car takes RK4's folded affine step, the unilateral one its stages).
+        assert!(same.lift_off.is_empty(), "{solver}: {same:?}");
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+        for (a, b) in [
+            (same.dynamic_load_rms, small.dynamic_load_rms),
+            (same.dynamic_load_peak, small.dynamic_load_peak),
+            (same.min_total_load, small.min_total_load),
+            (same.dynamic_load_peak_time, small.dynamic_load_peak_time),
+        ] {
+            assert!(
+                close(a, b),
+                "{solver}: no lift-off, the unilateral tyre changes nothing: {a} vs {b}"
+            );
+        }
     }
 }
 

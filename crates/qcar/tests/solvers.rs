@@ -190,6 +190,10 @@ fn undamped_free_motion_conserves_energy() {
 
 #[test]
 fn polynomial_with_zero_higher_terms_equals_linear() {
+    // Equal to 1e-12 of each signal's scale (1 + its peak): the linear car under RK4 takes
+    // the folded affine step and the polynomial one its stages, the same arithmetic in
+    // another order, so they part by rounding (measured: below 2e-13 of the scale).
+    let mut worst: f64 = 0.0;
     for r in reference::all() {
         for m in [
             Method::Rk4(Rk4::with_step(0.005)),
@@ -201,13 +205,17 @@ fn polynomial_with_zero_higher_terms_equals_linear() {
                 a.model = Model::nonlinear(r.car.linearised(), form);
                 let nl = a.run().unwrap();
                 for &s in qcar::Signal::ALL {
+                    let scale = 1.0 + lin.summary(s).peak;
                     for (x, y) in lin.get(s).iter().zip(nl.get(s)) {
-                        assert!((x - y).abs() <= 1e-12 * (1.0 + x.abs()), "{} {s:?}", r.name);
+                        let e = (x - y).abs() / scale;
+                        worst = worst.max(e);
+                        assert!(e <= 1e-12, "{} {s:?}: {x} vs {y}", r.name);
                     }
                 }
             }
         }
     }
+    eprintln!("worst difference {worst:e} of the signal's scale");
 }
 
 #[test]

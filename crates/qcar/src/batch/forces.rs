@@ -11,8 +11,8 @@ use std::marker::PhantomData;
 pub trait LaneForces<const L: usize>: Sized {
     /// The laws of `cars` (one per lane).
     fn new(cars: &[QuarterCar; L]) -> Self;
-    /// Suspension force for deflection `d` and relative velocity `w`, N.
-    fn suspension(&self, d: Lanes<L>, w: Lanes<L>) -> Lanes<L>;
+    /// Spring and damper forces for deflection `d` and relative velocity `w`, N.
+    fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>);
     /// Dynamic tyre force for tyre deflection `e` and its rate, N.
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L>;
 }
@@ -40,8 +40,8 @@ impl<const L: usize> LaneForces<L> for LinearLanes<L> {
         }
     }
     #[inline(always)]
-    fn suspension(&self, d: Lanes<L>, w: Lanes<L>) -> Lanes<L> {
-        self.k1 * d + self.c1 * w
+    fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        (self.k1 * d, self.c1 * w)
     }
     #[inline(always)]
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
@@ -86,13 +86,13 @@ impl<const L: usize, E: EvenPower> LaneForces<L> for PolynomialLanes<L, E> {
         }
     }
     #[inline(always)]
-    fn suspension(&self, d: Lanes<L>, w: Lanes<L>) -> Lanes<L> {
+    fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
         let (k, c) = (&self.k, &self.c);
         let s = Self::s(d);
-        let spring = d * (k[0] + s * (k[1] + s * (k[2] + s * k[3])));
+        let spring = d * ((k[0] + s * k[1]) + (s * s) * (k[2] + s * k[3]));
         let s = Self::s(w);
-        let damper = w * (c[0] + s * (c[1] + s * c[2]));
-        spring + damper
+        let damper = w * ((c[0] + s * c[1]) + (s * s) * c[2]);
+        (spring, damper)
     }
     #[inline(always)]
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {

@@ -43,10 +43,11 @@ impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
         y: &State<L>,
     ) -> (State<L>, Lanes<L>, Lanes<L>) {
         let [x1, v1, x2, v2] = *y;
-        let fs = self.forces.suspension(x1 - x2, v1 - v2);
+        let (spring, damper) = self.forces.suspension_parts(x1 - x2, v1 - v2);
         let ft = self.forces.tyre(x2 - r, v2 - rate);
+        let fs = spring + damper;
         let a1 = -fs * self.inv_ms;
-        let a2 = (fs - ft) * self.inv_mus;
+        let a2 = (damper + (spring - ft)) * self.inv_mus;
         ([v1, a1, v2, a2], ft, a1)
     }
 

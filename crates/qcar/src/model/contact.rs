@@ -58,8 +58,8 @@ impl<F: ForceLaw> ForceLaw for Unilateral<F> {
     const CAN_LEAVE_ROAD: bool = true;
 
     #[inline(always)]
-    fn suspension(&self, d: f64, w: f64) -> f64 {
-        self.inner.suspension(d, w)
+    fn suspension_parts(&self, d: f64, w: f64) -> (f64, f64) {
+        self.inner.suspension_parts(d, w)
     }
     #[inline(always)]
     fn tyre(&self, e: f64, e_rate: f64) -> f64 {

@@ -12,9 +12,19 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug {
     /// road's rate. Known at compile time, so problems skip evaluating it otherwise.
     const USES_ROAD_RATE: bool;
 
-    /// Suspension force `Fk(d) + Fc(w)` for deflection `d = x1 - x2` (m) and relative
-    /// velocity `w = v1 - v2` (m/s), N, positive when it pulls the masses together.
-    fn suspension(&self, d: f64, w: f64) -> f64;
+    /// The suspension force's parts `(Fk(d), Fc(w))`, spring and damper, for deflection
+    /// `d = x1 - x2` (m) and relative velocity `w = v1 - v2` (m/s), N, positive when they
+    /// pull the masses together. The equations of motion add them to the tyre force in
+    /// the order that keeps the solvers' chain of dependent operations short (see
+    /// [`crate::problem::QuarterCarProblem::point_with`]).
+    fn suspension_parts(&self, d: f64, w: f64) -> (f64, f64);
+
+    /// Suspension force `Fk(d) + Fc(w)`, N.
+    #[inline(always)]
+    fn suspension(&self, d: f64, w: f64) -> f64 {
+        let (spring, damper) = self.suspension_parts(d, w);
+        spring + damper
+    }
     /// Tyre force `Ft(e, e')` for tyre deflection `e = x2 - r` (m) and its rate (m/s), N,
     /// measured from the static load and positive when the tyre pulls the wheel down.
     fn tyre(&self, e: f64, e_rate: f64) -> f64;
@@ -22,6 +32,12 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug {
     /// Whether the tyre can leave the road (see [`super::Unilateral`]). Known at compile
     /// time, so laws that cannot compile no contact handling.
     const CAN_LEAVE_ROAD: bool = false;
+
+    /// Whether both forces are linear in their arguments (`suspension(d, w) = k d + c w`,
+    /// `tyre(e, e') = kt e + ct e'`), so the equations of motion are affine in the state.
+    /// Known at compile time; solvers may exploit it (see
+    /// [`crate::solver::OdeProblem::AFFINE`]).
+    const LINEAR: bool = false;
 
     /// How far the tyre is from losing contact: the total load its unclamped law would
     /// give, N (positive in contact). Only meaningful when [`Self::CAN_LEAVE_ROAD`].
@@ -97,9 +113,10 @@ impl<D: TyreDamping> LinearForces<D> {
 
 impl<D: TyreDamping> ForceLaw for LinearForces<D> {
     const USES_ROAD_RATE: bool = D::PRESENT;
+    const LINEAR: bool = true;
     #[inline(always)]
-    fn suspension(&self, d: f64, w: f64) -> f64 {
-        self.k1 * d + self.c1 * w
+    fn suspension_parts(&self, d: f64, w: f64) -> (f64, f64) {
+        (self.k1 * d, self.c1 * w)
     }
     #[inline(always)]
     fn tyre(&self, e: f64, e_rate: f64) -> f64 {
@@ -163,27 +180,31 @@ impl<E: EvenPower, D: TyreDamping> PolynomialForces<E, D> {
     }
 
     /// Spring force alone, N.
+    ///
+    /// The polynomial is split in halves evaluated side by side (Estrin's scheme):
+    /// `d ((k1 + k2 s) + s^2 (k3 + k4 s))`, three dependent operations shorter than
+    /// Horner's form in the solvers' critical path.
     #[inline(always)]
     pub fn spring(&self, d: f64) -> f64 {
         let s = E::s(d);
         let k = &self.k;
-        d * (k[0] + s * (k[1] + s * (k[2] + s * k[3])))
+        d * ((k[0] + s * k[1]) + (s * s) * (k[2] + s * k[3]))
     }
 
-    /// Damper force alone, N.
+    /// Damper force alone, N: `w ((c1 + c2 s) + s^2 c3)`, split as the spring's.
     #[inline(always)]
     pub fn damper(&self, w: f64) -> f64 {
         let s = E::s(w);
         let c = &self.c;
-        w * (c[0] + s * (c[1] + s * c[2]))
+        w * ((c[0] + s * c[1]) + (s * s) * c[2])
     }
 }
 
 impl<E: EvenPower, D: TyreDamping> ForceLaw for PolynomialForces<E, D> {
     const USES_ROAD_RATE: bool = D::PRESENT;
     #[inline(always)]
-    fn suspension(&self, d: f64, w: f64) -> f64 {
-        self.spring(d) + self.damper(w)
+    fn suspension_parts(&self, d: f64, w: f64) -> (f64, f64) {
+        (self.spring(d), self.damper(w))
     }
     #[inline(always)]
     fn tyre(&self, e: f64, e_rate: f64) -> f64 {

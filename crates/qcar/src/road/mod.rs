@@ -41,6 +41,18 @@ pub trait Road: Send + Sync + std::fmt::Debug {
     fn sample(&self, t: f64) -> (f64, f64) {
         (self.elevation(t), self.rate(t))
     }
+    /// Elevations at two times, e.g. a step's mid and end stages. By default one
+    /// [`Road::elevation`] after the other; a road may evaluate both together in one
+    /// vector register (the sine does), with the same values.
+    #[inline(always)]
+    fn elevation2(&self, t: [f64; 2]) -> [f64; 2] {
+        t.map(|ti| self.elevation(ti))
+    }
+    /// [`Road::sample`] at two times, as [`Road::elevation2`].
+    #[inline(always)]
+    fn sample2(&self, t: [f64; 2]) -> [(f64, f64); 2] {
+        t.map(|ti| self.sample(ti))
+    }
     /// Times in `(t0, t1)` where r or r' jumps, ascending.
     fn discontinuities(&self, _t0: f64, _t1: f64) -> Vec<f64> {
         Vec::new()
@@ -237,6 +249,12 @@ macro_rules! forward_road {
             }
             fn sample(&self, t: f64) -> (f64, f64) {
                 match self { $(Self::$variant(r) => r.sample(t),)* }
+            }
+            fn elevation2(&self, t: [f64; 2]) -> [f64; 2] {
+                match self { $(Self::$variant(r) => r.elevation2(t),)* }
+            }
+            fn sample2(&self, t: [f64; 2]) -> [(f64, f64); 2] {
+                match self { $(Self::$variant(r) => r.sample2(t),)* }
             }
             fn discontinuities(&self, t0: f64, t1: f64) -> Vec<f64> {
                 match self { $(Self::$variant(r) => r.discontinuities(t0, t1),)* }

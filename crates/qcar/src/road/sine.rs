@@ -1,6 +1,7 @@
 //! The sine road `A sin(w t)`.
 
 use super::{finite, join, positive, Road};
+use crate::batch::lanes::Lanes;
 use crate::batch::trig;
 use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
@@ -123,6 +124,22 @@ impl Sine {
     }
 }
 
+impl Sine {
+    /// [`Sine::phase`] at two times at once: the same kernel in a two-lane register, so
+    /// the same values at about half the cost.
+    #[inline(always)]
+    fn phase2(&self, t: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+        let x = t.map(|ti| self.omega * ti);
+        if x[0].abs() <= trig::MAX_ARGUMENT && x[1].abs() <= trig::MAX_ARGUMENT {
+            let (s, c) = trig::sin_cos(Lanes(x));
+            (s.0, c.0)
+        } else {
+            let [(s0, c0), (s1, c1)] = t.map(|ti| self.phase(ti));
+            ([s0, s1], [c0, c1])
+        }
+    }
+}
+
 impl Road for Sine {
     #[inline(always)]
     fn elevation(&self, t: f64) -> f64 {
@@ -136,5 +153,15 @@ impl Road for Sine {
     fn sample(&self, t: f64) -> (f64, f64) {
         let (s, c) = self.phase(t);
         (self.amplitude * s, self.amplitude * self.omega * c)
+    }
+    #[inline(always)]
+    fn elevation2(&self, t: [f64; 2]) -> [f64; 2] {
+        let (s, _) = self.phase2(t);
+        s.map(|s| self.amplitude * s)
+    }
+    #[inline(always)]
+    fn sample2(&self, t: [f64; 2]) -> [(f64, f64); 2] {
+        let (s, c) = self.phase2(t);
+        [0, 1].map(|i| (self.amplitude * s[i], self.amplitude * self.omega * c[i]))
     }
 }

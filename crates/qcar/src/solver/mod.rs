@@ -33,6 +33,14 @@ pub trait OdeProblem<const N: usize> {
     /// value after the jump. Solvers evaluate just before `t_d` to get the left limit.
     fn input(&self, t: f64) -> Self::Input;
 
+    /// The input at two times, e.g. a step's mid and end stages: by default
+    /// [`OdeProblem::input`] twice; a problem may compute both together (with the same
+    /// values).
+    #[inline(always)]
+    fn input2(&self, t: [f64; 2]) -> [Self::Input; 2] {
+        t.map(|ti| self.input(ti))
+    }
+
     /// The right-hand side `f(t, u, y)`, with `u = self.input(t)`.
     fn rhs_with(&self, t: f64, u: &Self::Input, y: &[f64; N]) -> [f64; N];
 
@@ -53,6 +61,11 @@ pub trait OdeProblem<const N: usize> {
     fn state_bound(&self) -> f64 {
         f64::MAX
     }
+
+    /// Whether the right-hand side is affine in the state with a constant matrix:
+    /// `f(t, u, y) = A y + f(t, u, 0)` for one `A` whatever `t` and `u`. Known at compile
+    /// time; [`Rk4`] then folds its four stages into matrices once per run.
+    const AFFINE: bool = false;
 
     /// Whether the problem has state events: a switching function [`OdeProblem::switch`]
     /// whose sign changes mark where the right-hand side changes form (a tyre leaving or

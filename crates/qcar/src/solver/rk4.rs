@@ -10,6 +10,15 @@ use super::{
 /// Steps sit on the grid `t0 + k h`; a discontinuity of the problem inside a step splits
 /// it in two, so no step straddles a jump. The output grid's spacing must be a whole
 /// multiple of the step (checked when solving).
+///
+/// For a problem whose right-hand side is affine in the state
+/// ([`OdeProblem::AFFINE`]: `f = A y + g(t)`), the four stages of a step are one linear
+/// map, `y' = P y + Q0 g(t) + Qh g(t + h/2) + (h/6) g(t + h)` with
+/// `P = I + hA + (hA)^2/2 + (hA)^3/6 + (hA)^4/24`; [`FoldedStep`] forms these matrices
+/// once and every full step applies them. These are RK4's iterates exactly in exact
+/// arithmetic and agree with stage-by-stage evaluation to rounding (tested), at a
+/// fraction of the dependent operations per step. Steps shortened by a discontinuity or
+/// the end of the grid are taken stage by stage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rk4 {
     /// Step size, s.
@@ -52,8 +61,7 @@ impl Rk4 {
         let h = t_end - t;
         let th = (t + 0.5 * h).min(t_max);
         let tf = t_end.min(t_max);
-        let uh = p.input(th);
-        let u1 = p.input(tf);
+        let [uh, u1] = p.input2([th, tf]);
         let k1 = p.rhs_with(t, u0, y);
         let k2 = p.rhs_with(th, &uh, &axpy(y, 0.5 * h, &k1));
         let k3 = p.rhs_with(th, &uh, &axpy(y, 0.5 * h, &k2));
@@ -64,6 +72,129 @@ impl Rk4 {
             o[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
         (o, u1)
+    }
+
+    /// [`Rk4::step`] for an affine problem through its folded matrices: the same stage
+    /// times and inputs, the stages' sums replaced by `P y + forcing`.
+    #[inline(always)]
+    fn folded_step<const N: usize, P: OdeProblem<N>>(
+        p: &P,
+        folded: &FoldedStep<N>,
+        t: f64,
+        t_end: f64,
+        y: &[f64; N],
+        u0: &P::Input,
+        t_max: f64,
+    ) -> ([f64; N], P::Input) {
+        let h = t_end - t;
+        let th = (t + 0.5 * h).min(t_max);
+        let tf = t_end.min(t_max);
+        let [uh, u1] = p.input2([th, tf]);
+        let zero = [0.0; N];
+        let w = folded.forcing(
+            &p.rhs_with(t, u0, &zero),
+            &p.rhs_with(th, &uh, &zero),
+            &p.rhs_with(tf, &u1, &zero),
+        );
+        (folded.apply(y, &w), u1)
+    }
+}
+
+/// The stages of an RK4 step of length `h` on `y' = A y + g(t)` folded into matrices:
+/// `y(t + h) = P y + Q0 g(t) + Qh g(t + h/2) + (h/6) g(t + h)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FoldedStep<const N: usize> {
+    /// `I + H + H^2/2 + H^3/6 + H^4/24` with `H = hA`.
+    pub p: [[f64; N]; N],
+    /// `(h/6) (I + H + H^2/2 + H^3/4)`, the weight of `g(t)`.
+    pub q0: [[f64; N]; N],
+    /// `(h/6) (4I + 2H + H^2/2)`, the weight of `g(t + h/2)`.
+    pub qh: [[f64; N]; N],
+    /// `h/6`, the weight of `g(t + h)`.
+    pub h6: f64,
+}
+
+impl<const N: usize> FoldedStep<N> {
+    /// The folded step for state matrix `a` (row-major) and step `h`.
+    pub fn new(a: &[[f64; N]; N], h: f64) -> Self {
+        let mul = |x: &[[f64; N]; N], y: &[[f64; N]; N]| {
+            let mut o = [[0.0; N]; N];
+            for (i, row) in o.iter_mut().enumerate() {
+                for (j, v) in row.iter_mut().enumerate() {
+                    *v = (0..N).map(|k| x[i][k] * y[k][j]).sum();
+                }
+            }
+            o
+        };
+        let h1 = a.map(|row| row.map(|v| h * v));
+        let h2 = mul(&h1, &h1);
+        let h3 = mul(&h2, &h1);
+        let h4 = mul(&h3, &h1);
+        let h6 = h / 6.0;
+        let eye = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
+        let p = std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                eye(i, j) + h1[i][j] + h2[i][j] / 2.0 + h3[i][j] / 6.0 + h4[i][j] / 24.0
+            })
+        });
+        let q0 = std::array::from_fn(|i| {
+            std::array::from_fn(|j| h6 * (eye(i, j) + h1[i][j] + h2[i][j] / 2.0 + h3[i][j] / 4.0))
+        });
+        let qh = std::array::from_fn(|i| {
+            std::array::from_fn(|j| h6 * (4.0 * eye(i, j) + 2.0 * h1[i][j] + h2[i][j] / 2.0))
+        });
+        Self { p, q0, qh, h6 }
+    }
+
+    /// The state matrix of an affine problem, column by column:
+    /// `A e_j = f(t, u, e_j) - f(t, u, 0)`.
+    pub fn state_matrix<P: OdeProblem<N>>(p: &P, t: f64, u: &P::Input) -> [[f64; N]; N] {
+        let g = p.rhs_with(t, u, &[0.0; N]);
+        let mut a = [[0.0; N]; N];
+        for j in 0..N {
+            let mut e = [0.0; N];
+            e[j] = 1.0;
+            let col = p.rhs_with(t, u, &e);
+            for i in 0..N {
+                a[i][j] = col[i] - g[i];
+            }
+        }
+        a
+    }
+
+    /// The forcing part of the step, `Q0 g0 + Qh gh + (h/6) g1`: independent of the
+    /// state, so it overlaps with the previous step's dependent operations.
+    #[inline(always)]
+    pub fn forcing(&self, g0: &[f64; N], gh: &[f64; N], g1: &[f64; N]) -> [f64; N] {
+        std::array::from_fn(|i| {
+            let mut s = self.h6 * g1[i];
+            for j in 0..N {
+                s += self.q0[i][j] * g0[j] + self.qh[i][j] * gh[j];
+            }
+            s
+        })
+    }
+
+    /// `P y + w`, with each row summed as two interleaved partial sums (shorter chains).
+    #[inline(always)]
+    pub fn apply(&self, y: &[f64; N], w: &[f64; N]) -> [f64; N] {
+        std::array::from_fn(|i| {
+            let row = &self.p[i];
+            if N == 1 {
+                return row[0] * y[0] + w[i];
+            }
+            let (mut even, mut odd) = (row[0] * y[0], row[1] * y[1]);
+            let mut j = 2;
+            while j + 1 < N {
+                even += row[j] * y[j];
+                odd += row[j + 1] * y[j + 1];
+                j += 2;
+            }
+            if j < N {
+                even += row[j] * y[j];
+            }
+            (even + odd) + w[i]
+        })
     }
 }
 
@@ -108,6 +239,18 @@ impl Solver for Rk4 {
         let mut splits = 0;
         let mut u = p.input(t0);
         let mut until_output = per_output;
+        // Affine problems: the step folded into matrices (compiled out otherwise).
+        let folded = if P::AFFINE {
+            FoldedStep::new(&FoldedStep::state_matrix(p, t0, &u), h)
+        } else {
+            FoldedStep {
+                p: [[0.0; N]; N],
+                q0: [[0.0; N]; N],
+                qh: [[0.0; N]; N],
+                h6: 0.0,
+            }
+        };
+        let full_tol = 1e-9 * h;
         sink(t0, &y);
         for k in 0..n {
             let t_a = steps.time(k);
@@ -131,7 +274,11 @@ impl Solver for Rk4 {
             } else {
                 (t_b, t_b)
             };
-            (y, u) = Self::step(p, t, t_b, &y, &u, t_max);
+            (y, u) = if P::AFFINE && t == t_a && (t_b - t_a - h).abs() <= full_tol {
+                Self::folded_step(p, &folded, t, t_b, &y, &u, t_max)
+            } else {
+                Self::step(p, t, t_b, &y, &u, t_max)
+            };
             if at_jump {
                 seg += 1;
                 u = p.input(t_right);
@@ -153,5 +300,59 @@ impl Solver for Rk4 {
             rejected: 0,
             rhs_evals: 4 * (n + splits),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A forced, damped oscillator `x'' = -4 x - 0.1 x' + sin(3 t)`, declared affine or
+    /// not, so the two ways of taking an RK4 step can be compared.
+    struct Oscillator<const AFFINE: bool>;
+
+    impl<const A: bool> OdeProblem<2> for Oscillator<A> {
+        type Input = f64;
+        fn input(&self, t: f64) -> f64 {
+            (3.0 * t).sin()
+        }
+        fn rhs_with(&self, _t: f64, u: &f64, y: &[f64; 2]) -> [f64; 2] {
+            [y[1], -4.0 * y[0] - 0.1 * y[1] + u]
+        }
+        const AFFINE: bool = A;
+    }
+
+    #[test]
+    fn folded_steps_equal_staged_steps_to_rounding() {
+        let grid = OutputGrid::new(0.0, 10.0, 0.01);
+        let rk4 = Rk4::with_step(0.01);
+        let folded = rk4.solve(&Oscillator::<true>, [1.0, 0.0], &grid).unwrap();
+        let staged = rk4.solve(&Oscillator::<false>, [1.0, 0.0], &grid).unwrap();
+        assert_eq!(folded.t, staged.t);
+        let scale = staged
+            .y
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        for (a, b) in folded.y.iter().zip(&staged.y) {
+            for i in 0..2 {
+                assert!((a[i] - b[i]).abs() <= 1e-13 * scale, "{a:?} vs {b:?}");
+            }
+        }
+        assert_eq!(folded.stats, staged.stats);
+    }
+
+    #[test]
+    fn the_folded_matrix_is_the_fourth_order_taylor_polynomial() {
+        // For a scalar y' = a y, P = 1 + ha + (ha)^2/2 + (ha)^3/6 + (ha)^4/24.
+        let (a, h) = (-3.0, 0.1);
+        let f = FoldedStep::<1>::new(&[[a]], h);
+        let x = h * a;
+        let want = 1.0 + x + x * x / 2.0 + x.powi(3) / 6.0 + x.powi(4) / 24.0;
+        assert!((f.p[0][0] - want).abs() < 1e-15);
+        // And the forcing weights sum the stages: Q0 + Qh + h/6 = h (1 + x/2 + x^2/6 + x^3/24).
+        let total = f.q0[0][0] + f.qh[0][0] + f.h6;
+        let want = h * (1.0 + x / 2.0 + x * x / 6.0 + x.powi(3) / 24.0);
+        assert!((total - want).abs() < 1e-15);
     }
 }
