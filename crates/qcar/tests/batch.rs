@@ -228,3 +228,53 @@ fn invalid_specs_are_rejected_by_field() {
         }
     }
 }
+
+/// Roads that many cases share are tabulated once (any kind): the lanes reading the table
+/// reproduce single runs as the per-lane road kernels do.
+#[test]
+fn shared_roads_reproduce_single_runs() {
+    let car = preset("car-nl").unwrap().car;
+    let sine = BuiltRoad::Sine(Sine {
+        amplitude: 0.05,
+        omega: 21.0,
+    });
+    let chirp = BuiltRoad::Chirp(qcar::road::Chirp {
+        amplitude: 0.02,
+        f0: 0.5,
+        f1: 15.0,
+        sweep_time: 4.0,
+        sweep: qcar::road::Sweep::Linear,
+    });
+    // 40 cases on the sine (enough to share), 5 on the chirp, one lone sine.
+    let mut cases: Vec<Case> = (0..45)
+        .map(|i| Case {
+            car: QuarterCar {
+                c1: car.c1 * (0.6 + 0.02 * i as f64),
+                ct: if i % 3 == 0 { 50.0 } else { 0.0 },
+                ..car
+            },
+            road: if i < 40 { sine.clone() } else { chirp.clone() },
+        })
+        .collect();
+    cases.push(Case {
+        car,
+        road: BuiltRoad::Sine(Sine {
+            amplitude: 0.05,
+            omega: 22.0,
+        }),
+    });
+    for (kind, method) in [
+        (ModelKind::Linear, BatchMethod::Rk4),
+        (ModelKind::Linear, BatchMethod::Exact),
+        (ModelKind::Nonlinear, BatchMethod::Rk4),
+    ] {
+        check(
+            BatchSpec {
+                kind,
+                method,
+                ..BatchSpec::default()
+            },
+            &cases,
+        );
+    }
+}

@@ -5,7 +5,7 @@ use super::forces::{LaneForces, LinearLanes, PolynomialLanes};
 use super::lanes::Lanes;
 use super::metrics::Metrics;
 use super::rk4::{self, System};
-use super::road::{LaneRoad, ScalarLanes, SineLanes, StepLanes};
+use super::road::{LaneRoad, RoadTable, ScalarLanes, SineLanes, StepLanes, TableLanes};
 use super::{Batch, BatchMethod, Case};
 use crate::error::Error;
 use crate::model::Model;
@@ -82,7 +82,9 @@ impl Isa {
 }
 
 /// A group of lanes of one road kind: indices into the batch's cases.
-struct Groups {
+struct Groups<'a> {
+    /// Roads shared by enough cases to be tabulated once, each with its cases.
+    shared: Vec<(RoadTable<'a>, Vec<usize>)>,
     sine: Vec<usize>,
     step: Vec<usize>,
     /// Roads without a vector form (or beyond its range), served lane by lane.
@@ -96,18 +98,26 @@ struct Groups {
 struct Job<'a> {
     batch: &'a Batch,
     cases: &'a [Case],
-    groups: &'a Groups,
+    groups: &'a Groups<'a>,
 }
 
 pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveError>]) {
     let t_end = batch.spec.duration;
     let mut groups = Groups {
+        shared: Vec::new(),
         sine: Vec::new(),
         step: Vec::new(),
         other: Vec::new(),
         scalar: Vec::new(),
     };
+    let shared = shared_roads(cases, t_end);
+    let mut shared_cases = vec![Vec::new(); shared.len()];
+    let mut last = 0;
     for (i, c) in cases.iter().enumerate() {
+        if let Some(j) = find(&shared, &c.road, &mut last) {
+            shared_cases[j].push(i);
+            continue;
+        }
         match &c.road {
             BuiltRoad::Sine(s) if SineLanes::<1>::fits(s, t_end) => groups.sine.push(i),
             BuiltRoad::Step(_) => groups.step.push(i),
@@ -117,6 +127,11 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
             _ => groups.other.push(i),
         }
     }
+    groups.shared = shared
+        .into_iter()
+        .zip(shared_cases)
+        .map(|(road, idx)| (RoadTable::new(road, &batch.steps), idx))
+        .collect();
     for &i in &groups.scalar {
         out[i] = scalar_case(batch, &cases[i]);
     }
@@ -160,6 +175,12 @@ impl Job<'_> {
     #[inline(always)]
     fn run<const L: usize>(&self, out: &mut [Result<Metrics, SolveError>]) {
         let cases = self.cases;
+        for (table, idx) in &self.groups.shared {
+            for chunk in idx.chunks(L) {
+                let idx = pad::<L>(chunk);
+                self.forces::<L, _>(&TableLanes::new(table), &idx, chunk.len(), out);
+            }
+        }
         for chunk in self.groups.sine.chunks(L) {
             let idx = pad::<L>(chunk);
             let roads: [Sine; L] = std::array::from_fn(|i| match &cases[idx[i]].road {
@@ -307,6 +328,59 @@ fn scalar_case(batch: &Batch, c: &Case) -> Result<Metrics, SolveError> {
         Err(Error::Solve(e)) => Err(e),
         Err(_) => Err(failed(f64::NAN)),
     }
+}
+
+/// Fewest cases sharing a sine road for it to be tabulated: a table costs about one
+/// group's worth of vector sine evaluations, so sharing must span a few groups.
+const MIN_SHARED_SINE: usize = 16;
+/// Fewest cases sharing a road without a vector form for it to be tabulated: the lanes
+/// would otherwise evaluate it once per case.
+const MIN_SHARED_OTHER: usize = 2;
+/// Most distinct roads considered for sharing in one batch run (bounds the search).
+const MAX_CANDIDATES: usize = 64;
+
+/// The roads of `cases` that enough cases share to be worth a [`RoadTable`]: any kind
+/// but the step (cheaper in registers than in a table) and roads with several jumps
+/// (which go through the scalar solver).
+fn shared_roads(cases: &[Case], t_end: f64) -> Vec<&BuiltRoad> {
+    let mut candidates: Vec<(&BuiltRoad, usize)> = Vec::new();
+    let mut last = 0;
+    for c in cases {
+        let r = &c.road;
+        if matches!(r, BuiltRoad::Step(_)) {
+            continue;
+        }
+        if let Some((_, n)) = candidates.get_mut(last).filter(|(x, _)| *x == r) {
+            *n += 1;
+        } else if let Some(j) = candidates.iter().position(|(x, _)| *x == r) {
+            candidates[j].1 += 1;
+            last = j;
+        } else if candidates.len() < MAX_CANDIDATES {
+            candidates.push((r, 1));
+            last = candidates.len() - 1;
+        }
+    }
+    candidates
+        .into_iter()
+        .filter(|(r, n)| {
+            let min = match r {
+                BuiltRoad::Sine(s) if SineLanes::<1>::fits(s, t_end) => MIN_SHARED_SINE,
+                _ => MIN_SHARED_OTHER,
+            };
+            *n >= min && r.discontinuities(0.0, t_end).len() <= 1
+        })
+        .map(|(r, _)| r)
+        .collect()
+}
+
+/// Index of `road` in `shared`, trying the previous match first.
+fn find(shared: &[&BuiltRoad], road: &BuiltRoad, last: &mut usize) -> Option<usize> {
+    if shared.get(*last).is_some_and(|r| *r == road) {
+        return Some(*last);
+    }
+    let j = shared.iter().position(|r| *r == road)?;
+    *last = j;
+    Some(j)
 }
 
 /// `chunk` padded to `L` entries by repeating its first (the extra lanes are computed

@@ -37,14 +37,18 @@ impl<const L: usize> Packed<L> {
     #[inline(always)]
     fn apply(&self, y: &[Lanes<L>; 4], r0: Lanes<L>, r1: Lanes<L>) -> [Lanes<L>; 4] {
         let p = &self.phi;
-        std::array::from_fn(|i| {
-            p[i][0] * y[0]
+        // A plain loop, not `array::from_fn`: that may stay an out-of-line call, compiled
+        // without the instruction set of the kernel that calls it.
+        let mut o = *y;
+        for (i, o) in o.iter_mut().enumerate() {
+            *o = p[i][0] * y[0]
                 + p[i][1] * y[1]
                 + p[i][2] * y[2]
                 + p[i][3] * y[3]
                 + self.g0[i] * r0
-                + self.g1[i] * r1
-        })
+                + self.g1[i] * r1;
+        }
+        o
     }
 }
 

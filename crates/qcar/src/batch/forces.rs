@@ -9,6 +9,9 @@ use std::marker::PhantomData;
 
 /// Suspension and tyre forces for `L` cases at once; see [`crate::model::ForceLaw`].
 pub trait LaneForces<const L: usize>: Sized {
+    /// Whether the laws are linear, so the equations of motion are affine in the state
+    /// (see [`crate::model::ForceLaw::LINEAR`]).
+    const LINEAR: bool = false;
     /// The laws of `cars` (one per lane).
     fn new(cars: &[QuarterCar; L]) -> Self;
     /// Spring and damper forces for deflection `d` and relative velocity `w`, N.
@@ -31,6 +34,7 @@ pub struct LinearLanes<const L: usize> {
 }
 
 impl<const L: usize> LaneForces<L> for LinearLanes<L> {
+    const LINEAR: bool = true;
     fn new(cars: &[QuarterCar; L]) -> Self {
         Self {
             k1: lanes(cars, |c| c.k1),

@@ -7,7 +7,7 @@
 //! summed in time order), so the batch engine and a single run agree to rounding.
 
 use super::lanes::Lanes;
-use crate::error::Error;
+use crate::error::{invalid, Error};
 use crate::metrics::iso2631::{DigitalWeighting, Weighting as IsoWeighting};
 use crate::metrics::{comfort, road_holding, ComfortOptions, WeightingMethod};
 use crate::response::{Response, Signal};
@@ -149,16 +149,20 @@ impl Metrics {
 /// [`crate::metrics::comfort::weighted_rms`] and [`crate::metrics::comfort::vdv`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Weighting {
-    /// The sections, in order.
-    pub sections: Vec<[f64; 5]>,
+    /// The sections, in order (a fixed number, so the filter's state stays in registers;
+    /// unused ones pass samples through unchanged).
+    pub sections: [[f64; 5]; SECTIONS],
     /// Sample interval, s, as the single-run analysis derives it (`1 / (1 / step)`).
     pub dt: f64,
 }
 
+/// Sections of a [`Weighting`]: the ISO 2631-1 weightings have four.
+pub const SECTIONS: usize = 4;
+
 /// The delay-line state of a [`Weighting`] for `L` lanes (transposed direct form II).
 #[derive(Debug, Clone)]
 pub struct FilterState<const L: usize> {
-    z: Vec<[Lanes<L>; 2]>,
+    z: [[Lanes<L>; 2]; SECTIONS],
 }
 
 impl Weighting {
@@ -174,12 +178,20 @@ impl Weighting {
             },
             other => other,
         })?;
+        if d.sections.len() > SECTIONS {
+            return Err(invalid(
+                "weighting",
+                d.sections.len(),
+                format!("at most {SECTIONS} filter sections"),
+            ));
+        }
+        // Pass-through sections pad the cascade: y = 1 v + 0, exactly.
+        let mut sections = [[1.0, 0.0, 0.0, 0.0, 0.0]; SECTIONS];
+        for (o, b) in sections.iter_mut().zip(&d.sections) {
+            *o = [b.b0, b.b1, b.b2, b.a1, b.a2];
+        }
         Ok(Self {
-            sections: d
-                .sections
-                .iter()
-                .map(|b| [b.b0, b.b1, b.b2, b.a1, b.a2])
-                .collect(),
+            sections,
             dt: 1.0 / fs,
         })
     }
@@ -187,7 +199,7 @@ impl Weighting {
     /// A fresh filter state, at rest.
     pub fn state<const L: usize>(&self) -> FilterState<L> {
         FilterState {
-            z: vec![[Lanes::splat(0.0); 2]; self.sections.len()],
+            z: [[Lanes::splat(0.0); 2]; SECTIONS],
         }
     }
 

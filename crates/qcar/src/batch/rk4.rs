@@ -12,6 +12,7 @@ use super::forces::LaneForces;
 use super::lanes::{Lanes, Mask};
 use super::metrics::{Accumulator, Sample, Weighting};
 use super::road::{LaneRoad, RoadLanes};
+use crate::solver::FoldedStep;
 use crate::solver::OutputGrid;
 
 type State<const L: usize> = [Lanes<L>; 4];
@@ -95,6 +96,79 @@ impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
         let tf = end.min(t_max);
         let k1 = self.eval(t, y).0;
         self.step(y, &k1, h, th, tf)
+    }
+}
+
+/// [`crate::solver::rk4::FoldedStep`] of every lane, for the linear model: RK4's step as
+/// `P y + Q0 g0 + Qh gh + (h/6) g1`, formed lane by lane by the scalar code from the
+/// same state matrix, so lanes repeat the scalar solver's full steps exactly.
+///
+/// The quarter car's forcing `g(t) = f(t, u, 0)` has one non-zero component, the
+/// wheel's (the others are the zero state's velocities and the sprung mass's zero
+/// force), so only the last column of `Q0` and `Qh` is kept: the terms dropped are
+/// exact zeros in the scalar sums too.
+pub(crate) struct FoldedLanes<const L: usize> {
+    p: [[Lanes<L>; 4]; 4],
+    q0: [Lanes<L>; 4],
+    qh: [Lanes<L>; 4],
+    h6: Lanes<L>,
+}
+
+impl<const L: usize> FoldedLanes<L> {
+    /// The folded step over `h` for the lanes of `sys`, with the state matrix taken as
+    /// the scalar solver takes it: `A e_j = f(u0, e_j) - f(u0, 0)` at the first input.
+    fn new<F: LaneForces<L>, R: LaneRoad<L>>(
+        sys: &System<'_, L, F, R>,
+        u0: RoadLanes<L>,
+        h: f64,
+    ) -> Self {
+        let zero = [Lanes::splat(0.0); 4];
+        let g = sys.forces_at(u0.0, u0.1, &zero).0;
+        let cols: [State<L>; 4] = std::array::from_fn(|j| {
+            let mut e = zero;
+            e[j] = Lanes::splat(1.0);
+            let c = sys.forces_at(u0.0, u0.1, &e).0;
+            std::array::from_fn(|i| c[i] - g[i])
+        });
+        let steps: [FoldedStep<4>; L] = std::array::from_fn(|l| {
+            let a = std::array::from_fn(|i| std::array::from_fn(|j| cols[j][i].0[l]));
+            FoldedStep::new(&a, h)
+        });
+        Self {
+            p: std::array::from_fn(|i| {
+                std::array::from_fn(|j| Lanes::from_fn(|l| steps[l].p[i][j]))
+            }),
+            q0: std::array::from_fn(|i| Lanes::from_fn(|l| steps[l].q0[i][3])),
+            qh: std::array::from_fn(|i| Lanes::from_fn(|l| steps[l].qh[i][3])),
+            h6: Lanes::from_fn(|l| steps[l].h6),
+        }
+    }
+
+    /// One full step from `y` with the wheel's forcing at the start, middle and end.
+    #[inline(always)]
+    fn step(&self, y: &State<L>, g0: Lanes<L>, gh: Lanes<L>, g1: Lanes<L>) -> State<L> {
+        // Plain loops, not `array::from_fn`: that may stay an out-of-line call, compiled
+        // without the instruction set of the kernel that calls it.
+        let mut o = *y;
+        for (i, o) in o.iter_mut().enumerate() {
+            let mut w = self.q0[i] * g0 + self.qh[i] * gh;
+            if i == 3 {
+                w = self.h6 * g1 + w;
+            }
+            let row = &self.p[i];
+            let even = row[0] * y[0] + row[2] * y[2];
+            let odd = row[1] * y[1] + row[3] * y[3];
+            *o = (even + odd) + w;
+        }
+        o
+    }
+}
+
+impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
+    /// The wheel's component of the forcing `f(u, 0)` for road `u`.
+    #[inline(always)]
+    fn forcing(&self, u: RoadLanes<L>) -> Lanes<L> {
+        self.forces_at(u.0, u.1, &[Lanes::splat(0.0); 4]).0[3]
     }
 }
 
@@ -186,6 +260,10 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     // The road at the current step's start: the previous step's end value, as the scalar
     // solver reuses it.
     let mut road_a = sys.road.at(Lanes::splat(t0));
+    let h_nominal = steps.step();
+    // The linear model's folded step (compiled out for the others), used where the
+    // scalar solver uses it: full steps clear of any jump.
+    let folded = F::LINEAR.then(|| FoldedLanes::new(sys, road_a, h_nominal));
     for k in 0..n {
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
@@ -195,7 +273,12 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
             let h = t_b - t_a;
             let th = (t_a + 0.5 * h).min(t_b);
             let (mid, end) = sys.road.advance(&mut cursor, k, t_a, th, t_b);
-            y = sys.step_with(&y, &k1, Lanes::splat(h), mid, end);
+            y = match &folded {
+                Some(f) if (h - h_nominal).abs() <= 1e-9 * h_nominal => {
+                    f.step(&y, sys.forcing(road_a), sys.forcing(mid), sys.forcing(end))
+                }
+                _ => sys.step_with(&y, &k1, Lanes::splat(h), mid, end),
+            };
             road_a = end;
         } else {
             y = event_step_pair(sys, &events, k, t_a, t_b, &y, &k1);

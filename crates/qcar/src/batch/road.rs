@@ -2,12 +2,14 @@
 //!
 //! A [`LaneRoad`] gives elevation and rate of every lane's road at per-lane times. The
 //! sine and step roads are evaluated in registers ([`SineLanes`], [`StepLanes`]); any
-//! other [`Road`] is served by [`ScalarLanes`], which asks each lane's road in turn (the
-//! route for new road kinds until they get a vector form of their own).
+//! other [`Road`] is served by [`ScalarLanes`], which asks each lane's road in turn.
+//! A road that many cases of a batch share, of any kind, is evaluated once for all of
+//! them at every stage time of the step grid ([`RoadTable`]) and read back by
+//! [`TableLanes`].
 
 use super::lanes::Lanes;
 use super::trig;
-use crate::road::{Road, Sine, Step};
+use crate::road::{BuiltRoad, Road, Sine, Step};
 use crate::solver::OutputGrid;
 
 /// Elevation and rate of `L` roads, as a pair of lanes.
@@ -188,5 +190,86 @@ impl<R: Road, const L: usize> LaneRoad<L> for ScalarLanes<'_, R, L> {
     }
     fn discontinuity(&self, lane: usize, t0: f64, t1: f64) -> Option<f64> {
         self.roads[lane].discontinuities(t0, t1).first().copied()
+    }
+}
+
+/// One road's elevation and rate at the stage times of every regular step of a grid,
+/// computed once and shared by every case that drives over it.
+///
+/// The times are those [`crate::solver::Rk4`] evaluates the road at: for step `k` from
+/// `t_a` to `t_b`, the mid stage `min(t_a + h/2, t_b)` with `h = t_b - t_a`, and the end
+/// `t_b`. The values are the road's own ([`Road::sample`]), so lanes reading them see
+/// exactly what a single run sees.
+#[derive(Debug, Clone)]
+pub struct RoadTable<'a> {
+    road: &'a BuiltRoad,
+    /// `(r, r')` at the mid stage of step `k`.
+    mid: Vec<(f64, f64)>,
+    /// `(r, r')` at the end of step `k`.
+    end: Vec<(f64, f64)>,
+}
+
+impl<'a> RoadTable<'a> {
+    /// Tabulate `road` over `steps`.
+    pub fn new(road: &'a BuiltRoad, steps: &OutputGrid) -> Self {
+        let n = steps.len() - 1;
+        let mut mid = Vec::with_capacity(n);
+        let mut end = Vec::with_capacity(n);
+        for k in 0..n {
+            let t_a = steps.time(k);
+            let t_b = steps.time(k + 1);
+            let h = t_b - t_a;
+            let th = (t_a + 0.5 * h).min(t_b);
+            let [m, e] = road.sample2([th, t_b]);
+            mid.push(m);
+            end.push(e);
+        }
+        Self { road, mid, end }
+    }
+
+    /// The road tabulated.
+    pub fn road(&self) -> &'a BuiltRoad {
+        self.road
+    }
+}
+
+/// A [`RoadTable`] shared by every lane of a group: regular steps read the table (one
+/// broadcast per value), anything else (the first sample, steps split by a jump) asks
+/// the road itself.
+#[derive(Debug, Clone, Copy)]
+pub struct TableLanes<'t, 'a, const L: usize> {
+    table: &'t RoadTable<'a>,
+}
+
+impl<'t, 'a, const L: usize> TableLanes<'t, 'a, L> {
+    /// Every lane on `table`'s road.
+    pub fn new(table: &'t RoadTable<'a>) -> Self {
+        Self { table }
+    }
+}
+
+impl<const L: usize> LaneRoad<L> for TableLanes<'_, '_, L> {
+    type Cursor = ();
+    fn cursor(&self, _steps: &OutputGrid) {}
+    #[inline(always)]
+    fn at(&self, t: Lanes<L>) -> RoadLanes<L> {
+        let road = self.table.road;
+        let v: [(f64, f64); L] = std::array::from_fn(|i| road.sample(t.0[i]));
+        (Lanes::from_fn(|i| v[i].0), Lanes::from_fn(|i| v[i].1))
+    }
+    #[inline(always)]
+    fn advance(
+        &self,
+        _cursor: &mut (),
+        k: usize,
+        _t_a: f64,
+        _th: f64,
+        _t_b: f64,
+    ) -> (RoadLanes<L>, RoadLanes<L>) {
+        let splat = |(r, rate): (f64, f64)| (Lanes::splat(r), Lanes::splat(rate));
+        (splat(self.table.mid[k]), splat(self.table.end[k]))
+    }
+    fn discontinuity(&self, _lane: usize, t0: f64, t1: f64) -> Option<f64> {
+        self.table.road.discontinuities(t0, t1).first().copied()
     }
 }

@@ -37,6 +37,31 @@ impl Default for Rk4 {
     }
 }
 
+/// A step's length, its mid and end stage times (clamped to `t_max`) and the input there.
+struct Stages<I> {
+    h: f64,
+    th: f64,
+    tf: f64,
+    uh: I,
+    u1: I,
+}
+
+impl<I> Stages<I> {
+    #[inline(always)]
+    fn of<const N: usize, P: OdeProblem<N, Input = I>>(
+        p: &P,
+        t: f64,
+        t_end: f64,
+        t_max: f64,
+    ) -> Self {
+        let h = t_end - t;
+        let th = (t + 0.5 * h).min(t_max);
+        let tf = t_end.min(t_max);
+        let [uh, u1] = p.input2([th, tf]);
+        Self { h, th, tf, uh, u1 }
+    }
+}
+
 impl Rk4 {
     /// RK4 with the given step.
     pub fn with_step(step: f64) -> Self {
@@ -58,10 +83,7 @@ impl Rk4 {
         u0: &P::Input,
         t_max: f64,
     ) -> ([f64; N], P::Input) {
-        let h = t_end - t;
-        let th = (t + 0.5 * h).min(t_max);
-        let tf = t_end.min(t_max);
-        let [uh, u1] = p.input2([th, tf]);
+        let Stages { h, th, tf, uh, u1 } = Stages::of(p, t, t_end, t_max);
         let k1 = p.rhs_with(t, u0, y);
         let k2 = p.rhs_with(th, &uh, &axpy(y, 0.5 * h, &k1));
         let k3 = p.rhs_with(th, &uh, &axpy(y, 0.5 * h, &k2));
@@ -86,10 +108,7 @@ impl Rk4 {
         u0: &P::Input,
         t_max: f64,
     ) -> ([f64; N], P::Input) {
-        let h = t_end - t;
-        let th = (t + 0.5 * h).min(t_max);
-        let tf = t_end.min(t_max);
-        let [uh, u1] = p.input2([th, tf]);
+        let Stages { th, tf, uh, u1, .. } = Stages::of(p, t, t_end, t_max);
         let zero = [0.0; N];
         let w = folded.forcing(
             &p.rhs_with(t, u0, &zero),
@@ -274,7 +293,8 @@ impl Solver for Rk4 {
             } else {
                 (t_b, t_b)
             };
-            (y, u) = if P::AFFINE && t == t_a && (t_b - t_a - h).abs() <= full_tol {
+            // Full steps clear of any jump take the folded form; the rest their stages.
+            (y, u) = if P::AFFINE && t == t_a && !at_jump && (t_b - t_a - h).abs() <= full_tol {
                 Self::folded_step(p, &folded, t, t_b, &y, &u, t_max)
             } else {
                 Self::step(p, t, t_b, &y, &u, t_max)
