@@ -154,3 +154,151 @@ fn map_lists_the_front_and_bad_input_exits_2_naming_the_field() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The peak of `signal` in a `qcar run --json` summary.
+fn peak(json: &Path, signal: &str) -> f64 {
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).expect("json")).expect("parses");
+    v["signals"]
+        .as_array()
+        .expect("signals")
+        .iter()
+        .find(|s| s["signal"] == signal)
+        .and_then(|s| s["peak"].as_f64())
+        .unwrap_or_else(|| panic!("no {signal} in {v}"))
+}
+
+#[test]
+fn seed_and_class_sweeps_give_the_rows_of_single_runs() {
+    let d = dir("seeds");
+    let road = "iso8608:speed=15,length=120";
+    let out = qcar()
+        .args(["sweep", "--duration", "2", "--road", road])
+        .args(["--grid", "road.class=B,e", "--grid", "road.seed=3:5:3"])
+        .args(["--metrics", "peak_a1,peak_x2", "--quiet", "-o"])
+        .arg(d.join("s.csv"))
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(d.join("s.csv")).expect("csv");
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "case,road.class,road.seed,peak_a1,peak_x2,status");
+    assert_eq!(lines.len(), 7);
+    for line in &lines[1..] {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f[5], "ok");
+        let json = d.join(format!("run-{}.json", f[0]));
+        let run = qcar()
+            .args(["run", "--duration", "2", "-q", "--json"])
+            .arg(&json)
+            .arg("--road")
+            .arg(format!("{road},class={},seed={}", f[1], f[2]))
+            .output()
+            .expect("runs");
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        for (k, signal) in [(3, "sprung_acceleration"), (4, "unsprung_displacement")] {
+            let got: f64 = f[k].parse().expect("number");
+            let want = peak(&json, signal);
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs(),
+                "{line}: {signal} {got} vs {want}"
+            );
+        }
+    }
+    let classes: Vec<&str> = lines[1..].iter().map(|l| &l[2..3]).collect();
+    assert_eq!(classes, ["B", "B", "B", "E", "E", "E"]);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn every_buildable_road_type_sweeps_and_bad_road_parameters_exit_2() {
+    let d = dir("types");
+    let out = qcar()
+        .args(["sweep", "--duration", "1", "--quiet", "--metrics", "aw"])
+        .args([
+            "--grid",
+            "road.type=sine,step,bump,pothole,ramp,chirp,iso8608",
+            "-o",
+        ])
+        .arg(d.join("t.csv"))
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(d.join("t.csv")).expect("csv");
+    assert_eq!(csv.lines().count(), 8);
+    assert!(csv.lines().skip(1).all(|l| l.ends_with(",ok")), "{csv}");
+
+    for (args, field, hint) in [
+        (
+            vec!["--grid", "road.bogus=1"],
+            "--grid road.bogus",
+            "road.seed",
+        ),
+        (
+            vec!["--grid", "road.seed=1,2"],
+            "grid.road.seed",
+            "sine road",
+        ),
+        (
+            vec!["--road", "iso8608", "--grid", "road.seed=1.5"],
+            "--grid road.seed",
+            "whole number",
+        ),
+        (
+            vec!["--road", "iso8608", "--grid", "road.class=A,Z"],
+            "--grid road.class",
+            "A, B, C",
+        ),
+        (
+            vec!["--grid", "road.type=profile"],
+            "--grid road.type",
+            "file",
+        ),
+        (
+            vec![
+                "--road",
+                "iso8608",
+                "--sample",
+                "lhs",
+                "--n",
+                "5",
+                "--range",
+                "road.seed=0:2.5",
+            ],
+            "sample.road.seed",
+            "whole number",
+        ),
+        (
+            vec!["--road", "bump", "--grid", "road.depth=0.1"],
+            "grid.road.depth",
+            "road.height",
+        ),
+    ] {
+        let out = qcar()
+            .arg("sweep")
+            .args(&args)
+            .arg("-o")
+            .arg(d.join("x.csv"))
+            .output()
+            .expect("runs");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(&format!("invalid {field} ")) && err.contains(hint),
+            "{args:?}: {err}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

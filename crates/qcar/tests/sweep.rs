@@ -1,8 +1,9 @@
 //! Sweeps: rows equal single runs, designs give the stated cases, bad input is refused.
 
 use qcar::batch::{Metric, Metrics};
-use qcar::road::RoadSpec;
+use qcar::road::{BuiltRoad, RoadSpec};
 use qcar::sweep::{self, SweepFile};
+use std::sync::Arc;
 
 fn rows(file: &str) -> (qcar::sweep::Plan, Vec<Vec<String>>) {
     let plan = SweepFile::from_toml(file, "test")
@@ -75,6 +76,203 @@ fn sweep_rows_equal_single_runs_of_the_same_parameters() {
     }
 }
 
+/// Each row of `rows` against a single run of the same case, built independently of
+/// the sweep's own setters: the road from the base road's TOML table with the row's road
+/// fields written into it (a new `type` starts a table of that type's defaults), the car
+/// through the scenario's vehicle overrides.
+fn assert_rows_equal_single_runs(plan: &qcar::sweep::Plan, base_road: &str, rows: &[Vec<String>]) {
+    let header = &rows[0];
+    let n = plan.design.params().len();
+    let base: toml::Table = toml::from_str(base_road).expect("base road table");
+    for row in &rows[1..] {
+        let mut s = plan.base.clone();
+        let mut road = base.clone();
+        let fields: Vec<(&String, &String)> = header.iter().zip(row).skip(1).take(n).collect();
+        for (name, v) in &fields {
+            if name.as_str() == "road.type" && road.get("type").and_then(|t| t.as_str()) != Some(v)
+            {
+                road = toml::Table::new();
+                road.insert("type".into(), toml::Value::String(v.to_string()));
+            }
+        }
+        for (name, v) in &fields {
+            match name.strip_prefix("road.") {
+                Some("type") => {}
+                Some(f) => {
+                    let value = if let Ok(i) = v.parse::<i64>() {
+                        toml::Value::Integer(i)
+                    } else if let Ok(x) = v.parse::<f64>() {
+                        toml::Value::Float(x)
+                    } else {
+                        toml::Value::String(v.to_string())
+                    };
+                    road.insert(f.to_string(), value);
+                }
+                None => s
+                    .vehicle
+                    .set(name, v.parse().expect("number"))
+                    .expect("known"),
+            }
+        }
+        s.road = toml::Value::Table(road).try_into().expect("a road");
+        let single = Metrics::of_response(&s.to_simulation().expect("valid").run().expect("runs"))
+            .expect("metrics");
+        assert_eq!(row.last().map(String::as_str), Some("ok"), "{row:?}");
+        for (k, &m) in plan.metrics.iter().enumerate() {
+            let got: f64 = row[1 + n + k].parse().expect("number");
+            let want = single.get(m);
+            let scale = if m == Metric::MinWheelLoad {
+                plan.car.static_wheel_load()
+            } else {
+                want.abs().max(1e-9)
+            };
+            assert!(
+                (got - want).abs() <= 1e-12 * scale,
+                "{row:?}: {} = {got}, single run {want}",
+                m.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn road_type_takes_every_buildable_kind_and_rows_equal_single_runs() {
+    let (plan, rows) = rows(
+        r#"
+        [base]
+        duration = 1.5
+        [base.vehicle]
+        preset = "car"
+        [grid]
+        c1 = [800.0, 1900.0]
+        "road.type" = ["sine", "step", "bump", "pothole", "ramp", "chirp", "iso8608"]
+        "#,
+    );
+    assert_eq!(rows.len(), 1 + 14);
+    let kinds: Vec<&str> = rows[1..8].iter().map(|r| r[2].as_str()).collect();
+    assert_eq!(
+        kinds,
+        ["sine", "step", "bump", "pothole", "ramp", "chirp", "iso8608"]
+    );
+    assert_rows_equal_single_runs(&plan, "type = \"sine\"", &rows);
+}
+
+const ISO_BASE: &str = r#"
+    [base]
+    duration = 2.0
+    [base.vehicle]
+    preset = "car-nl"
+    [base.road]
+    type = "iso8608"
+    speed = 15.0
+    length = 120.0
+"#;
+
+#[test]
+fn seed_and_class_sweeps_equal_single_runs_and_share_their_profiles() {
+    let file = format!(
+        "{ISO_BASE}\n[grid]\n\"road.seed\" = [1, 2, 3]\n\"road.class\" = [\"A\", \"d\"]\nc1 = [900.0, 1500.0]\n"
+    );
+    let (plan, rows) = rows(&file);
+    assert_eq!(rows.len(), 1 + 12);
+    assert_eq!(rows[0][1..4], ["c1", "road.class", "road.seed"]);
+    assert_eq!(rows[1][1..4], ["900", "A", "1"]);
+    assert_eq!(rows[2][1..4], ["900", "A", "2"]);
+    assert_eq!(rows[4][1..4], ["900", "D", "1"], "classes are upper-cased");
+    assert_rows_equal_single_runs(
+        &plan,
+        "type = \"iso8608\"\nspeed = 15.0\nlength = 120.0",
+        &rows,
+    );
+    // Distinct roads differ: every class and seed gives other metrics.
+    let aw: Vec<&str> = rows[1..7].iter().map(|r| r[4].as_str()).collect();
+    for (i, a) in aw.iter().enumerate() {
+        assert!(!aw[..i].contains(a), "{aw:?}");
+    }
+    // One synthesis per (class, seed), shared by the c1 cases: the base road's profile
+    // (class C, seed 1) plus six.
+    assert_eq!(plan.roads().syntheses(), 7);
+}
+
+fn profile(b: &BuiltRoad) -> &Arc<qcar::road::RandomProfile> {
+    match b {
+        BuiltRoad::Iso8608(r) => &r.profile,
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn cases_on_the_same_road_share_one_build() {
+    // Only the car and the speed vary: one profile for every case.
+    let file = format!(
+        "{ISO_BASE}\n[grid]\nc1 = [900.0, 1500.0, 2000.0]\n\"road.speed\" = [10.0, 20.0]\n"
+    );
+    let plan = SweepFile::from_toml(&file, "t")
+        .and_then(|f| f.to_plan())
+        .expect("valid");
+    let mut v = Vec::new();
+    let cases: Vec<_> = (0..plan.design.len())
+        .map(|i| plan.case(i, &mut v).expect("case"))
+        .collect();
+    let first = profile(&cases[0].road);
+    for c in &cases {
+        assert!(Arc::ptr_eq(first, profile(&c.road)));
+    }
+    assert_eq!(plan.roads().syntheses(), 1);
+    match (&cases[0].road, &cases[1].road) {
+        (BuiltRoad::Iso8608(a), BuiltRoad::Iso8608(b)) => {
+            assert_eq!((a.speed, b.speed), (10.0, 20.0))
+        }
+        other => panic!("{other:?}"),
+    }
+    // Nothing of the road varies: every case clones the base road.
+    let file = format!("{ISO_BASE}\n[grid]\nc1 = [900.0, 1500.0]\n");
+    let plan = SweepFile::from_toml(&file, "t")
+        .and_then(|f| f.to_plan())
+        .expect("valid");
+    let a = plan.case(0, &mut v).expect("case");
+    let b = plan.case(1, &mut v).expect("case");
+    assert!(Arc::ptr_eq(profile(&a.road), profile(&b.road)));
+    assert!(Arc::ptr_eq(profile(&a.road), profile(plan.roads().base())));
+    assert_eq!(plan.roads().syntheses(), 1);
+}
+
+#[test]
+fn a_sampled_seed_range_draws_whole_seeds_each_once_in_a_latin_hypercube() {
+    let file = format!(
+        "{ISO_BASE}\nmetrics = [\"aw\"]\n[sample]\nn = 10\nseed = 4\nranges = {{ \"road.seed\" = [20, 29], c1 = [800.0, 1600.0] }}\n"
+    );
+    // `metrics` must precede the tables: move it to the top.
+    let file = format!(
+        "metrics = [\"aw\"]\n{}",
+        file.replace("metrics = [\"aw\"]\n", "")
+    );
+    let (_, rows) = rows(&file);
+    assert_eq!(rows[0][1..3], ["c1", "road.seed"]);
+    let mut seeds: Vec<u64> = rows[1..]
+        .iter()
+        .map(|r| r[2].parse().expect("a whole number"))
+        .collect();
+    seeds.sort_unstable();
+    assert_eq!(seeds, (20..30).collect::<Vec<_>>());
+}
+
+#[test]
+fn list_rows_are_checked_whole() {
+    // A step may go down; a bump may not: each row is checked as the case it is.
+    let (_, rows) = rows(
+        r#"
+        metrics = ["peak_travel"]
+        [base]
+        duration = 1.0
+        [list]
+        params = ["road.type", "road.height"]
+        rows = [["step", -0.1], ["bump", 0.05]]
+        "#,
+    );
+    assert_eq!(rows.len(), 3);
+}
+
 #[test]
 fn list_and_sample_designs_give_the_stated_cases() {
     let (_, r) = rows(
@@ -137,6 +335,48 @@ fn bad_designs_are_refused_before_any_work_with_the_field_named() {
         ),
         ("metrics = [\"comfort\"]\n[grid]\nms = [300.0]", "metrics"),
         ("[grid]\n\"road.height\" = [0.1]", "grid.road.height"),
+        ("[grid]\n\"road.bogus\" = [0.1]", "grid.road.bogus"),
+        ("[grid]\n\"road.seed\" = [1, 2]", "grid.road.seed"),
+        ("[grid]\n\"road.type\" = [\"profile\"]", "grid.road.type"),
+        ("[grid]\n\"road.type\" = [\"sine\", 3]", "grid.road.type"),
+        (
+            "[grid]\n\"road.type\" = [\"iso8608\", \"sine\"]\n\"road.seed\" = [1]",
+            "grid.road.seed",
+        ),
+        (
+            "[grid]\n\"road.type\" = [\"iso8608\"]\n\"road.seed\" = [1.5]",
+            "grid.road.seed",
+        ),
+        (
+            "[grid]\n\"road.type\" = [\"iso8608\"]\n\"road.seed\" = [-1]",
+            "grid.road.seed",
+        ),
+        (
+            "[grid]\n\"road.type\" = [\"iso8608\"]\n\"road.class\" = [\"A\", \"Z\"]",
+            "grid.road.class",
+        ),
+        (
+            "[grid]\n\"road.type\" = [\"iso8608\"]\n\"road.seed\" = { from = 1, to = 2, steps = 3 }",
+            "grid.road.seed",
+        ),
+        (
+            "[list]\nparams = [\"road.type\", \"road.height\"]\nrows = [[\"step\", -0.1], [\"bump\", -0.1]]",
+            "list.rows[1].road.height",
+        ),
+        (
+            "[sample]\nn = 10\nranges = { \"road.class\" = [1, 2] }",
+            "sample.road.class",
+        ),
+        (
+            "[base.road]\ntype = \"iso8608\"\n[sample]\nn = 10\nranges = { \"road.seed\" = [0.5, 3] }",
+            "sample.road.seed",
+        ),
+        // Each value is fine with the other axis's first value; the largest length
+        // with the highest band edge is not (too fine a grid): found at a corner.
+        (
+            "[base.road]\ntype = \"iso8608\"\n[grid]\n\"road.length\" = [100.0, 1.0e5]\n\"road.n_max\" = [1.0, 20.0]",
+            "grid.road.length",
+        ),
         ("[list]\nparams = [\"ms\"]\nrows = []", "list.rows"),
         (
             "[base.solver]\nmethod = \"dopri5\"\n[grid]\nms = [300.0]",

@@ -9,6 +9,7 @@ use qcar::batch::{Isa, Metric};
 use qcar::model::{ModelKind, PolynomialForm};
 use qcar::scenario::{MethodKind, Scenario};
 use qcar::sweep::pareto::StreamingFront;
+use qcar::sweep::road::Domain;
 use qcar::sweep::{self, Design, Param, Plan, RunOptions, Sampling, SweepFile, Value};
 use std::io::{BufRead, IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -23,10 +24,29 @@ Examples:
              --map map.svg --check 20
   qcar sweep study.toml -o study.csv --resume      continue an interrupted sweep
   qcar sweep --grid road.type=sine,step --grid ms=200,300,400 --metrics aw,peak_tyre_load,lift_off
+  qcar sweep --road iso8608:speed=20 --grid road.class=A,B,C,D --grid road.seed=1:20:20 \
+             --grid c1=800,1600 -o rough.csv          20 random roads of each class
+  qcar sweep --road iso8608 --sample lhs --n 10000 --range road.seed=0:9999 --range c1=500:3000
 
-Parameters: any vehicle parameter (ms, mus, k1..k4, c1..c3, kt1, kt2, ct), the road's
-(road.amplitude, road.omega, road.speed, road.wavelength, road.height, road.time) and
-road.type. Grid values: NAME=v1,v2,... or NAME=FROM:TO:STEPS. Ranges: NAME=LOW:HIGH.
+Parameters: any vehicle parameter (ms, mus, k1..k4, c1..c3, kt1, kt2, ct) and any field
+of the road, by kind:
+  road.type        sine step bump pothole ramp chirp iso8608 (a profile needs its file: make
+                   it the base road with --road profile:file=...; its road.speed can vary)
+  sine             road.amplitude road.omega road.speed road.wavelength
+  step             road.height road.time
+  bump             road.height road.length road.speed road.distance road.time road.shape
+  pothole          road.depth road.length road.speed road.distance road.time road.shape
+  ramp             road.height road.length road.speed road.distance road.time
+  chirp            road.amplitude road.f_start road.f_end road.sweep_time road.sweep
+  iso8608          road.class road.seed road.speed road.length road.n_min road.n_max
+                   road.fade_in
+  profile          road.speed
+Named values: road.type, road.class (A..H), road.shape (cosine, half-sine), road.sweep
+(linear, exponential), listed as NAME=a,b,... in grids and lists, not sampled. road.seed
+takes whole numbers >= 0; a sampled range LOW:HIGH of seeds draws whole seeds, each
+equally likely. A case whose road lacks a varied field is an error. road.type keeps the
+base road when it is of that kind, else starts from the kind's defaults.
+Grid values: NAME=v1,v2,... or NAME=FROM:TO:STEPS. Ranges: NAME=LOW:HIGH.
 Metrics: peak_x1 peak_v1 peak_a1 rms_a1 peak_x2 peak_travel rms_travel peak_tyre_load
 rms_tyre_load min_wheel_load lift_off aw vdv (default: all).";
 
@@ -75,7 +95,7 @@ pub struct Args {
     /// Number of sampled cases.
     #[arg(long, value_name = "N")]
     n: Option<i64>,
-    /// Seed of the sampled design.
+    /// Seed of the sampled design (not of a random road: vary that as road.seed).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Range NAME=LOW:HIGH of a sampled parameter (repeatable).
@@ -264,29 +284,31 @@ impl Args {
     }
 }
 
-/// `v1,v2,...` or `FROM:TO:STEPS`.
+/// `v1,v2,...` or `FROM:TO:STEPS` (numbers; seeds whole), or `name1,name2,...` for a
+/// parameter that takes names (road.type, road.class, road.shape, road.sweep).
 fn grid_values(p: Param, text: &str, field: &str) -> anyhow::Result<Vec<Value>> {
-    if p == Param::RoadType {
+    if let Domain::Names(_) = p.domain() {
         return text
             .split(',')
-            .map(|s| Value::kind(s.trim(), field).map_err(Into::into))
+            .map(|s| p.parse_value(s, field).map_err(Into::into))
             .collect();
     }
     let parts: Vec<&str> = text.split(':').collect();
     if parts.len() == 3 {
         let nums: Option<Vec<f64>> = parts.iter().map(|s| s.trim().parse().ok()).collect();
         return match nums.as_deref() {
-            Some([a, b, n]) => Ok(sweep::linspace(*a, *b, *n, field)?),
+            Some([a, b, n]) => sweep::linspace(*a, *b, *n, field)?
+                .into_iter()
+                .map(|v| match v {
+                    Value::Num(x) => p.number(x, field).map_err(Into::into),
+                    other => Ok(other),
+                })
+                .collect(),
             _ => Err(qcar::error::invalid(field, text, "FROM:TO:STEPS, three numbers").into()),
         };
     }
     text.split(',')
-        .map(|s| {
-            s.trim()
-                .parse::<f64>()
-                .map(Value::Num)
-                .map_err(|_| qcar::error::invalid(field, s.trim(), "a number").into())
-        })
+        .map(|s| p.parse_value(s, field).map_err(Into::into))
         .collect()
 }
 

@@ -23,6 +23,7 @@ use rand_chacha::ChaCha8Rng;
 use rustfft::FftPlanner;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// Reference spatial frequency n0, cycles/m.
 pub const N0: f64 = 0.1;
@@ -118,8 +119,30 @@ impl Iso8608Spec {
 
     /// Validate and build (synthesises the profile).
     pub fn build(&self, prefix: &str) -> Result<Iso8608, Error> {
+        self.build_with(prefix, |s| Arc::new(s.synthesise()))
+    }
+
+    /// Validate and build, taking the synthesised profile from `profile`, which is given
+    /// the validated parameters the profile depends on: a cache can hand out one shared
+    /// profile to every road that differs only in speed or fade-in.
+    pub fn build_with(
+        &self,
+        prefix: &str,
+        profile: impl FnOnce(&Synthesis) -> Arc<RandomProfile>,
+    ) -> Result<Iso8608, Error> {
+        let synthesis = self.validate(prefix)?;
+        Ok(Iso8608 {
+            profile: profile(&synthesis),
+            speed: self.speed,
+            fade_in: self.fade_in,
+        })
+    }
+
+    /// Check every field without synthesising the profile; returns what the profile
+    /// depends on.
+    pub fn validate(&self, prefix: &str) -> Result<Synthesis, Error> {
         let class = self.class_index(prefix)?;
-        let speed = positive(join(prefix, "speed"), self.speed)?;
+        positive(join(prefix, "speed"), self.speed)?;
         let length = positive(join(prefix, "length"), self.length)?;
         let n_min = positive(join(prefix, "n_min"), self.n_min)?;
         let n_max = positive(join(prefix, "n_max"), self.n_max)?;
@@ -159,10 +182,12 @@ impl Iso8608Spec {
                 "a finite length >= 0 m",
             ));
         }
-        Ok(Iso8608 {
-            profile: RandomProfile::synthesise(class_gd_n0(class), length, n_min, n_max, self.seed),
-            speed,
-            fade_in,
+        Ok(Synthesis {
+            class,
+            length,
+            n_min,
+            n_max,
+            seed: self.seed,
         })
     }
 
@@ -175,6 +200,70 @@ impl Iso8608Spec {
             self.length,
             self.seed
         )
+    }
+}
+
+/// The validated parameters a [`RandomProfile`] depends on (its class, length, band and
+/// seed; not the speed or fade-in it is crossed with). Equal values synthesise equal
+/// profiles, so it serves as a cache key (hashed and compared by the bits of its numbers,
+/// which validation keeps finite and positive).
+#[derive(Debug, Clone, Copy)]
+pub struct Synthesis {
+    /// Class index, 0..8 for A..H.
+    pub class: usize,
+    /// Length L, m.
+    pub length: f64,
+    /// Lowest spatial frequency, cycles/m.
+    pub n_min: f64,
+    /// Highest spatial frequency, cycles/m.
+    pub n_max: f64,
+    /// Seed of the phases.
+    pub seed: u64,
+}
+
+impl Synthesis {
+    /// Synthesise the profile (see the module docs).
+    pub fn synthesise(&self) -> RandomProfile {
+        RandomProfile::synthesise(
+            class_gd_n0(self.class),
+            self.length,
+            self.n_min,
+            self.n_max,
+            self.seed,
+        )
+    }
+
+    fn bits(&self) -> (usize, u64, u64, u64, u64) {
+        (
+            self.class,
+            self.length.to_bits(),
+            self.n_min.to_bits(),
+            self.n_max.to_bits(),
+            self.seed,
+        )
+    }
+
+    /// Bytes the synthesised profile holds (its two grid columns and its components).
+    pub fn bytes(&self) -> usize {
+        let grid = ((POINTS_PER_WAVELENGTH * self.n_max * self.length).ceil() as usize)
+            .max(2 * (self.n_max * self.length).floor() as usize + 2)
+            .next_power_of_two();
+        let components = (self.n_max * self.length).floor() as usize + 1;
+        16 * grid + 24 * components
+    }
+}
+
+impl PartialEq for Synthesis {
+    fn eq(&self, other: &Self) -> bool {
+        self.bits() == other.bits()
+    }
+}
+
+impl Eq for Synthesis {}
+
+impl std::hash::Hash for Synthesis {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.bits().hash(state);
     }
 }
 
@@ -368,8 +457,8 @@ impl RandomProfile {
 /// taper `w`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Iso8608 {
-    /// The synthesised profile.
-    pub profile: RandomProfile,
+    /// The synthesised profile (shared: cloning the road copies no profile data).
+    pub profile: Arc<RandomProfile>,
     /// Speed V, m/s.
     pub speed: f64,
     /// Fade-in length, m.

@@ -20,7 +20,7 @@ mod step;
 
 pub use bump::{Bump, BumpShape, BumpSpec};
 pub use chirp::{Chirp, ChirpSpec, Sweep};
-pub use iso8608::{Iso8608, Iso8608Spec, RandomProfile};
+pub use iso8608::{Iso8608, Iso8608Spec, RandomProfile, Synthesis};
 pub use pothole::PotholeSpec;
 pub use profile::{Profile, ProfileSpec};
 pub use ramp::{Ramp, RampSpec};
@@ -162,8 +162,8 @@ impl RoadSpec {
             Self::Pothole(s) => BuiltRoad::Pothole(s.build(field)?),
             Self::Ramp(s) => BuiltRoad::Ramp(s.build(field)?),
             Self::Chirp(s) => BuiltRoad::Chirp(s.build(field)?),
-            Self::Iso8608(s) => BuiltRoad::Iso8608(Box::new(s.build(field)?)),
-            Self::Profile(s) => BuiltRoad::Profile(Box::new(s.build(field)?)),
+            Self::Iso8608(s) => BuiltRoad::Iso8608(s.build(field)?),
+            Self::Profile(s) => BuiltRoad::Profile(s.build(field)?),
         })
     }
 
@@ -197,10 +197,10 @@ pub enum BuiltRoad {
     Ramp(Ramp),
     /// See [`Chirp`].
     Chirp(Chirp),
-    /// See [`Iso8608`] (boxed: it holds its synthesised profile).
-    Iso8608(Box<Iso8608>),
-    /// See [`Profile`] (boxed: it holds the measured points).
-    Profile(Box<Profile>),
+    /// See [`Iso8608`] (its synthesised profile is shared: a clone copies no data).
+    Iso8608(Iso8608),
+    /// See [`Profile`] (its measured points are shared: a clone copies no data).
+    Profile(Profile),
 }
 
 /// Code to run with a concrete [`Road`]; see [`BuiltRoad::with_road`].
@@ -220,8 +220,8 @@ impl BuiltRoad {
             Self::Bump(r) | Self::Pothole(r) => v.visit(r),
             Self::Ramp(r) => v.visit(r),
             Self::Chirp(r) => v.visit(r),
-            Self::Iso8608(r) => v.visit(r.as_ref()),
-            Self::Profile(r) => v.visit(r.as_ref()),
+            Self::Iso8608(r) => v.visit(r),
+            Self::Profile(r) => v.visit(r),
         }
     }
 }

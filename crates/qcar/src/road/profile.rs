@@ -12,6 +12,7 @@ use super::{join, positive, Road};
 use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Description of a measured-profile road.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -125,12 +126,12 @@ pub fn parse_profile(text: &str, origin: &Path) -> Result<(Vec<f64>, Vec<f64>), 
 /// A measured profile crossed at constant speed from its first point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
-    /// Distances, m, increasing.
-    pub x: Vec<f64>,
-    /// Elevations relative to the first, m.
-    pub y: Vec<f64>,
-    /// Slopes at the points, m/m.
-    pub slope: Vec<f64>,
+    /// Distances, m, increasing (shared: cloning the road copies no points).
+    pub x: Arc<[f64]>,
+    /// Elevations relative to the first, m (shared).
+    pub y: Arc<[f64]>,
+    /// Slopes at the points, m/m (shared).
+    pub slope: Arc<[f64]>,
     /// Speed, m/s.
     pub speed: f64,
 }
@@ -147,7 +148,12 @@ impl Profile {
                 (y[b] - y[a]) / (x[b] - x[a])
             })
             .collect();
-        Self { x, y, slope, speed }
+        Self {
+            x: x.into(),
+            y: y.into(),
+            slope,
+            speed,
+        }
     }
 
     /// Elevation and slope at distance `d` from the first point.

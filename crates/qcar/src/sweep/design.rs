@@ -2,6 +2,7 @@
 //! from `i`, so no list of cases is ever held in memory and a sweep can resume anywhere.
 
 use super::param::{Param, Value};
+use super::road::{Domain, RoadField};
 use crate::error::{invalid, Error};
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -132,19 +133,29 @@ impl Design {
                     return Err(invalid("sample.n", n, format!("at most {MAX_CASES} cases")));
                 }
                 for (p, r) in params.iter().zip(ranges) {
-                    if *p == Param::RoadType {
+                    let field = format!("sample.{}", p.name());
+                    if let Domain::Names(_) = p.domain() {
                         return Err(invalid(
-                            "sample.road.type",
+                            field,
                             "a range",
-                            "a numeric parameter (vary road.type in a grid or list)",
+                            format!(
+                                "a numeric parameter ({} takes names: vary it in a grid or list)",
+                                p.name()
+                            ),
                         ));
                     }
                     if !(r[0].is_finite() && r[1].is_finite() && r[0] < r[1]) {
                         return Err(invalid(
-                            format!("sample.{}", p.name()),
+                            field,
                             format!("[{}, {}]", r[0], r[1]),
                             "a range [low, high] of finite numbers with low < high",
                         ));
+                    }
+                    if p.domain() == Domain::Integer {
+                        // Both ends must be seeds themselves.
+                        for end in r {
+                            p.number(*end, &field)?;
+                        }
                     }
                 }
             }
@@ -166,17 +177,17 @@ impl Design {
             }
             Design::List { rows, .. } => out.extend_from_slice(&rows[i]),
             Design::Sample {
+                params,
                 ranges,
                 n,
                 method,
                 seed,
-                ..
             } => {
                 // Each case draws from its own ChaCha stream: case i's values depend on
                 // the seed and i alone.
                 let mut rng = ChaCha8Rng::seed_from_u64(*seed);
                 rng.set_stream(i as u64);
-                for (d, r) in ranges.iter().enumerate() {
+                for (d, (r, p)) in ranges.iter().zip(params).enumerate() {
                     let u = unit(rng.next_u64());
                     let x = match method {
                         Sampling::Random => u,
@@ -185,7 +196,21 @@ impl Design {
                             (stratum as f64 + u) / *n as f64
                         }
                     };
-                    out.push(Value::Num(r[0] + (r[1] - r[0]) * x));
+                    out.push(
+                        if let Param::Road(RoadField {
+                            domain: Domain::Integer,
+                            ..
+                        }) = p
+                        {
+                            // Whole numbers low..=high, each taking an equal share of [0, 1):
+                            // with n = high - low + 1 cases a Latin hypercube draws each once.
+                            let (lo, hi) = (r[0] as u64, r[1] as u64);
+                            let span = hi - lo + 1;
+                            Value::Int(lo + ((x * span as f64) as u64).min(span - 1))
+                        } else {
+                            Value::Num(r[0] + (r[1] - r[0]) * x)
+                        },
+                    );
                 }
             }
         }
@@ -235,7 +260,8 @@ mod tests {
     fn num(v: &Value) -> f64 {
         match v {
             Value::Num(x) => *x,
-            Value::Kind(k) => *k as f64,
+            Value::Int(k) => *k as f64,
+            Value::Name(_) => f64::NAN,
         }
     }
 
@@ -286,7 +312,10 @@ mod tests {
     fn latin_hypercube_fills_every_stratum_once_and_is_reproducible() {
         let n = 500;
         let d = Design::Sample {
-            params: vec![Param::Car("k1"), Param::Road("speed")],
+            params: vec![
+                Param::Car("k1"),
+                Param::parse("road.speed", "t").expect("known"),
+            ],
             ranges: vec![[10.0, 20.0], [-1.0, 1.0]],
             n,
             method: Sampling::LatinHypercube,

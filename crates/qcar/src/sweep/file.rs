@@ -15,6 +15,7 @@
 //! c1 = [800.0, 1200.0, 1600.0]
 //! k1 = { from = 1.0e4, to = 3.0e4, steps = 5 }
 //! "road.type" = ["sine", "step"]
+//! # on an ISO 8608 base road: "road.class" = ["A", "C"], "road.seed" = [1, 2, 3]
 //!
 //! [list]                 # cases one by one
 //! params = ["c1", "k1"]
@@ -191,12 +192,11 @@ fn number(v: &toml::Value) -> Option<f64> {
 }
 
 fn value(p: Param, v: &toml::Value, field: &str) -> Result<Value, Error> {
-    match (p, v) {
-        (Param::RoadType, toml::Value::String(s)) => Value::kind(s, field),
-        (Param::RoadType, other) => Err(invalid(field, other, "a road type name")),
-        (_, other) => number(other)
-            .map(Value::Num)
-            .ok_or_else(|| invalid(field, other, format!("a number for {}", p.name()))),
+    match v {
+        toml::Value::String(s) => p.named(s, field),
+        toml::Value::Integer(i) => p.integer(*i, field),
+        toml::Value::Float(x) => p.number(*x, field),
+        other => Err(invalid(field, other, p.allowed())),
     }
 }
 
@@ -209,7 +209,13 @@ fn grid_values(p: Param, v: &toml::Value, field: &str) -> Result<Vec<Value>, Err
             let (Some(from), Some(to), Some(steps)) = (get("from"), get("to"), get("steps")) else {
                 return Err(invalid(field, v, "a list of values or { from, to, steps }"));
             };
-            linspace(from, to, steps, field)
+            linspace(from, to, steps, field)?
+                .into_iter()
+                .map(|x| match x {
+                    Value::Num(x) => p.number(x, field),
+                    other => Ok(other),
+                })
+                .collect()
         }
         other => Err(invalid(
             field,

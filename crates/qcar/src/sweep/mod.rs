@@ -27,12 +27,16 @@
 //! # Ok::<(), qcar::Error>(())
 //! ```
 
+mod cache;
+mod check;
 pub mod design;
 mod file;
 pub mod param;
 pub mod pareto;
+pub mod road;
 mod runner;
 
+pub use cache::RoadCache;
 pub use design::{Design, Sampling};
 pub use file::{linspace, SweepFile};
 pub use param::{Param, Value};
@@ -44,13 +48,15 @@ use crate::model::QuarterCar;
 use crate::road::RoadSpec;
 use crate::scenario::Scenario;
 use crate::simulation::Method;
+use std::sync::Arc;
 
 /// A validated sweep.
 #[derive(Debug, Clone)]
 pub struct Plan {
     /// The base case's car (parameters not varied keep these values).
     pub car: QuarterCar,
-    /// The base case's road.
+    /// The base case's road (the cases' roads are built through [`Plan::roads`], which
+    /// holds this road built once).
     pub road: RoadSpec,
     /// Model, method, step and horizon shared by every case.
     pub spec: BatchSpec,
@@ -60,6 +66,8 @@ pub struct Plan {
     pub metrics: Vec<Metric>,
     /// The base scenario (for re-running cases with another solver).
     pub base: Scenario,
+    /// Built roads shared between cases (clones of the plan share it).
+    roads: Arc<RoadCache>,
 }
 
 impl Plan {
@@ -112,90 +120,34 @@ impl Plan {
             design,
             metrics,
             base: base.clone(),
+            roads: Arc::new(RoadCache::new(&base.road)?),
         };
         plan.check_values()?;
         Ok(plan)
     }
 
-    /// Apply each value of the design alone to the base case (under every road type the
-    /// design uses) and validate.
-    fn check_values(&self) -> Result<(), Error> {
-        let params = self.design.params();
-        let section = match &self.design {
-            Design::Grid { .. } => "grid",
-            Design::List { .. } => "list",
-            Design::Sample { .. } => "sample",
-        };
-        let mut candidates: Vec<Vec<Value>> = vec![Vec::new(); params.len()];
-        match &self.design {
-            Design::Grid { values, .. } => candidates.clone_from(values),
-            Design::List { rows, .. } => {
-                for r in rows {
-                    for (c, v) in candidates.iter_mut().zip(r) {
-                        if !c.contains(v) {
-                            c.push(*v);
-                        }
-                    }
-                }
-            }
-            Design::Sample { ranges, .. } => {
-                for (c, r) in candidates.iter_mut().zip(ranges) {
-                    *c = vec![Value::Num(r[0]), Value::Num(r[1])];
-                }
-            }
-        }
-        let types: Vec<Option<Value>> = match params.iter().position(|p| *p == Param::RoadType) {
-            Some(k) => candidates[k].iter().map(|v| Some(*v)).collect(),
-            None => vec![None],
-        };
-        for ty in &types {
-            for (p, values) in params.iter().zip(&candidates) {
-                for v in values {
-                    let mut car = self.car;
-                    let mut road = self.road.clone();
-                    let mut ps = vec![*p];
-                    let mut vs = vec![*v];
-                    if let Some(t) = ty {
-                        ps.push(Param::RoadType);
-                        vs.push(*t);
-                    }
-                    let field = format!("{section}.{}", p.name());
-                    let rename = |e: Error| match e {
-                        Error::Invalid {
-                            value,
-                            allowed,
-                            field: inner,
-                        } => Error::Invalid {
-                            field: field.clone(),
-                            value,
-                            allowed: if inner.ends_with(&p.name()) || inner == "parameter" {
-                                allowed
-                            } else {
-                                format!("{allowed} ({inner})")
-                            },
-                        },
-                        other => other,
-                    };
-                    param::apply_all(&mut car, &mut road, &ps, &vs).map_err(rename)?;
-                    car.validate("vehicle").map_err(rename)?;
-                    road.build("road").map_err(rename)?;
-                }
-            }
-        }
-        Ok(())
+    /// The cache the cases' roads are built through.
+    pub fn roads(&self) -> &RoadCache {
+        &self.roads
     }
 
-    /// Build case `i` into `values` (scratch space for the design's values).
+    /// Build case `i` into `values` (scratch space for the design's values). Cases whose
+    /// road equals the base road, or shares its ISO 8608 profile with another case's,
+    /// reuse one build: the road's data is shared, not copied.
     pub fn case(&self, i: usize, values: &mut Vec<Value>) -> Result<Case, Error> {
         self.design.case(i, values);
+        let params = self.design.params();
         let mut car = self.car;
-        let mut road = self.road.clone();
-        param::apply_all(&mut car, &mut road, self.design.params(), values)?;
+        let road = if params.iter().any(Param::is_road) {
+            let mut road = self.road.clone();
+            param::apply_all(&mut car, &mut road, params, values)?;
+            self.roads.build(&road)?
+        } else {
+            param::apply_all(&mut car, &mut RoadSpec::default(), params, values)?;
+            self.roads.build(&self.road)?
+        };
         car.validate("vehicle")?;
-        Ok(Case {
-            car,
-            road: road.build("road")?,
-        })
+        Ok(Case { car, road })
     }
 
     /// The CSV header line: `case`, the parameters, the metrics, `status`.
