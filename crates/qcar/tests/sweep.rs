@@ -409,3 +409,45 @@ fn resume_point_drops_a_cut_row_and_checks_the_header() {
     let _ = std::fs::remove_dir_all(&dir);
     assert!(Metric::from_name("aw").is_some());
 }
+
+#[test]
+fn a_measured_profile_is_read_once_and_its_speed_varies() {
+    let dir = std::env::temp_dir().join(format!("qcar-sweep-profile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("road.csv");
+    let mut text = String::from("distance,elevation\n");
+    for i in 0..200 {
+        let x = 0.1 * i as f64;
+        text.push_str(&format!(
+            "{x},{}\n",
+            0.02 * (1.3 * x).sin() * (0.4 * x).cos()
+        ));
+    }
+    std::fs::write(&path, text).expect("write");
+    let road = format!(
+        "type = \"profile\"\nfile = {:?}",
+        path.display().to_string()
+    );
+    let file = format!(
+        "[base]\nduration = 1.5\n[base.road]\n{road}\n[grid]\n\"road.speed\" = [4.0, 9.0]\nc1 = [900.0, 1500.0]\n"
+    );
+    let (plan, rows) = rows(&file);
+    assert_eq!(rows.len(), 5);
+    assert_rows_equal_single_runs(&plan, &road, &rows);
+    let mut v = Vec::new();
+    let points = |c: &qcar::batch::Case| match &c.road {
+        BuiltRoad::Profile(p) => (p.x.clone(), p.speed),
+        other => panic!("{other:?}"),
+    };
+    let (a, sa) = points(&plan.case(0, &mut v).expect("case"));
+    let (b, sb) = points(&plan.case(3, &mut v).expect("case"));
+    assert!(Arc::ptr_eq(&a, &b), "the points are shared");
+    assert_eq!((sa, sb), (4.0, 9.0));
+    // The file is not a sweep parameter.
+    let bad = format!("{file}\"road.file\" = [\"other.csv\"]\n");
+    match SweepFile::from_toml(&bad, "t").and_then(|f| f.to_plan()) {
+        Err(qcar::Error::Invalid { field, .. }) => assert_eq!(field, "grid.road.file"),
+        other => panic!("{other:?}"),
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

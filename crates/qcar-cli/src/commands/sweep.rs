@@ -24,7 +24,7 @@ Examples:
              --map map.svg --check 20
   qcar sweep study.toml -o study.csv --resume      continue an interrupted sweep
   qcar sweep --grid road.type=sine,step --grid ms=200,300,400 --metrics aw,peak_tyre_load,lift_off
-  qcar sweep --road iso8608:speed=20 --grid road.class=A,B,C,D --grid road.seed=1:20:20 \
+  qcar sweep --road iso8608:speed=20 --grid road.class=A,B,C,D --grid road.seed=1:20:20 \\
              --grid c1=800,1600 -o rough.csv          20 random roads of each class
   qcar sweep --road iso8608 --sample lhs --n 10000 --range road.seed=0:9999 --range c1=500:3000
 
