@@ -147,7 +147,10 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::Avx2` is only chosen when the CPU reports avx2 and fma.
         super::Isa::Avx2 => unsafe { run_avx2(&job, out) },
-        _ => job.run::<4>(out),
+        _ => match batch.spec.method {
+            BatchMethod::Rk4 => job.run::<4, false>(out),
+            BatchMethod::Exact => job.run::<4, true>(out),
+        },
     }
 }
 
@@ -157,8 +160,8 @@ unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
     // Groups of one register for RK4 (its many live values spill beyond that), of two
     // for the exact propagator (measured, see docs/sweep.md).
     match job.batch.spec.method {
-        BatchMethod::Rk4 => job.run::<8>(out),
-        BatchMethod::Exact => job.run::<16>(out),
+        BatchMethod::Rk4 => job.run::<8, false>(out),
+        BatchMethod::Exact => job.run::<16, true>(out),
     }
 }
 
@@ -166,19 +169,21 @@ unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
     match job.batch.spec.method {
-        BatchMethod::Rk4 => job.run::<4>(out),
-        BatchMethod::Exact => job.run::<8>(out),
+        BatchMethod::Rk4 => job.run::<4, false>(out),
+        BatchMethod::Exact => job.run::<8, true>(out),
     }
 }
 
 impl Job<'_> {
+    /// Every group through the kernel of one method, chosen at compile time (`EXACT`) so
+    /// that each lane count compiles only the kernels it runs.
     #[inline(always)]
-    fn run<const L: usize>(&self, out: &mut [Result<Metrics, SolveError>]) {
+    fn run<const L: usize, const EXACT: bool>(&self, out: &mut [Result<Metrics, SolveError>]) {
         let cases = self.cases;
         for (table, idx) in &self.groups.shared {
             for chunk in idx.chunks(L) {
                 let idx = pad::<L>(chunk);
-                self.forces::<L, _>(&TableLanes::new(table), &idx, chunk.len(), out);
+                self.forces::<L, EXACT, _>(&TableLanes::new(table), &idx, chunk.len(), out);
             }
         }
         for chunk in self.groups.sine.chunks(L) {
@@ -192,7 +197,7 @@ impl Job<'_> {
                     omega: 1.0,
                 },
             });
-            self.forces::<L, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
         }
         for chunk in self.groups.step.chunks(L) {
             let idx = pad::<L>(chunk);
@@ -204,19 +209,19 @@ impl Job<'_> {
                     time: 0.0,
                 },
             });
-            self.forces::<L, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
         }
         for chunk in self.groups.other.chunks(L) {
             let idx = pad::<L>(chunk);
             // Evaluated through `BuiltRoad`'s forwarding `Road` impl: a match per call, the
             // price of serving any road kind without a vector form of its own.
             let roads: [&BuiltRoad; L] = std::array::from_fn(|i| &cases[idx[i]].road);
-            self.forces::<L, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
         }
     }
 
     #[inline(always)]
-    fn forces<const L: usize, R: LaneRoad<L>>(
+    fn forces<const L: usize, const EXACT: bool, R: LaneRoad<L>>(
         &self,
         road: &R,
         idx: &[usize; L],
@@ -225,11 +230,27 @@ impl Job<'_> {
     ) {
         let cars: [QuarterCar; L] = std::array::from_fn(|i| self.cases[idx[i]].car);
         let spec = &self.batch.spec;
+        if EXACT {
+            // The exact propagator is for the linear model only (checked by `Batch::new`).
+            return self.lanes::<L, EXACT, _, _>(
+                &LinearLanes::<L>::new(&cars),
+                road,
+                &cars,
+                idx,
+                used,
+                out,
+            );
+        }
         match (spec.kind, spec.form) {
-            (ModelKind::Linear, _) => {
-                self.lanes(&LinearLanes::<L>::new(&cars), road, &cars, idx, used, out)
-            }
-            (ModelKind::Nonlinear, PolynomialForm::Literal) => self.lanes(
+            (ModelKind::Linear, _) => self.lanes::<L, EXACT, _, _>(
+                &LinearLanes::<L>::new(&cars),
+                road,
+                &cars,
+                idx,
+                used,
+                out,
+            ),
+            (ModelKind::Nonlinear, PolynomialForm::Literal) => self.lanes::<L, EXACT, _, _>(
                 &PolynomialLanes::<L, Literal>::new(&cars),
                 road,
                 &cars,
@@ -237,7 +258,7 @@ impl Job<'_> {
                 used,
                 out,
             ),
-            (ModelKind::Nonlinear, PolynomialForm::SignPreserving) => self.lanes(
+            (ModelKind::Nonlinear, PolynomialForm::SignPreserving) => self.lanes::<L, EXACT, _, _>(
                 &PolynomialLanes::<L, SignPreserving>::new(&cars),
                 road,
                 &cars,
@@ -249,7 +270,7 @@ impl Job<'_> {
     }
 
     #[inline(always)]
-    fn lanes<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
+    fn lanes<const L: usize, const EXACT: bool, F: LaneForces<L>, R: LaneRoad<L>>(
         &self,
         forces: &F,
         road: &R,
@@ -265,9 +286,10 @@ impl Job<'_> {
             inv_mus: Lanes::from_fn(|i| 1.0 / cars[i].mus),
         };
         let b = self.batch;
-        let outcome = match b.spec.method {
-            BatchMethod::Rk4 => rk4::run(&sys, &b.steps, &b.weighting),
-            BatchMethod::Exact => exact::run(&sys, cars, &b.steps, &b.weighting),
+        let outcome = if EXACT {
+            exact::run(&sys, cars, &b.steps, &b.weighting)
+        } else {
+            rk4::run(&sys, &b.steps, &b.weighting)
         };
         for (lane, &case) in idx.iter().enumerate().take(used) {
             out[case] = if outcome.acc.diverged(lane, ABSURD_STATE) {

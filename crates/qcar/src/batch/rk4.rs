@@ -263,7 +263,11 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     let h_nominal = steps.step();
     // The linear model's folded step (compiled out for the others), used where the
     // scalar solver uses it: full steps clear of any jump.
-    let folded = F::LINEAR.then(|| FoldedLanes::new(sys, road_a, h_nominal));
+    let folded = if F::LINEAR {
+        Some(FoldedLanes::new(sys, road_a, h_nominal))
+    } else {
+        None
+    };
     for k in 0..n {
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
