@@ -230,8 +230,9 @@ impl Job<'_> {
     ) {
         let cars: [QuarterCar; L] = std::array::from_fn(|i| self.cases[idx[i]].car);
         let spec = &self.batch.spec;
-        if EXACT {
-            // The exact propagator is for the linear model only (checked by `Batch::new`).
+        // The exact propagator is for the linear model only (checked by `Batch::new`), so
+        // its kernels are compiled for the linear laws alone.
+        if EXACT || spec.kind == ModelKind::Linear {
             return self.lanes::<L, EXACT, _, _>(
                 &LinearLanes::<L>::new(&cars),
                 road,
@@ -241,16 +242,8 @@ impl Job<'_> {
                 out,
             );
         }
-        match (spec.kind, spec.form) {
-            (ModelKind::Linear, _) => self.lanes::<L, EXACT, _, _>(
-                &LinearLanes::<L>::new(&cars),
-                road,
-                &cars,
-                idx,
-                used,
-                out,
-            ),
-            (ModelKind::Nonlinear, PolynomialForm::Literal) => self.lanes::<L, EXACT, _, _>(
+        match spec.form {
+            PolynomialForm::Literal => self.lanes::<L, EXACT, _, _>(
                 &PolynomialLanes::<L, Literal>::new(&cars),
                 road,
                 &cars,
@@ -258,7 +251,7 @@ impl Job<'_> {
                 used,
                 out,
             ),
-            (ModelKind::Nonlinear, PolynomialForm::SignPreserving) => self.lanes::<L, EXACT, _, _>(
+            PolynomialForm::SignPreserving => self.lanes::<L, EXACT, _, _>(
                 &PolynomialLanes::<L, SignPreserving>::new(&cars),
                 road,
                 &cars,
