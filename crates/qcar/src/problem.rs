@@ -84,14 +84,29 @@ impl<'r, F: ForceLaw, R: Road> QuarterCarProblem<'r, F, R> {
     #[inline(always)]
     pub fn road_at2(&self, t: [f64; 2]) -> [RoadInput; 2] {
         if F::USES_ROAD_RATE {
-            self.road
-                .sample2(t)
-                .map(|(elevation, rate)| RoadInput { elevation, rate })
+            let [(e0, r0), (e1, r1)] = self.road.sample2(t);
+            [
+                RoadInput {
+                    elevation: e0,
+                    rate: r0,
+                },
+                RoadInput {
+                    elevation: e1,
+                    rate: r1,
+                },
+            ]
         } else {
-            self.road.elevation2(t).map(|elevation| RoadInput {
-                elevation,
-                rate: 0.0,
-            })
+            let [e0, e1] = self.road.elevation2(t);
+            [
+                RoadInput {
+                    elevation: e0,
+                    rate: 0.0,
+                },
+                RoadInput {
+                    elevation: e1,
+                    rate: 0.0,
+                },
+            ]
         }
     }
 

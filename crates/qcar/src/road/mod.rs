@@ -46,12 +46,12 @@ pub trait Road: Send + Sync + std::fmt::Debug {
     /// vector register (the sine does), with the same values.
     #[inline(always)]
     fn elevation2(&self, t: [f64; 2]) -> [f64; 2] {
-        t.map(|ti| self.elevation(ti))
+        [self.elevation(t[0]), self.elevation(t[1])]
     }
     /// [`Road::sample`] at two times, as [`Road::elevation2`].
     #[inline(always)]
     fn sample2(&self, t: [f64; 2]) -> [(f64, f64); 2] {
-        t.map(|ti| self.sample(ti))
+        [self.sample(t[0]), self.sample(t[1])]
     }
     /// Times in `(t0, t1)` where r or r' jumps, ascending.
     fn discontinuities(&self, _t0: f64, _t1: f64) -> Vec<f64> {

@@ -129,12 +129,12 @@ impl Sine {
     /// the same values at about half the cost.
     #[inline(always)]
     fn phase2(&self, t: [f64; 2]) -> ([f64; 2], [f64; 2]) {
-        let x = t.map(|ti| self.omega * ti);
+        let x = [self.omega * t[0], self.omega * t[1]];
         if x[0].abs() <= trig::MAX_ARGUMENT && x[1].abs() <= trig::MAX_ARGUMENT {
             let (s, c) = trig::sin_cos(Lanes(x));
             (s.0, c.0)
         } else {
-            let [(s0, c0), (s1, c1)] = t.map(|ti| self.phase(ti));
+            let [(s0, c0), (s1, c1)] = [self.phase(t[0]), self.phase(t[1])];
             ([s0, s1], [c0, c1])
         }
     }
@@ -157,11 +157,15 @@ impl Road for Sine {
     #[inline(always)]
     fn elevation2(&self, t: [f64; 2]) -> [f64; 2] {
         let (s, _) = self.phase2(t);
-        s.map(|s| self.amplitude * s)
+        [self.amplitude * s[0], self.amplitude * s[1]]
     }
     #[inline(always)]
     fn sample2(&self, t: [f64; 2]) -> [(f64, f64); 2] {
         let (s, c) = self.phase2(t);
-        [0, 1].map(|i| (self.amplitude * s[i], self.amplitude * self.omega * c[i]))
+        let ac = self.amplitude * self.omega;
+        [
+            (self.amplitude * s[0], ac * c[0]),
+            (self.amplitude * s[1], ac * c[1]),
+        ]
     }
 }

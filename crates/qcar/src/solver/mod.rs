@@ -38,7 +38,7 @@ pub trait OdeProblem<const N: usize> {
     /// values).
     #[inline(always)]
     fn input2(&self, t: [f64; 2]) -> [Self::Input; 2] {
-        t.map(|ti| self.input(ti))
+        [self.input(t[0]), self.input(t[1])]
     }
 
     /// The right-hand side `f(t, u, y)`, with `u = self.input(t)`.

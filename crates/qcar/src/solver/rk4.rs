@@ -185,22 +185,27 @@ impl<const N: usize> FoldedStep<N> {
     /// state, so it overlaps with the previous step's dependent operations.
     #[inline(always)]
     pub fn forcing(&self, g0: &[f64; N], gh: &[f64; N], g1: &[f64; N]) -> [f64; N] {
-        std::array::from_fn(|i| {
+        // Plain loops, not `array::from_fn`: its closure can stay out of line, which
+        // doubled the time of a linear run.
+        let mut w = [0.0; N];
+        for (i, wi) in w.iter_mut().enumerate() {
             let mut s = self.h6 * g1[i];
             for j in 0..N {
                 s += self.q0[i][j] * g0[j] + self.qh[i][j] * gh[j];
             }
-            s
-        })
+            *wi = s;
+        }
+        w
     }
 
     /// `P y + w`, with each row summed as two interleaved partial sums (shorter chains).
     #[inline(always)]
     pub fn apply(&self, y: &[f64; N], w: &[f64; N]) -> [f64; N] {
-        std::array::from_fn(|i| {
-            let row = &self.p[i];
+        let mut out = [0.0; N];
+        for (i, (o, row)) in out.iter_mut().zip(&self.p).enumerate() {
             if N == 1 {
-                return row[0] * y[0] + w[i];
+                *o = row[0] * y[0] + w[i];
+                continue;
             }
             let (mut even, mut odd) = (row[0] * y[0], row[1] * y[1]);
             let mut j = 2;
@@ -212,8 +217,9 @@ impl<const N: usize> FoldedStep<N> {
             if j < N {
                 even += row[j] * y[j];
             }
-            (even + odd) + w[i]
-        })
+            *o = (even + odd) + w[i];
+        }
+        out
     }
 }
 
