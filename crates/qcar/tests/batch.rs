@@ -278,3 +278,87 @@ fn shared_roads_reproduce_single_runs() {
         );
     }
 }
+
+/// Without the weighted metrics the Wk filter does not run: a_w and VDV are NaN, every
+/// other metric is the same to the bit, and a step too coarse for the filter is accepted.
+#[test]
+fn unweighted_batches_leave_out_only_aw_and_vdv() {
+    let car = preset("car").unwrap().car;
+    let cases: Vec<Case> = (0..13)
+        .map(|i| Case {
+            car: QuarterCar {
+                c1: car.c1 * (0.5 + 0.1 * i as f64),
+                ..car
+            },
+            road: if i % 2 == 0 {
+                BuiltRoad::Sine(Sine {
+                    amplitude: 0.05,
+                    omega: 10.0 + i as f64,
+                })
+            } else {
+                BuiltRoad::Step(Step {
+                    height: 0.1,
+                    time: 0.3 + 0.01 * i as f64,
+                })
+            },
+        })
+        .collect();
+    for (kind, method) in [
+        (ModelKind::Linear, BatchMethod::Rk4),
+        (ModelKind::Linear, BatchMethod::Exact),
+        (ModelKind::Nonlinear, BatchMethod::Rk4),
+    ] {
+        // 1001 samples: the filter's blocks end mid-run and the last one is partial.
+        let spec = BatchSpec {
+            kind,
+            method,
+            ..BatchSpec::default()
+        };
+        let unweighted = BatchSpec {
+            weighted: false,
+            ..spec
+        };
+        for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+            let with = Batch::new(BatchSpec {
+                isa: Some(isa),
+                ..spec
+            })
+            .unwrap()
+            .run(&cases);
+            let without = Batch::new(BatchSpec {
+                isa: Some(isa),
+                ..unweighted
+            })
+            .unwrap()
+            .run(&cases);
+            for (w, wo) in with.iter().zip(&without) {
+                let (w, wo) = (w.as_ref().unwrap(), wo.as_ref().unwrap());
+                assert!(w.aw > 0.0 && w.vdv > 0.0, "{w:?}");
+                assert!(wo.aw.is_nan() && wo.vdv.is_nan(), "{wo:?}");
+                for &m in Metric::ALL {
+                    if !matches!(m, Metric::Aw | Metric::Vdv) {
+                        assert_eq!(w.get(m).to_bits(), wo.get(m).to_bits(), "{}", m.name());
+                    }
+                }
+            }
+        }
+    }
+    // 10 Hz sampling cannot carry the Wk band: refused only when the filter is wanted.
+    let coarse = BatchSpec {
+        step: 0.1,
+        kind: ModelKind::Linear,
+        method: BatchMethod::Exact,
+        ..BatchSpec::default()
+    };
+    assert!(matches!(
+        Batch::new(coarse),
+        Err(qcar::Error::Invalid { ref field, .. }) if field == "step"
+    ));
+    let r = Batch::new(BatchSpec {
+        weighted: false,
+        ..coarse
+    })
+    .unwrap()
+    .run(&cases[..1]);
+    assert!(r[0].as_ref().unwrap().peak_x1 > 0.0);
+}

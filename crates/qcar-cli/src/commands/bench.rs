@@ -31,6 +31,10 @@ pub struct Args {
     /// Repetitions; the fastest is reported.
     #[arg(long, default_value_t = 3)]
     repeat: usize,
+    /// Metrics computed: `all` 13, or `unweighted`: all but the Wk-weighted a_w and VDV
+    /// (peaks, r.m.s. values, wheel load, lift-off), whose filter is then not run.
+    #[arg(long, default_value = "all")]
+    metrics: String,
 }
 
 pub fn main(a: Args) -> anyhow::Result<()> {
@@ -52,6 +56,11 @@ pub fn main(a: Args) -> anyhow::Result<()> {
             })?),
             None => None,
         };
+    let weighted = match a.metrics.as_str() {
+        "all" => true,
+        "unweighted" => false,
+        other => return Err(qcar::error::invalid("--metrics", other, "all or unweighted").into()),
+    };
     if a.threads == 0 || a.cases == 0 {
         return Err(qcar::error::invalid("--threads/--cases", 0, "at least 1").into());
     }
@@ -59,6 +68,7 @@ pub fn main(a: Args) -> anyhow::Result<()> {
         kind,
         method,
         isa,
+        weighted,
         ..BatchSpec::default()
     })?;
     // The study's 5 s sine case at h = 0.005 s, stiffness and damping spread by +-20 %.
@@ -102,13 +112,14 @@ pub fn main(a: Args) -> anyhow::Result<()> {
         peak = peak.max(p);
     }
     println!(
-        "{{\"cases\": {}, \"seconds\": {best}, \"cases_per_s\": {}, \"isa\": \"{}\", \"threads\": {}, \"model\": \"{}\", \"method\": \"{}\", \"peak_a1\": {peak}}}",
+        "{{\"cases\": {}, \"seconds\": {best}, \"cases_per_s\": {}, \"isa\": \"{}\", \"threads\": {}, \"model\": \"{}\", \"method\": \"{}\", \"metrics\": \"{}\", \"peak_a1\": {peak}}}",
         a.cases,
         a.cases as f64 / best,
         batch.isa().name(),
         a.threads,
         a.model,
-        a.method
+        a.method,
+        a.metrics
     );
     Ok(())
 }

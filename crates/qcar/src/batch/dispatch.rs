@@ -10,7 +10,6 @@ use super::{Batch, BatchMethod, Case};
 use crate::error::Error;
 use crate::model::Model;
 use crate::model::{Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving};
-use crate::problem::ABSURD_STATE;
 use crate::propagator::Exact;
 use crate::road::{BuiltRoad, Road, Sine, Step};
 use crate::simulation::{Method, Simulation};
@@ -280,18 +279,16 @@ impl Job<'_> {
         };
         let b = self.batch;
         let outcome = if EXACT {
-            exact::run(&sys, cars, &b.steps, &b.weighting)
+            exact::run(&sys, cars, &b.steps, b.weighting.as_ref())
         } else {
-            rk4::run(&sys, &b.steps, &b.weighting)
+            let static_load = std::array::from_fn(|i| cars[i].static_wheel_load());
+            rk4::run(&sys, &b.steps, b.weighting.as_ref(), &static_load)
         };
         for (lane, &case) in idx.iter().enumerate().take(used) {
-            out[case] = if outcome.acc.diverged(lane, ABSURD_STATE) {
+            out[case] = match outcome.lanes[lane] {
+                Some(m) => Ok(m),
                 // Rare: let the scalar solver say where, exactly as a single run would.
-                Err(self.scalar_failure(case))
-            } else {
-                Ok(outcome
-                    .acc
-                    .finish(&b.weighting, lane, cars[lane].static_wheel_load()))
+                None => Err(self.scalar_failure(case)),
             };
         }
     }
@@ -335,7 +332,9 @@ fn scalar_case(batch: &Batch, c: &Case) -> Result<Metrics, SolveError> {
         state: Vec::new(),
     };
     match sim.run() {
-        Ok(r) => Metrics::of_response(&r).map_err(|_| failed(spec.duration)),
+        Ok(r) => {
+            Metrics::of_response_weighted(&r, spec.weighted).map_err(|_| failed(spec.duration))
+        }
         Err(Error::Diverged { t, state, .. }) => Err(SolveError::Diverged {
             t,
             state: state.to_vec(),

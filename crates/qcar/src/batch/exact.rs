@@ -7,10 +7,11 @@
 
 use super::forces::LaneForces;
 use super::lanes::{Lanes, Mask};
-use super::metrics::{Accumulator, Sample, Weighting};
-use super::rk4::{locate, Event, Outcome, System};
+use super::metrics::{Accumulator, Outcome, Sample, Weighting, BLOCK};
+use super::rk4::{locate, Event, System};
 use super::road::LaneRoad;
 use crate::model::QuarterCar;
+use crate::problem::ABSURD_STATE;
 use crate::propagator::{augmented, exp_lanes, Propagator};
 use crate::solver::OutputGrid;
 
@@ -58,7 +59,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     sys: &System<'_, L, F, R>,
     cars: &[QuarterCar; L],
     steps: &OutputGrid,
-    weighting: &Weighting,
+    weighting: Option<&Weighting>,
 ) -> Outcome<L> {
     let (t0, t_end) = (steps.start(), steps.end());
     let n = steps.len() - 1;
@@ -81,7 +82,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         Event::Split(k, _) | Event::Clamp(k, _) => k,
     };
 
-    let mut acc = Accumulator::new(weighting);
+    let mut acc = Accumulator::<L, BLOCK>::new(weighting);
     let mut y = [Lanes::splat(0.0); 4];
     let mut road_a = sys.road.at(Lanes::splat(t0));
     let mut cursor = sys.road.cursor(steps);
@@ -90,7 +91,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         let t_b = steps.time(k + 1);
         let (r_a, rate_a) = road_a;
         let (_, ft, a1) = sys.forces_at(r_a, rate_a, &y);
-        acc.push(weighting, &Sample { y, a1, ft });
+        acc.push(&Sample { y, a1, ft });
         let hit = events.iter().any(|e| event_k(e) == k);
         let road_b = if hit {
             let r = sys.road.at(Lanes::splat(t_b));
@@ -126,8 +127,9 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         road_a = road_b;
     }
     let (_, ft, a1) = sys.forces_at(road_a.0, road_a.1, &y);
-    acc.push(weighting, &Sample { y, a1, ft });
-    Outcome { acc }
+    acc.push(&Sample { y, a1, ft });
+    let static_load: [f64; L] = std::array::from_fn(|i| cars[i].static_wheel_load());
+    acc.outcome(&static_load, ABSURD_STATE)
 }
 
 /// Lane `i` over `[t_a, t_b]` in two parts split at its road's jump `d`, as

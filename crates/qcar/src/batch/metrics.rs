@@ -117,14 +117,25 @@ impl Metrics {
     /// [`crate::metrics::comfort()`] with the digital Wk filter): the definitions the
     /// batch engine reproduces.
     pub fn of_response(r: &Response) -> Result<Self, Error> {
+        Self::of_response_weighted(r, true)
+    }
+
+    /// As [`Metrics::of_response`], with a_w and VDV only when `weighted` (NaN
+    /// otherwise), as a batch with [`super::BatchSpec::weighted`] gives them.
+    pub fn of_response_weighted(r: &Response, weighted: bool) -> Result<Self, Error> {
         let s = |g| r.summary(g);
         let holding = road_holding(r);
-        let opts = ComfortOptions {
-            weighting: IsoWeighting::Wk,
-            method: WeightingMethod::Digital,
-            ..ComfortOptions::default()
+        let (a_w, vdv) = if weighted {
+            let opts = ComfortOptions {
+                weighting: IsoWeighting::Wk,
+                method: WeightingMethod::Digital,
+                ..ComfortOptions::default()
+            };
+            let c = comfort(r, &opts)?;
+            (c.a_w, c.vdv)
+        } else {
+            (f64::NAN, f64::NAN)
         };
-        let c = comfort(r, &opts)?;
         Ok(Self {
             peak_x1: s(Signal::SprungDisplacement).peak,
             peak_v1: s(Signal::SprungVelocity).peak,
@@ -137,8 +148,8 @@ impl Metrics {
             rms_tyre_load: holding.dynamic_load_rms,
             min_wheel_load: holding.min_total_load,
             lift_off: !holding.lift_off.is_empty(),
-            aw: c.a_w,
-            vdv: c.vdv,
+            aw: a_w,
+            vdv,
         })
     }
 }
@@ -160,7 +171,7 @@ pub struct Weighting {
 pub const SECTIONS: usize = 4;
 
 /// The delay-line state of a [`Weighting`] for `L` lanes (transposed direct form II).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 pub struct FilterState<const L: usize> {
     z: [[Lanes<L>; 2]; SECTIONS],
 }
@@ -196,13 +207,6 @@ impl Weighting {
         })
     }
 
-    /// A fresh filter state, at rest.
-    pub fn state<const L: usize>(&self) -> FilterState<L> {
-        FilterState {
-            z: [[Lanes::splat(0.0); 2]; SECTIONS],
-        }
-    }
-
     /// a_w and VDV of `n` weighted samples from the sums of their squares and fourth
     /// powers and those of the first and last samples.
     pub fn finish(&self, sum: [f64; 2], first: [f64; 2], last: [f64; 2], n: usize) -> (f64, f64) {
@@ -231,16 +235,110 @@ impl<const L: usize> FilterState<L> {
     }
 }
 
+/// Samples of the sprung acceleration an [`Accumulator`] holding them collects before
+/// the Wk filter runs over them.
+pub const BLOCK: usize = 64;
+
+/// A cascade that passes samples through unchanged: what an [`Accumulator`] filtering as
+/// it goes runs when the weighted metrics are not wanted.
+static PASS_THROUGH: Weighting = Weighting {
+    sections: [[1.0, 0.0, 0.0, 0.0, 0.0]; SECTIONS],
+    dt: 1.0,
+};
+
 /// Running sums and peaks for `L` cases.
+///
+/// The sprung acceleration is Wk-filtered in one of two ways, by `HOLD`:
+/// - `HOLD = 0`: each sample as it comes. That suits a kernel bound by latency (the
+///   polynomial model's), where the filter's independent operations fill idle slots;
+///   when the weighted metrics are not wanted, a pass-through cascade runs instead (as
+///   cheap there, and no branch in the loop).
+/// - `HOLD > 0` (use [`BLOCK`]): samples are held and filtered `HOLD` at a time in a
+///   tight loop of their own. That suits a kernel bound by throughput (the linear
+///   model's, whose live values would otherwise spill): the filter's state stays in
+///   registers, and when the weighted metrics are not wanted it does not run at all.
 #[derive(Debug, Clone)]
-pub struct Accumulator<const L: usize> {
+pub struct Accumulator<const L: usize, const HOLD: usize> {
     peak: [Lanes<L>; 7],
-    sum: [Lanes<L>; 5],
-    first_aw: [Lanes<L>; 2],
-    last_aw: [Lanes<L>; 2],
+    sum: [Lanes<L>; 3],
     max_ft: Lanes<L>,
-    filter: FilterState<L>,
     samples: usize,
+    weighted: Weighted<L, HOLD>,
+}
+
+/// What became of `L` cases: their metrics, or `None` for a case that diverged.
+#[derive(Debug, Clone)]
+pub struct Outcome<const L: usize> {
+    /// Lane by lane.
+    pub lanes: [Option<Metrics>; L],
+}
+
+/// The Wk-weighted sums of [`Accumulator`].
+#[derive(Debug, Clone)]
+struct Weighted<const L: usize, const HOLD: usize> {
+    /// The weighting ([`PASS_THROUGH`] when a_w and VDV are not wanted), copied in: a
+    /// local copy is known not to change, so its coefficients stay in registers.
+    weighting: Weighting,
+    wanted: bool,
+    filter: FilterState<L>,
+    block: [Lanes<L>; HOLD],
+    fill: usize,
+    /// Sums of the squares and the fourth powers of the weighted samples.
+    sum: [Lanes<L>; 2],
+    first: [Lanes<L>; 2],
+    last: [Lanes<L>; 2],
+    filtered: usize,
+}
+
+impl<const L: usize, const HOLD: usize> Weighted<L, HOLD> {
+    /// Hold one sample, filtering the block first when it is full.
+    #[inline(always)]
+    fn hold(&mut self, a1: Lanes<L>) {
+        if self.fill == HOLD {
+            self.flush();
+        }
+        self.block[self.fill] = a1;
+        self.fill += 1;
+    }
+
+    /// Filter the samples held, in time order (nothing to do when not wanted).
+    #[inline(always)]
+    fn flush(&mut self) {
+        let fill = std::mem::take(&mut self.fill);
+        if !self.wanted {
+            return;
+        }
+        let mut filter = self.filter;
+        let (mut sum, mut last) = (self.sum, self.last);
+        for k in 0..fill.min(HOLD) {
+            let x = self.block[k];
+            self.take(&mut filter, &mut sum, &mut last, x);
+        }
+        self.filter = filter;
+        (self.sum, self.last) = (sum, last);
+    }
+
+    /// Filter one sample into the sums (state passed in so that it can stay in
+    /// registers).
+    #[inline(always)]
+    fn take(
+        &mut self,
+        filter: &mut FilterState<L>,
+        sum: &mut [Lanes<L>; 2],
+        last: &mut [Lanes<L>; 2],
+        x: Lanes<L>,
+    ) {
+        let aw = filter.push(&self.weighting, x);
+        let aw2 = aw * aw;
+        let aw4 = aw2 * aw2;
+        if self.filtered == 0 {
+            self.first = [aw2, aw4];
+        }
+        sum[0] = sum[0] + aw2;
+        sum[1] = sum[1] + aw4;
+        *last = [aw2, aw4];
+        self.filtered += 1;
+    }
 }
 
 /// One output sample of `L` cases: state, sprung acceleration and tyre force.
@@ -254,23 +352,34 @@ pub struct Sample<const L: usize> {
     pub ft: Lanes<L>,
 }
 
-impl<const L: usize> Accumulator<L> {
-    /// Nothing accumulated yet.
-    pub fn new(w: &Weighting) -> Self {
+impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
+    /// Nothing accumulated yet; the Wk-weighted sums only when `weighting` is given.
+    pub fn new(weighting: Option<&Weighting>) -> Self {
+        let zero = Lanes::splat(0.0);
         Self {
-            peak: [Lanes::splat(0.0); 7],
-            sum: [Lanes::splat(0.0); 5],
-            first_aw: [Lanes::splat(0.0); 2],
-            last_aw: [Lanes::splat(0.0); 2],
+            peak: [zero; 7],
+            sum: [zero; 3],
             max_ft: Lanes::splat(f64::NEG_INFINITY),
-            filter: w.state(),
             samples: 0,
+            weighted: Weighted {
+                weighting: weighting.unwrap_or(&PASS_THROUGH).clone(),
+                wanted: weighting.is_some(),
+                filter: FilterState {
+                    z: [[zero; 2]; SECTIONS],
+                },
+                block: [zero; HOLD],
+                fill: 0,
+                sum: [zero; 2],
+                first: [zero; 2],
+                last: [zero; 2],
+                filtered: 0,
+            },
         }
     }
 
-    /// Take one sample.
+    /// The peaks and plain sums of one sample.
     #[inline(always)]
-    pub fn push(&mut self, w: &Weighting, s: &Sample<L>) {
+    fn take(&mut self, s: &Sample<L>) {
         let travel = s.y[0] - s.y[2];
         let p = &mut self.peak;
         p[0] = p[0].raise_to(s.y[0].abs());
@@ -281,32 +390,48 @@ impl<const L: usize> Accumulator<L> {
         p[5] = p[5].raise_to(s.ft.abs());
         p[6] = p[6].raise_to(s.y[3].abs());
         self.max_ft = self.max_ft.raise_to(s.ft);
-        let aw = self.filter.push(w, s.a1);
-        let aw2 = aw * aw;
-        let aw4 = aw2 * aw2;
-        if self.samples == 0 {
-            self.first_aw = [aw2, aw4];
-        }
-        self.last_aw = [aw2, aw4];
         let q = &mut self.sum;
         q[0] = q[0] + s.a1 * s.a1;
         q[1] = q[1] + travel * travel;
         q[2] = q[2] + s.ft * s.ft;
-        q[3] = q[3] + aw2;
-        q[4] = q[4] + aw4;
         self.samples += 1;
     }
 
-    /// The metrics of lane `i`, given its static wheel load.
-    pub fn finish(&self, w: &Weighting, i: usize, static_load: f64) -> Metrics {
+    /// Take one sample.
+    #[inline(always)]
+    pub fn push(&mut self, s: &Sample<L>) {
+        self.take(s);
+        let w = &mut self.weighted;
+        if HOLD > 0 {
+            w.hold(s.a1);
+        } else {
+            let (mut filter, mut sum, mut last) = (w.filter, w.sum, w.last);
+            w.take(&mut filter, &mut sum, &mut last, s.a1);
+            (w.filter, w.sum, w.last) = (filter, sum, last);
+        }
+    }
+
+    /// Filter the samples still held: call once, after the last [`Accumulator::push`].
+    pub fn close(&mut self) {
+        self.weighted.flush();
+    }
+
+    /// The metrics of lane `i`, given its static wheel load (after
+    /// [`Accumulator::close`]). Without a weighting, a_w and VDV are NaN.
+    pub fn finish(&self, i: usize, static_load: f64) -> Metrics {
         let n = self.samples.max(1) as f64;
         let rms = |k: usize| (self.sum[k].0[i] / n).sqrt();
-        let (aw, vdv) = w.finish(
-            [self.sum[3].0[i], self.sum[4].0[i]],
-            [self.first_aw[0].0[i], self.first_aw[1].0[i]],
-            [self.last_aw[0].0[i], self.last_aw[1].0[i]],
-            self.samples,
-        );
+        let wd = &self.weighted;
+        let (aw, vdv) = if wd.wanted {
+            wd.weighting.finish(
+                [wd.sum[0].0[i], wd.sum[1].0[i]],
+                [wd.first[0].0[i], wd.first[1].0[i]],
+                [wd.last[0].0[i], wd.last[1].0[i]],
+                wd.filtered,
+            )
+        } else {
+            (f64::NAN, f64::NAN)
+        };
         let min_wheel_load = static_load - self.max_ft.0[i];
         Metrics {
             peak_x1: self.peak[0].0[i],
@@ -326,12 +451,25 @@ impl<const L: usize> Accumulator<L> {
     }
 }
 
-impl<const L: usize> Accumulator<L> {
+impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
     /// `true` when lane `i`'s state left `[-bound, bound]` or stopped being finite at
     /// some sample: every step's end state is a sample, so the running peaks of the four
     /// state components catch an excursion, and a NaN spreads into the sums.
     pub fn diverged(&self, i: usize, bound: f64) -> bool {
         let peaks = [0, 1, 3, 6].map(|k| self.peak[k].0[i]);
         !(peaks.iter().all(|&p| p <= bound) && self.sum.iter().all(|s| s.0[i].is_finite()))
+    }
+
+    /// Close the sums (see [`Accumulator::close`]) and finish every lane, given the
+    /// lanes' static wheel loads; a lane whose state left `[-bound, bound]` gets `None`.
+    pub fn outcome(mut self, static_load: &[f64; L], bound: f64) -> Outcome<L> {
+        self.close();
+        let mut lanes = [None; L];
+        for (i, lane) in lanes.iter_mut().enumerate() {
+            if !self.diverged(i, bound) {
+                *lane = Some(self.finish(i, static_load[i]));
+            }
+        }
+        Outcome { lanes }
     }
 }

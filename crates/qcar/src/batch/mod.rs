@@ -84,6 +84,10 @@ pub struct BatchSpec {
     pub duration: f64,
     /// Instruction set; `None` (the default) picks the best the CPU has.
     pub isa: Option<Isa>,
+    /// Compute the ISO 2631-1 Wk-weighted metrics, a_w and VDV. Their filter runs over
+    /// every sample of every case, a sizeable share of a linear case's time; without it
+    /// they are NaN and any step is accepted. Default true.
+    pub weighted: bool,
 }
 
 impl Default for BatchSpec {
@@ -95,6 +99,7 @@ impl Default for BatchSpec {
             step: 0.005,
             duration: 5.0,
             isa: None,
+            weighted: true,
         }
     }
 }
@@ -114,7 +119,7 @@ pub struct Batch {
     spec: BatchSpec,
     isa: Isa,
     steps: OutputGrid,
-    weighting: Weighting,
+    weighting: Option<Weighting>,
 }
 
 impl Batch {
@@ -162,7 +167,10 @@ impl Batch {
             None => Isa::detect(),
         };
         let steps = OutputGrid::new(0.0, spec.duration, spec.step);
-        let weighting = Weighting::wk(spec.step)?;
+        let weighting = spec
+            .weighted
+            .then(|| Weighting::wk(spec.step))
+            .transpose()?;
         Ok(Self {
             spec,
             isa,
@@ -181,9 +189,9 @@ impl Batch {
         self.isa
     }
 
-    /// The Wk filter at the batch's sample rate.
-    pub fn weighting(&self) -> &Weighting {
-        &self.weighting
+    /// The Wk filter at the batch's sample rate, when the weighted metrics are wanted.
+    pub fn weighting(&self) -> Option<&Weighting> {
+        self.weighting.as_ref()
     }
 
     /// Run every case; results are in the order of `cases`. A case whose state grows

@@ -10,8 +10,9 @@
 
 use super::forces::LaneForces;
 use super::lanes::{Lanes, Mask};
-use super::metrics::{Accumulator, Sample, Weighting};
+use super::metrics::{Accumulator, Outcome, Sample, Weighting, BLOCK};
 use super::road::{LaneRoad, RoadLanes};
+use crate::problem::ABSURD_STATE;
 use crate::solver::FoldedStep;
 use crate::solver::OutputGrid;
 
@@ -221,19 +222,30 @@ pub(crate) fn locate(steps: &OutputGrid, d: f64, tol: f64) -> Event {
     Event::None
 }
 
-/// What happened to each lane.
-pub(crate) struct Outcome<const L: usize> {
-    /// Metrics, including the peaks of every state component from which
-    /// [`Accumulator::diverged`] tells the lanes that went astray.
-    pub acc: Accumulator<L>,
-}
-
-/// Run `L` cases from rest over `steps` (every step end is an output sample).
+/// Run `L` cases from rest over `steps` (every step end is an output sample), given
+/// their static wheel loads.
 #[inline(always)]
 pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     sys: &System<'_, L, F, R>,
     steps: &OutputGrid,
-    weighting: &Weighting,
+    weighting: Option<&Weighting>,
+    static_load: &[f64; L],
+) -> Outcome<L> {
+    // The linear lanes are bound by throughput, the polynomial ones by latency: see
+    // `Accumulator` for the two ways to filter.
+    if F::LINEAR {
+        run_with::<L, F, R, BLOCK>(sys, steps, weighting, static_load)
+    } else {
+        run_with::<L, F, R, 0>(sys, steps, weighting, static_load)
+    }
+}
+
+#[inline(always)]
+fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>(
+    sys: &System<'_, L, F, R>,
+    steps: &OutputGrid,
+    weighting: Option<&Weighting>,
+    static_load: &[f64; L],
 ) -> Outcome<L> {
     let (t0, t_end) = (steps.start(), steps.end());
     let n = steps.len() - 1;
@@ -254,7 +266,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     };
     let mut next_event = events.iter().map(event_step).min().unwrap_or(usize::MAX);
 
-    let mut acc = Accumulator::new(weighting);
+    let mut acc = Accumulator::<L, HOLD>::new(weighting);
     let mut y: State<L> = [Lanes::splat(0.0); 4];
     let mut cursor = sys.road.cursor(steps);
     // The road at the current step's start: the previous step's end value, as the scalar
@@ -272,7 +284,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
         let (k1, ft, a1) = sys.forces_at(road_a.0, road_a.1, &y);
-        acc.push(weighting, &Sample { y, a1, ft });
+        acc.push(&Sample { y, a1, ft });
         if k != next_event {
             let h = t_b - t_a;
             let th = (t_a + 0.5 * h).min(t_b);
@@ -303,8 +315,8 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         }
     }
     let (_, ft, a1) = sys.forces_at(road_a.0, road_a.1, &y);
-    acc.push(weighting, &Sample { y, a1, ft });
-    Outcome { acc }
+    acc.push(&Sample { y, a1, ft });
+    acc.outcome(static_load, ABSURD_STATE)
 }
 
 /// Step `k` for a set of lanes of which some meet their road's discontinuity in it.

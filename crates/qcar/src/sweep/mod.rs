@@ -109,8 +109,12 @@ impl Plan {
             step,
             duration: sim.duration,
             isa: None,
+            // The Wk filter runs only when its metrics are asked for.
+            weighted: metrics
+                .iter()
+                .any(|m| matches!(m, Metric::Aw | Metric::Vdv)),
         };
-        // Checks the step against the Wk filter's band too.
+        // Checks the step against the Wk filter's band too, when it runs.
         Batch::new(spec)?;
         design.validate()?;
         let plan = Self {

@@ -235,7 +235,9 @@ pub fn check(plan: &Plan, sample: usize, isa: Option<crate::batch::Isa>) -> Resu
                 duration: plan.spec.duration,
                 output_step: plan.spec.step,
             };
-            sim.run().ok().and_then(|r| Metrics::of_response(&r).ok())
+            sim.run()
+                .ok()
+                .and_then(|r| Metrics::of_response_weighted(&r, plan.spec.weighted).ok())
         })
         .collect();
     let mut out = Check {
