@@ -1,17 +1,19 @@
-//! `qcar sweep`: many cases through the batch engine, one CSV row per case.
+//! `qcar sweep`: many cases through the batch engine, one CSV or Parquet row per case.
 
 use super::{parse_assignment, parse_road, read_input, InputError};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::table::{num, Table};
-use anyhow::Context;
 use clap::ValueEnum;
 use qcar::batch::{Isa, Metric};
 use qcar::model::{ModelKind, PolynomialForm};
 use qcar::scenario::{MethodKind, Scenario};
+use qcar::sweep::output::{self, Cell};
 use qcar::sweep::pareto::StreamingFront;
 use qcar::sweep::road::Domain;
-use qcar::sweep::{self, Design, Param, Plan, RunOptions, Sampling, SweepFile, Value};
-use std::io::{BufRead, IsTerminal, Write};
+use qcar::sweep::{
+    self, Design, Format, Param, Plan, RunOptions, Sampling, SweepFile, Value, Writer,
+};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::time::Instant;
@@ -23,6 +25,7 @@ Examples:
              --range c1=500:3000 --range k1=1e4:4e4 --range road.omega=5:60 -o lhs.csv \\
              --map map.svg --check 20
   qcar sweep study.toml -o study.csv --resume      continue an interrupted sweep
+  qcar sweep study.toml -o study.parquet           the same rows as Parquet
   qcar sweep --grid road.type=sine,step --grid ms=200,300,400 --metrics aw,peak_tyre_load,lift_off
   qcar sweep --road iso8608:speed=20 --grid road.class=A,B,C,D --grid road.seed=1:20:20 \\
              --grid c1=800,1600 -o rough.csv          20 random roads of each class
@@ -47,6 +50,13 @@ takes whole numbers >= 0; a sampled range LOW:HIGH of seeds draws whole seeds, e
 equally likely. A case whose road lacks a varied field is an error. road.type keeps the
 base road when it is of that kind, else starts from the kind's defaults.
 Grid values: NAME=v1,v2,... or NAME=FROM:TO:STEPS. Ranges: NAME=LOW:HIGH.
+Output: one row per case (case, parameters, metrics, status), as CSV, or as Parquet for
+-o FILE.parquet or --format parquet (any other name is CSV). CSV lines are appended as
+chunks finish; Parquet goes to a temporary file beside FILE, renamed onto it when the
+run ends or stops on Ctrl-C (a hard kill leaves FILE as it was). Parquet columns: case
+INT64, numbers DOUBLE, road.seed INT64, names UTF8, metrics optional DOUBLE (null for a
+diverged case), status UTF8; units in the metadata key qcar.units. --resume checks that
+the file's columns are the sweep's.
 Metrics: peak_x1 peak_v1 peak_a1 rms_a1 peak_x2 peak_travel rms_travel peak_tyre_load
 rms_tyre_load min_wheel_load lift_off aw vdv (default: all).";
 
@@ -105,10 +115,13 @@ pub struct Args {
     /// Metrics to report, comma-separated (default: the file's, else all).
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     metrics: Vec<String>,
-    /// Output CSV file.
-    #[arg(long, short, value_name = "FILE", default_value = "sweep.csv")]
-    out: PathBuf,
-    /// Continue an interrupted sweep in the output file (same sweep, same header).
+    /// Output file (default: sweep.csv, or sweep.parquet with --format parquet).
+    #[arg(long, short, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Output format (default: parquet for a FILE ending in .parquet, else csv).
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
+    /// Continue an interrupted sweep in the output file (same sweep: same columns).
     #[arg(long)]
     resume: bool,
     /// Re-run this many cases (spread over the design) with DOPRI5 and report the worst
@@ -152,6 +165,12 @@ enum FormArg {
 enum SolverArg {
     Rk4,
     Exact,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum FormatArg {
+    Csv,
+    Parquet,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -366,36 +385,16 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
             .build_global();
     }
 
-    let header = plan.header();
-    let out_path = &args.out;
-    let start = if args.resume && out_path.exists() {
-        let (rows, keep) = sweep::resume_point(out_path, &header)?;
-        let f = std::fs::OpenOptions::new()
-            .write(true)
-            .open(out_path)
-            .with_context(|| format!("opening {}", out_path.display()))?;
-        f.set_len(keep)
-            .with_context(|| format!("truncating {}", out_path.display()))?;
-        rows
-    } else {
-        0
+    let format = match args.format {
+        Some(FormatArg::Csv) => Format::Csv,
+        Some(FormatArg::Parquet) => Format::Parquet,
+        None => args.out.as_deref().map(Format::of_path).unwrap_or_default(),
     };
-    // Rows are streamed straight into the output file rather than written atomically:
-    // the point is that an interrupted sweep leaves its finished rows, whole lines only,
-    // to be resumed. Each chunk is written with one call and flushed.
-    let mut out = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(out_path)
-        .with_context(|| format!("opening {}", out_path.display()))?;
-    if start == 0 {
-        out.set_len(0)
-            .with_context(|| format!("truncating {}", out_path.display()))?;
-    }
-    if out.metadata().map(|m| m.len()).unwrap_or(0) == 0 {
-        out.write_all(header.as_bytes())
-            .with_context(|| format!("writing {}", out_path.display()))?;
-    }
+    let out_path = &args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("sweep.{}", format.name())));
+    let (mut out, start) = Writer::create(out_path, format, &plan, args.resume)?;
 
     let opts = RunOptions {
         isa,
@@ -421,18 +420,18 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         None
     };
     let t0 = Instant::now();
-    let progress = sweep::run(&plan, start, &opts, |rows, p| {
-        out.write_all(rows.as_bytes())
-            .and_then(|_| out.flush())
-            .map_err(|source| qcar::Error::Io {
-                path: out_path.clone(),
-                source,
-            })?;
+    let run = sweep::run_rows(&plan, start, &opts, |rows, p| {
+        out.write(rows)?;
         if let Some(b) = &bar {
             b.set_position(p.done as u64);
         }
         Ok(())
-    })?;
+    });
+    // Closed whether the run ended, was cancelled or failed: the file then holds every
+    // finished row.
+    let closed = out.finish();
+    let progress = run?;
+    closed?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -475,7 +474,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         report_check(&plan, &c);
     }
     if let (Some(path), Some((x, y))) = (&args.map, map_metrics) {
-        let text = trade_off_map(&plan, out_path, path, x, y)?;
+        let text = trade_off_map(&plan, out_path, format, path, x, y)?;
         if !args.quiet {
             print!("{text}");
         }
@@ -534,11 +533,12 @@ fn map_axes(plan: &Plan, x: &str, y: &str) -> anyhow::Result<(Metric, Metric)> {
 /// drawn whole).
 const MAP_POINTS: usize = 50_000;
 
-/// Read the sweep's rows back (streaming), plot `y` against `x` with the Pareto front
-/// and return the front's cases as a table.
+/// Read the sweep's rows back (streaming, either format), plot `y` against `x` with the
+/// Pareto front and return the front's cases as a table.
 fn trade_off_map(
     plan: &Plan,
-    csv: &Path,
+    rows: &Path,
+    format: Format,
     out: &Path,
     x: Metric,
     y: Metric,
@@ -548,28 +548,27 @@ fn trade_off_map(
     let (cx, cy) = (col(x), col(y));
     let total = plan.design.len();
     let stride = total.div_ceil(MAP_POINTS).max(1);
-    let reader = std::io::BufReader::new(
-        std::fs::File::open(csv).with_context(|| format!("reading {}", csv.display()))?,
-    );
     let mut front = StreamingFront::new();
     let (mut px, mut py) = (Vec::new(), Vec::new());
-    let mut rows_of_front: std::collections::HashMap<usize, String> = Default::default();
-    for (i, line) in reader.lines().enumerate().skip(1) {
-        let line = line.with_context(|| format!("reading {}", csv.display()))?;
-        let f: Vec<&str> = line.split(',').collect();
+    // The parameter values of rows on the front so far, as text.
+    let mut rows_of_front: std::collections::HashMap<usize, Vec<String>> = Default::default();
+    let mut case = 0;
+    output::read_rows(rows, format, |_, cells| {
+        let i = case;
+        case += 1;
         let (Some(a), Some(b)) = (
-            f.get(cx).and_then(|s| s.parse::<f64>().ok()),
-            f.get(cy).and_then(|s| s.parse::<f64>().ok()),
+            cells.get(cx).and_then(Cell::number),
+            cells.get(cy).and_then(Cell::number),
         ) else {
-            continue;
+            return Ok(());
         };
-        let case = i - 1;
-        if case % stride == 0 {
+        if i % stride == 0 {
             px.push(a);
             py.push(b);
         }
-        front.push(a, b, case);
-        rows_of_front.insert(case, line.clone());
+        front.push(a, b, i);
+        let values = cells.iter().skip(1).take(params).map(|c| c.to_string());
+        rows_of_front.insert(i, values.collect());
         if rows_of_front.len() > 4 * MAP_POINTS {
             // Keep only rows still on the front: bounded memory.
             let keep: std::collections::HashSet<usize> = front
@@ -580,7 +579,8 @@ fn trade_off_map(
                 .collect();
             rows_of_front.retain(|k, _| keep.contains(k));
         }
-    }
+        Ok(())
+    })?;
     let front = front.into_sorted();
     let label = |m: Metric| format!("{} [{}]", m.name(), m.unit());
     let fig = Figure {
@@ -611,12 +611,11 @@ fn trade_off_map(
     headers.push(label(y));
     let mut t = Table::new(headers);
     for p in &front {
-        let Some(line) = rows_of_front.get(&p.2) else {
+        let Some(values) = rows_of_front.get(&p.2) else {
             continue;
         };
-        let f: Vec<&str> = line.split(',').collect();
         let mut row = vec![p.2.to_string()];
-        row.extend(f[1..=params].iter().map(|s| s.to_string()));
+        row.extend(values.iter().cloned());
         row.push(num(p.0));
         row.push(num(p.1));
         t.row(row);

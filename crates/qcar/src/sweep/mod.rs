@@ -31,6 +31,7 @@ mod cache;
 mod check;
 pub mod design;
 mod file;
+pub mod output;
 pub mod param;
 pub mod pareto;
 pub mod road;
@@ -39,8 +40,9 @@ mod runner;
 pub use cache::RoadCache;
 pub use design::{Design, Sampling};
 pub use file::{linspace, SweepFile};
+pub use output::{resume_point, Format, Outcome, Rows, Writer};
 pub use param::{Param, Value};
-pub use runner::{check, resume_point, run, Check, Progress, RunOptions};
+pub use runner::{check, run, run_rows, Check, Progress, RunOptions};
 
 use crate::batch::{Batch, BatchMethod, BatchSpec, Case, Metric};
 use crate::error::{invalid, Error};
@@ -152,16 +154,8 @@ impl Plan {
 
     /// The CSV header line: `case`, the parameters, the metrics, `status`.
     pub fn header(&self) -> String {
-        let mut h = String::from("case");
-        for p in self.design.params() {
-            h.push(',');
-            h.push_str(&p.name());
-        }
-        for m in &self.metrics {
-            h.push(',');
-            h.push_str(m.name());
-        }
-        h.push_str(",status\n");
+        let mut h = output::columns(self).join(",");
+        h.push('\n');
         h
     }
 }

@@ -1,5 +1,6 @@
 //! Running a plan: chunks of cases on every core, rows in case order, resumable.
 
+use super::output::{format_rows, Outcome, Rows};
 use super::Plan;
 use crate::batch::{Batch, Metric, Metrics};
 use crate::error::Error;
@@ -7,9 +8,6 @@ use crate::model::Model;
 use crate::simulation::{Method, Simulation};
 use crate::solver::Dopri5;
 use rayon::prelude::*;
-use std::fmt::Write as _;
-use std::io::BufRead;
-use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -43,13 +41,13 @@ pub struct Progress {
 const SLICE: usize = 512;
 
 /// Run cases `start..` of `plan`, calling `sink(rows, progress)` after each chunk with
-/// that chunk's CSV rows (newline-terminated, in case order). Stops early, between
-/// chunks, when `opts.cancel` is set or `sink` fails.
-pub fn run(
+/// that chunk's rows (in case order). Stops early, between chunks, when `opts.cancel` is
+/// set or `sink` fails.
+pub fn run_rows(
     plan: &Plan,
     start: usize,
     opts: &RunOptions,
-    mut sink: impl FnMut(&str, &Progress) -> Result<(), Error>,
+    mut sink: impl FnMut(&Rows, &Progress) -> Result<(), Error>,
 ) -> Result<Progress, Error> {
     let batch = Batch::new(crate::batch::BatchSpec {
         isa: opts.isa,
@@ -67,6 +65,7 @@ pub fn run(
         failed: 0,
         cancelled: false,
     };
+    let params = plan.design.params().len();
     let mut lo = progress.done;
     while lo < total {
         if opts.cancel.load(Ordering::Relaxed) {
@@ -74,117 +73,60 @@ pub fn run(
             break;
         }
         let hi = (lo + chunk).min(total);
-        let slices: Vec<(String, usize)> = (lo..hi)
+        let slices: Vec<Rows> = (lo..hi)
             .step_by(SLICE)
             .collect::<Vec<_>>()
             .into_par_iter()
             .map(|a| rows(plan, &batch, a, (a + SLICE).min(hi)))
             .collect::<Result<_, Error>>()?;
-        let mut text = String::with_capacity(slices.iter().map(|s| s.0.len()).sum());
-        for (s, failed) in &slices {
-            text.push_str(s);
-            progress.failed += failed;
+        let mut all = Rows::new(lo, params);
+        for s in &slices {
+            all.append(s);
         }
+        progress.failed += all.failed();
         progress.done = hi;
-        sink(&text, &progress)?;
+        sink(&all, &progress)?;
         lo = hi;
     }
     Ok(progress)
 }
 
-/// The rows of cases `a..b`, and how many failed.
-fn rows(plan: &Plan, batch: &Batch, a: usize, b: usize) -> Result<(String, usize), Error> {
-    let mut values = Vec::new();
-    let mut cases = Vec::with_capacity(b - a);
-    let mut params = Vec::with_capacity(b - a);
-    for i in a..b {
-        cases.push(plan.case(i, &mut values)?);
-        params.push(values.clone());
-    }
-    let results = batch.run(&cases);
-    let mut out = String::with_capacity((b - a) * 24 * (1 + plan.metrics.len()));
-    let mut failed = 0;
-    for (k, (r, vals)) in results.iter().zip(&params).enumerate() {
-        let _ = write!(out, "{}", a + k);
-        for v in vals {
-            let _ = write!(out, ",{v}");
-        }
-        match r {
-            Ok(m) => {
-                for &metric in &plan.metrics {
-                    let _ = write!(out, ",{}", m.get(metric));
-                }
-                out.push_str(",ok\n");
-            }
-            Err(e) => {
-                failed += 1;
-                for _ in &plan.metrics {
-                    out.push(',');
-                }
-                let t = match e {
-                    crate::solver::SolveError::Diverged { t, .. } => *t,
-                    _ => f64::NAN,
-                };
-                let _ = writeln!(out, ",diverged at t = {t} s");
-            }
-        }
-    }
-    Ok((out, failed))
+/// [`run_rows`] with each chunk's rows as CSV text (newline-terminated lines, as
+/// [`Plan::header`] heads them).
+pub fn run(
+    plan: &Plan,
+    start: usize,
+    opts: &RunOptions,
+    mut sink: impl FnMut(&str, &Progress) -> Result<(), Error>,
+) -> Result<Progress, Error> {
+    let mut text = String::new();
+    run_rows(plan, start, opts, |rows, p| {
+        text.clear();
+        format_rows(rows, &plan.metrics, &mut text);
+        sink(&text, p)
+    })
 }
 
-/// Where to resume an interrupted sweep written to `path`: checks that the file starts
-/// with `header` and that its rows are cases `0, 1, 2, ...`, drops a last row cut off
-/// mid-line, and returns the number of complete rows and the byte length to keep.
-pub fn resume_point(path: &Path, header: &str) -> Result<(usize, u64), Error> {
-    let io = |source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file = std::fs::File::open(path).map_err(io)?;
-    let mut reader = std::io::BufReader::new(file);
-    let mut line = String::new();
-    let mut kept: u64 = 0;
-    let mut rows = 0usize;
-    let mut first = true;
-    loop {
-        line.clear();
-        let n = reader.read_line(&mut line).map_err(io)?;
-        if n == 0 || !line.ends_with('\n') {
-            break; // end, or a row cut off by the interruption
-        }
-        if first {
-            if line != header {
-                return Err(crate::error::invalid(
-                    "--resume",
-                    path.display(),
-                    format!(
-                        "a file written by the same sweep (its header differs: expected {:?})",
-                        header.trim_end()
-                    ),
-                ));
-            }
-            first = false;
-        } else {
-            let id = line.split(',').next().unwrap_or("");
-            if id != rows.to_string() {
-                return Err(crate::error::invalid(
-                    "--resume",
-                    path.display(),
-                    format!(
-                        "rows numbered 0, 1, 2, ... (row {} holds case {id:?})",
-                        rows + 1
-                    ),
-                ));
-            }
-            rows += 1;
-        }
-        kept += n as u64;
+/// The rows of cases `a..b`.
+fn rows(plan: &Plan, batch: &Batch, a: usize, b: usize) -> Result<Rows, Error> {
+    let mut values = Vec::new();
+    let mut cases = Vec::with_capacity(b - a);
+    let mut out = Rows::new(a, plan.design.params().len());
+    let mut params = Vec::with_capacity((b - a) * plan.design.params().len());
+    for i in a..b {
+        cases.push(plan.case(i, &mut values)?);
+        params.extend_from_slice(&values);
     }
-    if first {
-        // Not even a complete header: start again.
-        return Ok((0, 0));
+    let n = plan.design.params().len();
+    for (k, r) in batch.run(&cases).into_iter().enumerate() {
+        let outcome = match r {
+            Ok(m) => Outcome::Done(m),
+            Err(crate::solver::SolveError::Diverged { t, .. }) => Outcome::Diverged { t },
+            Err(_) => Outcome::Diverged { t: f64::NAN },
+        };
+        out.push(&params[k * n..(k + 1) * n], outcome);
     }
-    Ok((rows, kept))
+    Ok(out)
 }
 
 /// The result of an accuracy check.

@@ -1,0 +1,199 @@
+//! CSV output: a header line, then one line per case, streamed into the target.
+//!
+//! The rows go straight into the output file rather than through a temporary file: the
+//! point is that an interrupted sweep leaves its finished rows on disk, whole lines
+//! only, to be resumed. Each chunk is written with one call and flushed.
+
+use super::{Cell, Outcome, Rows};
+use crate::batch::Metric;
+use crate::error::Error;
+use crate::sweep::Plan;
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+
+/// An open CSV output file.
+#[derive(Debug)]
+pub struct CsvWriter {
+    file: File,
+    path: PathBuf,
+    metrics: Vec<Metric>,
+    text: String,
+}
+
+impl CsvWriter {
+    /// Open `path` for `plan`'s rows: a new file with its header, or with `resume` an
+    /// existing file of the same sweep, with a last row cut off mid-line dropped. Returns
+    /// the writer and the first case still to run.
+    pub fn create(path: &Path, plan: &Plan, resume: bool) -> Result<(Self, usize), Error> {
+        let io = |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let header = plan.header();
+        let start = if resume && path.exists() {
+            let (rows, keep) = resume_point(path, &header)?;
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(io)?;
+            f.set_len(keep).map_err(io)?;
+            rows
+        } else {
+            0
+        };
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .map_err(io)?;
+        if start == 0 {
+            file.set_len(0).map_err(io)?;
+        }
+        if file.metadata().map_err(io)?.len() == 0 {
+            file.write_all(header.as_bytes()).map_err(io)?;
+        }
+        let w = Self {
+            file,
+            path: path.to_path_buf(),
+            metrics: plan.metrics.clone(),
+            text: String::new(),
+        };
+        Ok((w, start))
+    }
+
+    /// Append `rows` with one write, and flush.
+    pub fn write(&mut self, rows: &Rows) -> Result<(), Error> {
+        self.text.clear();
+        format_rows(rows, &self.metrics, &mut self.text);
+        self.file
+            .write_all(self.text.as_bytes())
+            .and_then(|_| self.file.flush())
+            .map_err(|source| Error::Io {
+                path: self.path.clone(),
+                source,
+            })
+    }
+
+    /// Close the file (every row is on disk already).
+    pub fn finish(self) -> Result<(), Error> {
+        self.file.sync_all().map_err(|source| Error::Io {
+            path: self.path,
+            source,
+        })
+    }
+}
+
+/// Append the CSV lines of `rows` (newline-terminated) to `out`: the case number, the
+/// parameter values, the metrics in `metrics`' order (empty for a failed case), the
+/// status. Numbers are written in Rust's shortest round-trip form.
+pub fn format_rows(rows: &Rows, metrics: &[Metric], out: &mut String) {
+    out.reserve(rows.len() * 24 * (1 + metrics.len()));
+    for (case, values, outcome) in rows.iter() {
+        // Writing to a String cannot fail.
+        let _ = write!(out, "{case}");
+        for v in values {
+            let _ = write!(out, ",{v}");
+        }
+        match outcome {
+            Outcome::Done(m) => {
+                for &metric in metrics {
+                    let _ = write!(out, ",{}", m.get(metric));
+                }
+            }
+            Outcome::Diverged { .. } => {
+                for _ in metrics {
+                    out.push(',');
+                }
+            }
+        }
+        out.push(',');
+        out.push_str(&outcome.status());
+        out.push('\n');
+    }
+}
+
+/// Where to resume an interrupted sweep written to `path`: checks that the file starts
+/// with `header` and that its rows are cases `0, 1, 2, ...`, drops a last row cut off
+/// mid-line, and returns the number of complete rows and the byte length to keep.
+pub fn resume_point(path: &Path, header: &str) -> Result<(usize, u64), Error> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(io)?;
+    let mut reader = std::io::BufReader::new(file);
+    let mut line = String::new();
+    let mut kept: u64 = 0;
+    let mut rows = 0usize;
+    let mut first = true;
+    loop {
+        line.clear();
+        let n = reader.read_line(&mut line).map_err(io)?;
+        if n == 0 || !line.ends_with('\n') {
+            break; // end, or a row cut off by the interruption
+        }
+        if first {
+            if line != header {
+                return Err(super::not_resumable(
+                    path,
+                    format_args!("its header differs: expected {:?}", header.trim_end()),
+                ));
+            }
+            first = false;
+        } else {
+            let id = line.split(',').next().unwrap_or("");
+            if id != rows.to_string() {
+                return Err(crate::error::invalid(
+                    "--resume",
+                    path.display(),
+                    format!(
+                        "rows numbered 0, 1, 2, ... (row {} holds case {id:?})",
+                        rows + 1
+                    ),
+                ));
+            }
+            rows += 1;
+        }
+        kept += n as u64;
+    }
+    if first {
+        // Not even a complete header: start again.
+        return Ok((0, 0));
+    }
+    Ok((rows, kept))
+}
+
+/// Read a CSV sweep file line by line: the header's names, then each line's fields as
+/// [`Cell::Text`] (the case number as [`Cell::Int`], empty fields as [`Cell::Null`]).
+pub(super) fn read_rows(
+    path: &Path,
+    mut visit: impl FnMut(&[String], &[Cell<'_>]) -> Result<(), Error>,
+) -> Result<(), Error> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut reader = std::io::BufReader::new(File::open(path).map_err(io)?);
+    let mut line = String::new();
+    if reader.read_line(&mut line).map_err(io)? == 0 {
+        return Ok(());
+    }
+    let header: Vec<String> = line.trim_end().split(',').map(str::to_string).collect();
+    loop {
+        line.clear();
+        if reader.read_line(&mut line).map_err(io)? == 0 {
+            return Ok(());
+        }
+        let mut cells = Vec::with_capacity(header.len());
+        for (k, f) in line.trim_end_matches(['\n', '\r']).split(',').enumerate() {
+            cells.push(match (k, f) {
+                (_, "") => Cell::Null,
+                (0, _) => f.parse().map(Cell::Int).unwrap_or(Cell::Text(f)),
+                _ => Cell::Text(f),
+            });
+        }
+        visit(&header, &cells)?;
+    }
+}

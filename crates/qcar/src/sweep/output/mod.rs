@@ -1,0 +1,284 @@
+//! Where a sweep's rows go: the rows the runner hands over, one chunk at a time
+//! ([`Rows`]), and the files they are written to ([`Writer`]), CSV or Parquet, each
+//! resumable; and reading such a file back ([`read_rows`]).
+//!
+//! Both formats hold the same table: `case`, the varied parameters, the metrics, `status`
+//! (`ok`, or `diverged at t = ... s` with the metrics left empty).
+
+mod csv;
+
+pub use self::csv::{format_rows, resume_point, CsvWriter};
+
+use super::param::Value;
+use super::Plan;
+use crate::batch::Metrics;
+use crate::error::{invalid, Error};
+use std::fmt;
+use std::path::Path;
+
+/// File format of a sweep's output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Format {
+    /// Comma-separated text, one line per case, streamed into the file (the default).
+    #[default]
+    Csv,
+    /// Apache Parquet: one row group per chunk of cases, written to a temporary file
+    /// beside the target and renamed onto it when the run ends or is cancelled.
+    Parquet,
+}
+
+impl Format {
+    /// The formats' names, as `--format` takes them.
+    pub const NAMES: [&'static str; 2] = ["csv", "parquet"];
+
+    /// The format named `name` (`csv` or `parquet`).
+    pub fn from_name(name: &str) -> Option<Format> {
+        match name {
+            "csv" => Some(Format::Csv),
+            "parquet" => Some(Format::Parquet),
+            _ => None,
+        }
+    }
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Parquet => "parquet",
+        }
+    }
+
+    /// The format a path's extension implies: `.parquet` (any case) is Parquet, anything
+    /// else (`.csv`, another extension, none) CSV.
+    pub fn of_path(path: &Path) -> Format {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("parquet") => Format::Parquet,
+            _ => Format::Csv,
+        }
+    }
+}
+
+/// How one case ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// It ran to the end: its metrics.
+    Done(Metrics),
+    /// It diverged at time `t`, s (NaN if the solver gave no time).
+    Diverged {
+        /// Time of divergence, s.
+        t: f64,
+    },
+}
+
+impl Outcome {
+    /// The `status` column: `ok`, or `diverged at t = T s`.
+    pub fn status(&self) -> String {
+        match self {
+            Outcome::Done(_) => "ok".into(),
+            Outcome::Diverged { t } => format!("diverged at t = {t} s"),
+        }
+    }
+}
+
+/// Consecutive finished cases, in case order: what the runner hands over per chunk.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Rows {
+    first: usize,
+    params: usize,
+    values: Vec<Value>,
+    outcomes: Vec<Outcome>,
+}
+
+impl Rows {
+    /// No rows yet, the first to be case `first`, each with `params` parameter values.
+    pub fn new(first: usize, params: usize) -> Self {
+        Self {
+            first,
+            params,
+            values: Vec::new(),
+            outcomes: Vec::new(),
+        }
+    }
+
+    /// Add the next case.
+    ///
+    /// # Panics
+    /// If `values` does not hold one value per parameter (a programming error).
+    pub fn push(&mut self, values: &[Value], outcome: Outcome) {
+        assert_eq!(values.len(), self.params, "one value per parameter");
+        self.values.extend_from_slice(values);
+        self.outcomes.push(outcome);
+    }
+
+    /// Append `other`, whose first case must follow this one's last.
+    ///
+    /// # Panics
+    /// If `other` does not continue these rows (a programming error).
+    pub fn append(&mut self, other: &Rows) {
+        assert!(
+            other.first == self.first + self.len() && other.params == self.params,
+            "rows appended in case order"
+        );
+        self.values.extend_from_slice(&other.values);
+        self.outcomes.extend_from_slice(&other.outcomes);
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.outcomes.len()
+    }
+
+    /// `true` when there is no row.
+    pub fn is_empty(&self) -> bool {
+        self.outcomes.is_empty()
+    }
+
+    /// Case number of the first row.
+    pub fn first(&self) -> usize {
+        self.first
+    }
+
+    /// Row `k`: its case number, parameter values and outcome.
+    pub fn row(&self, k: usize) -> (usize, &[Value], &Outcome) {
+        (
+            self.first + k,
+            &self.values[k * self.params..(k + 1) * self.params],
+            &self.outcomes[k],
+        )
+    }
+
+    /// The rows, in order, as [`Rows::row`] gives them.
+    pub fn iter(&self) -> impl Iterator<Item = (usize, &[Value], &Outcome)> + '_ {
+        (0..self.len()).map(|k| self.row(k))
+    }
+
+    /// Cases that diverged.
+    pub fn failed(&self) -> usize {
+        self.outcomes
+            .iter()
+            .filter(|o| matches!(o, Outcome::Diverged { .. }))
+            .count()
+    }
+}
+
+/// An open output file of either format.
+#[derive(Debug)]
+pub enum Writer {
+    /// CSV, streamed into the target.
+    Csv(CsvWriter),
+}
+
+impl Writer {
+    /// Open `path` for `plan`'s rows in `format`. With `resume`, an existing file is
+    /// checked to be the same sweep's (same columns; cases numbered 0, 1, 2, ...) and
+    /// continued; returns the writer and the first case still to run. A file that is
+    /// not the same sweep's is an error naming `--resume`, the file and what differs.
+    pub fn create(
+        path: &Path,
+        format: Format,
+        plan: &Plan,
+        resume: bool,
+    ) -> Result<(Writer, usize), Error> {
+        Ok(match format {
+            Format::Csv => {
+                let (w, start) = CsvWriter::create(path, plan, resume)?;
+                (Writer::Csv(w), start)
+            }
+            Format::Parquet => {
+                return Err(invalid(
+                    "--format",
+                    "parquet",
+                    "csv (Parquet output is not built yet)",
+                ))
+            }
+        })
+    }
+
+    /// Write a chunk of rows (and flush it, for CSV).
+    pub fn write(&mut self, rows: &Rows) -> Result<(), Error> {
+        match self {
+            Writer::Csv(w) => w.write(rows),
+        }
+    }
+
+    /// Close the file: for Parquet, write the footer and rename the temporary file onto
+    /// the target. The file is then valid and holds every row written.
+    pub fn finish(self) -> Result<(), Error> {
+        match self {
+            Writer::Csv(w) => w.finish(),
+        }
+    }
+}
+
+/// One value read back from a sweep file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cell<'a> {
+    /// Empty (a failed case's metric).
+    Null,
+    /// A whole number (the case number, a seed).
+    Int(i64),
+    /// A number.
+    Num(f64),
+    /// Text: a name, a status, or (from CSV) a value not yet parsed.
+    Text(&'a str),
+}
+
+impl Cell<'_> {
+    /// The value as a number, if it is one (CSV text is parsed).
+    pub fn number(&self) -> Option<f64> {
+        match self {
+            Cell::Int(i) => Some(*i as f64),
+            Cell::Num(x) => Some(*x),
+            Cell::Text(s) => s.parse().ok(),
+            Cell::Null => None,
+        }
+    }
+}
+
+impl fmt::Display for Cell<'_> {
+    /// As the CSV writes it (empty for [`Cell::Null`]).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Cell::Null => Ok(()),
+            Cell::Int(i) => write!(f, "{i}"),
+            Cell::Num(x) => write!(f, "{x}"),
+            Cell::Text(s) => f.write_str(s),
+        }
+    }
+}
+
+/// Read a sweep file written in `format` back, row by row, in file order: `visit` gets
+/// the column names and one row's cells. Memory is bounded by one line (CSV) or one row
+/// group (Parquet).
+pub fn read_rows(
+    path: &Path,
+    format: Format,
+    visit: impl FnMut(&[String], &[Cell<'_>]) -> Result<(), Error>,
+) -> Result<(), Error> {
+    match format {
+        Format::Csv => csv::read_rows(path, visit),
+        Format::Parquet => Err(invalid(
+            "format",
+            "parquet",
+            "csv (Parquet output is not built yet)",
+        )),
+    }
+}
+
+/// The column names: `case`, the parameters, the metrics, `status`.
+pub fn columns(plan: &Plan) -> Vec<String> {
+    let mut c = vec!["case".to_string()];
+    c.extend(plan.design.params().iter().map(|p| p.name()));
+    c.extend(plan.metrics.iter().map(|m| m.name().to_string()));
+    c.push("status".into());
+    c
+}
+
+/// The error for a file that `--resume` cannot continue.
+fn not_resumable(path: &Path, why: impl fmt::Display) -> Error {
+    invalid(
+        "--resume",
+        path.display(),
+        format!("a file written by the same sweep ({why})"),
+    )
+}
