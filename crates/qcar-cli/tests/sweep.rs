@@ -1,5 +1,8 @@
-//! `qcar sweep` end to end: interruption and resume, the map, input errors.
+//! `qcar sweep` end to end: interruption and resume, the map, input errors; Parquet
+//! output (the CSV's rows, the same map, resume after Ctrl-C, refusal of another
+//! sweep's file).
 
+use qcar::sweep::output::{self, Format};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -300,5 +303,185 @@ fn every_buildable_road_type_sweeps_and_bad_road_parameters_exit_2() {
             "{args:?}: {err}"
         );
     }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The file read back as CSV text.
+fn as_csv(path: &Path, format: Format) -> String {
+    let mut text = String::new();
+    output::read_rows(path, format, |header, row| {
+        if text.is_empty() {
+            text = header.join(",") + "\n";
+        }
+        let fields: Vec<String> = row.iter().map(|c| c.to_string()).collect();
+        text += &(fields.join(",") + "\n");
+        Ok(())
+    })
+    .expect("reads");
+    text
+}
+
+/// Every cell of the file with its type, row by row.
+fn cells(path: &Path) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    output::read_rows(path, Format::Parquet, |_, row| {
+        out.push(row.iter().map(|c| format!("{c:?}")).collect());
+        Ok(())
+    })
+    .expect("reads");
+    out
+}
+
+const GRID: &[&str] = &[
+    "sweep",
+    "--grid",
+    "c1=500:3000:6",
+    "--grid",
+    "k1=1e4,2e4,3e4",
+    "--road",
+    "sine:amplitude=0.02,omega=20",
+    "--metrics",
+    "aw,vdv,rms_tyre_load,lift_off",
+];
+
+#[test]
+fn parquet_output_holds_the_csv_rows_and_draws_the_same_map() {
+    let d = dir("parquet-map");
+    let run = |out: &str, extra: &[&str]| {
+        let o = qcar()
+            .args(GRID)
+            .arg("-o")
+            .arg(d.join(out))
+            .arg("--map")
+            .arg(d.join("map.svg"))
+            .args(extra)
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let csv_map = run("g.csv", &[]);
+    let pq_map = run("g.parquet", &[]);
+    assert!(pq_map.contains("Pareto front"), "{pq_map}");
+    assert_eq!(pq_map, csv_map, "the map's front from either file");
+    let csv = std::fs::read_to_string(d.join("g.csv")).expect("csv");
+    assert_eq!(csv.lines().count(), 19);
+    assert_eq!(as_csv(&d.join("g.parquet"), Format::Parquet), csv);
+    assert_eq!(
+        &std::fs::read(d.join("g.parquet")).expect("read")[..4],
+        b"PAR1"
+    );
+
+    // --format overrides the name; an unknown extension without it stays CSV.
+    run("g.dat", &["--format", "parquet"]);
+    assert_eq!(as_csv(&d.join("g.dat"), Format::Parquet), csv);
+    run("g.txt", &[]);
+    assert_eq!(std::fs::read_to_string(d.join("g.txt")).expect("txt"), csv);
+    // Without -o, --format parquet writes sweep.parquet.
+    let o = qcar()
+        .args(GRID)
+        .args(["--format", "parquet", "--quiet"])
+        .current_dir(&d)
+        .output()
+        .expect("runs");
+    assert!(o.status.success());
+    assert_eq!(as_csv(&d.join("sweep.parquet"), Format::Parquet), csv);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+fn temporaries(d: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(d)
+        .expect("dir")
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.to_string_lossy().ends_with(".tmp"))
+        .collect()
+}
+
+#[test]
+fn resume_after_ctrl_c_gives_the_uninterrupted_parquet_rows() {
+    let d = dir("parquet-resume");
+    let full = d.join("full.parquet");
+    let o = run_to(&full, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let want = cells(&full);
+    assert_eq!(want.len(), 200_000);
+
+    let part = d.join("part.parquet");
+    let mut child = qcar()
+        .args(DESIGN)
+        .arg("-o")
+        .arg(&part)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawns");
+    // Interrupt once the temporary file holds some row groups.
+    let t0 = Instant::now();
+    while temporaries(&d)
+        .first()
+        .and_then(|p| std::fs::metadata(p).ok())
+        .map(|m| m.len())
+        .unwrap_or(0)
+        < 10_000
+        && t0.elapsed() < Duration::from_secs(60)
+    {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let status = child.wait().expect("waits");
+    assert!(temporaries(&d).is_empty(), "renamed onto the target");
+    let got = cells(&part);
+    if status.code() == Some(130) {
+        assert!(got.len() < want.len(), "interrupted early");
+        assert_eq!(
+            got[..],
+            want[..got.len()],
+            "finished rows are the full file's"
+        );
+    } else {
+        assert!(status.success(), "{status:?}");
+    }
+    let o = run_to(&part, &["--resume"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(cells(&part), want);
+    assert!(temporaries(&d).is_empty());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn resuming_another_sweeps_parquet_file_exits_2_naming_the_file_and_the_difference() {
+    let d = dir("parquet-mismatch");
+    let out = d.join("s.parquet");
+    let o = qcar()
+        .args(GRID)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(o.status.success());
+    let before = std::fs::read(&out).expect("read");
+    let o = qcar()
+        .args(&GRID[..GRID.len() - 1])
+        .arg("aw,peak_x1,rms_tyre_load,lift_off")
+        .arg("-o")
+        .arg(&out)
+        .arg("--resume")
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!("invalid --resume = {}", out.display())),
+        "{err}"
+    );
+    assert!(
+        err.contains("column 5 is `peak_x1` (optional DOUBLE) in the sweep, `vdv` (optional DOUBLE) in the file"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(&out).expect("read"), before, "left as it was");
+    assert!(temporaries(&d).is_empty());
     let _ = std::fs::remove_dir_all(&d);
 }

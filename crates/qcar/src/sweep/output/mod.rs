@@ -6,8 +6,10 @@
 //! (`ok`, or `diverged at t = ... s` with the metrics left empty).
 
 mod csv;
+mod parquet;
 
 pub use self::csv::{format_rows, resume_point, CsvWriter};
+pub use self::parquet::{ParquetWriter, UNITS_KEY};
 
 use super::param::Value;
 use super::Plan;
@@ -166,6 +168,8 @@ impl Rows {
 pub enum Writer {
     /// CSV, streamed into the target.
     Csv(CsvWriter),
+    /// Parquet, into a temporary file renamed onto the target by [`Writer::finish`].
+    Parquet(Box<ParquetWriter>),
 }
 
 impl Writer {
@@ -185,11 +189,8 @@ impl Writer {
                 (Writer::Csv(w), start)
             }
             Format::Parquet => {
-                return Err(invalid(
-                    "--format",
-                    "parquet",
-                    "csv (Parquet output is not built yet)",
-                ))
+                let (w, start) = ParquetWriter::create(path, plan, resume)?;
+                (Writer::Parquet(Box::new(w)), start)
             }
         })
     }
@@ -198,6 +199,7 @@ impl Writer {
     pub fn write(&mut self, rows: &Rows) -> Result<(), Error> {
         match self {
             Writer::Csv(w) => w.write(rows),
+            Writer::Parquet(w) => w.write(rows),
         }
     }
 
@@ -206,6 +208,7 @@ impl Writer {
     pub fn finish(self) -> Result<(), Error> {
         match self {
             Writer::Csv(w) => w.finish(),
+            Writer::Parquet(w) => (*w).finish(),
         }
     }
 }
@@ -257,11 +260,7 @@ pub fn read_rows(
 ) -> Result<(), Error> {
     match format {
         Format::Csv => csv::read_rows(path, visit),
-        Format::Parquet => Err(invalid(
-            "format",
-            "parquet",
-            "csv (Parquet output is not built yet)",
-        )),
+        Format::Parquet => parquet::read_rows(path, visit),
     }
 }
 
