@@ -129,7 +129,7 @@ fn map_lists_the_front_and_bad_input_exits_2_naming_the_field() {
     assert_eq!(csv.lines().count(), 19);
 
     for (args, field) in [
-        (vec!["--grid", "c9=1,2"], "--grid c9"),
+        (vec!["--grid", "c9=1,2"], "--grid"),
         (vec!["--grid", "ms=-1,300"], "grid.ms"),
         (
             vec!["--sample", "lhs", "--n", "10", "--range", "k1=3:1"],
@@ -243,8 +243,8 @@ fn every_buildable_road_type_sweeps_and_bad_road_parameters_exit_2() {
     for (args, field, hint) in [
         (
             vec!["--grid", "road.bogus=1"],
-            "--grid road.bogus",
-            "road.seed",
+            "--grid",
+            "--grid = road.bogus: expected a field of the base road (sine): road.amplitude",
         ),
         (
             vec!["--grid", "road.seed=1,2"],

@@ -53,11 +53,69 @@ pub enum Error {
     },
 }
 
-/// Shorthand for [`Error::Invalid`].
+/// Shorthand for [`Error::Invalid`]. Numbers printed in full, in `value` or in
+/// `allowed`, are shown in their shortest form ([`number`]): `1e-300`, not three hundred
+/// digits.
 pub fn invalid(field: impl Into<String>, value: impl Display, allowed: impl Into<String>) -> Error {
+    let value = value.to_string();
+    let value = match shorten(&value) {
+        Some(short) => short,
+        // An empty value would read `x = : expected ...`.
+        None if value.is_empty() => "\"\" (empty)".to_string(),
+        None => value,
+    };
     Error::Invalid {
         field: field.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
+        value,
+        allowed: compact_numbers(&allowed.into()),
+    }
+}
+
+/// `text` with every number that is printed in full and long ([`shorten`]) in its
+/// shortest form, so messages built with `{}` from any value stay readable.
+fn compact_numbers(text: &str) -> String {
+    text.split(' ')
+        .map(|word| {
+            let start = word
+                .find(|c: char| c != '(' && c != '[')
+                .unwrap_or(word.len());
+            let core = word[start..].trim_end_matches([',', ';', ':', ')', ']']);
+            let end = start + core.len();
+            match shorten(core) {
+                Some(short) => format!("{}{short}{}", &word[..start], &word[end..]),
+                None => word.to_string(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The shortest form of a number printed in full (`1e300` for its 301 digits), or
+/// `None` when `text` is not such a number: long decimals, and digit strings longer than
+/// any 64-bit integer's (shorter ones are kept as written, exactly).
+fn shorten(text: &str) -> Option<String> {
+    let digits = text
+        .trim_start_matches('-')
+        .bytes()
+        .all(|b| b.is_ascii_digit());
+    let long = if digits {
+        text.len() > 20
+    } else {
+        text.len() > 17
+    };
+    if !long {
+        return None;
+    }
+    text.parse::<f64>().ok().map(number)
+}
+
+/// A number for messages: as Rust prints it (the shortest text that reads back to the
+/// same value), in exponent form when that would be long (`1e300`, `2.5e-12`).
+pub fn number(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && a.is_finite() && !(1e-5..1e16).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
     }
 }

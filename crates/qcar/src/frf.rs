@@ -15,7 +15,7 @@ use crate::model::Model;
 use crate::response::Signal;
 use crate::road::{BuiltRoad, Sine};
 use crate::simulation::{Method, Simulation};
-use crate::solver::Dopri5;
+use crate::solver::{Dopri5, SolveError};
 use nalgebra::{Complex, Vector2};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -263,9 +263,41 @@ fn one_frequency(
         duration: total,
         output_step: dt,
     };
-    let r = sim.run()?;
+    // A frequency too low or too high for a stepped-sine run is an input error naming
+    // the end of the frequency range it comes from.
+    let r = sim.run().map_err(|e| match e {
+        Error::Solve(SolveError::TooManySteps { max_steps, .. }) => invalid(
+            "f_min",
+            f,
+            format!(
+                "a frequency whose stepped-sine run ({} s to settle and measure) DOPRI5 \
+                 completes in {max_steps} steps: a higher f_min",
+                crate::error::number(total)
+            ),
+        ),
+        Error::Invalid { field, .. } if field == "output_step" => invalid(
+            "f_max",
+            f,
+            format!(
+                "a frequency whose stepped-sine run ({} s, {} samples per period) needs at \
+                 most {} samples: a lower f_max",
+                crate::error::number(total),
+                o.samples_per_period,
+                Simulation::MAX_SAMPLES
+            ),
+        ),
+        other => other,
+    })?;
     let n = o.periods * o.samples_per_period;
-    let start = r.len() - 1 - n;
+    // The run holds the settling periods and then the measured ones, so at least n + 1
+    // samples; a shorter record (from rounding of the grid) is an error, not a panic.
+    let start = r.len().checked_sub(n + 1).ok_or_else(|| {
+        invalid(
+            "samples_per_period",
+            o.samples_per_period,
+            format!("a count whose {n} samples fit the {} s run", total),
+        )
+    })?;
     // First harmonic over whole periods: (2 / N) sum x_j e^{-i w t_j}, referred to the
     // road's phase (r = A sin(w t) = Re(A e^{i (w t - pi/2)})).
     let harmonic = |s: Signal| -> Complex<f64> {

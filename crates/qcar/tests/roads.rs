@@ -86,6 +86,37 @@ fn chirp_frequency_sweeps_from_start_to_end() {
 }
 
 #[test]
+fn an_exponential_chirp_between_equal_frequencies_is_a_constant_tone() {
+    // The limit of the exponential law as f_end -> f_start: phi = 2 pi f t exactly, and
+    // continuous in f_end (no cancellation just beside it).
+    let tone = |f_end: f64| {
+        let c = road(&format!(
+            "type = \"chirp\"\namplitude = 0.02\nf_start = 2.0\nf_end = {f_end:?}\nsweep_time = 5.0\nsweep = \"exponential\""
+        ))
+        .unwrap();
+        let BuiltRoad::Chirp(ch) = c else { panic!() };
+        ch
+    };
+    let exact = tone(2.0);
+    let near = tone(2.0 * (1.0 + 1e-13));
+    for t in [0.0, 0.3, 2.5, 5.0, 7.0] {
+        let want = 2.0 * PI * 2.0 * t;
+        assert!(
+            (exact.phase(t).0 - want).abs() <= 1e-12 * want.max(1.0),
+            "{t}"
+        );
+        assert_eq!(exact.phase(t).1, 2.0);
+        // d phi / d f_end is about pi t^2 / T, so 2e-13 Hz moves it by under 1e-11 rad.
+        assert!(
+            (near.phase(t).0 - want).abs() < 1e-11,
+            "{t}: {}",
+            near.phase(t).0
+        );
+        assert!((exact.elevation(t) - 0.02 * want.sin()).abs() < 1e-14);
+    }
+}
+
+#[test]
 fn every_road_rate_is_the_derivative_of_its_elevation() {
     let profile = temp_file(
         "smooth",
@@ -204,9 +235,46 @@ fn bad_road_values_are_rejected_with_the_field_named() {
         ("type = \"chirp\"\nf_start = 0.0", "road.f_start"),
         ("type = \"chirp\"\nf_end = -1.0", "road.f_end"),
         ("type = \"chirp\"\nsweep_time = 0.0", "road.sweep_time"),
+        // Derived quantities that overflow or round to zero.
         (
-            "type = \"chirp\"\nsweep = \"exponential\"\nf_start = 2.0\nf_end = 2.0",
+            "type = \"chirp\"\nsweep = \"exponential\"\nf_start = 1e-300\nf_end = 1e300",
             "road.f_end",
+        ),
+        (
+            "type = \"chirp\"\nf_end = 1e300\nsweep_time = 1e-300",
+            "road.sweep_time",
+        ),
+        (
+            "type = \"chirp\"\nf_end = 1e300\nsweep_time = 1e300",
+            "road.sweep_time",
+        ),
+        (
+            "type = \"sine\"\nspeed = 1e300\nwavelength = 1e-300",
+            "road.speed",
+        ),
+        (
+            "type = \"sine\"\nspeed = 1e-300\nwavelength = 1e300",
+            "road.speed",
+        ),
+        (
+            "type = \"ramp\"\nlength = 1e-300\nspeed = 1e300",
+            "road.length",
+        ),
+        (
+            "type = \"ramp\"\nlength = 1e300\nspeed = 1e-300",
+            "road.length",
+        ),
+        (
+            "type = \"ramp\"\ndistance = 1e300\nspeed = 1e-300",
+            "road.length",
+        ),
+        (
+            "type = \"bump\"\nlength = 1e-300\nspeed = 1e300",
+            "road.length",
+        ),
+        (
+            "type = \"pothole\"\nlength = 1e300\nspeed = 1e-300",
+            "road.length",
         ),
         ("type = \"chirp\"\namplitude = nan", "road.amplitude"),
         ("type = \"iso8608\"\nclass = \"Z\"", "road.class"),

@@ -321,7 +321,7 @@ fn list_and_sample_designs_give_the_stated_cases() {
 #[test]
 fn bad_designs_are_refused_before_any_work_with_the_field_named() {
     let cases = [
-        ("[grid]\nc9 = [1.0]", "grid.c9"),
+        ("[grid]\nc9 = [1.0]", "grid"),
         ("[grid]\nms = [-3.0, 300.0]", "grid.ms"),
         ("[grid]\nms = []", "grid.ms"),
         (
@@ -335,7 +335,7 @@ fn bad_designs_are_refused_before_any_work_with_the_field_named() {
         ),
         ("metrics = [\"comfort\"]\n[grid]\nms = [300.0]", "metrics"),
         ("[grid]\n\"road.height\" = [0.1]", "grid.road.height"),
-        ("[grid]\n\"road.bogus\" = [0.1]", "grid.road.bogus"),
+        ("[grid]\n\"road.bogus\" = [0.1]", "grid"),
         ("[grid]\n\"road.seed\" = [1, 2]", "grid.road.seed"),
         ("[grid]\n\"road.type\" = [\"profile\"]", "grid.road.type"),
         ("[grid]\n\"road.type\" = [\"sine\", 3]", "grid.road.type"),
@@ -446,8 +446,159 @@ fn a_measured_profile_is_read_once_and_its_speed_varies() {
     // The file is not a sweep parameter.
     let bad = format!("{file}\"road.file\" = [\"other.csv\"]\n");
     match SweepFile::from_toml(&bad, "t").and_then(|f| f.to_plan()) {
-        Err(qcar::Error::Invalid { field, .. }) => assert_eq!(field, "grid.road.file"),
+        Err(qcar::Error::Invalid { field, value, .. }) => {
+            assert_eq!((field.as_str(), value.as_str()), ("grid", "road.file"))
+        }
         other => panic!("{other:?}"),
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The error of a sweep file that must be refused when the plan is made.
+fn refused(text: &str) -> (String, String, String) {
+    match SweepFile::from_toml(text, "t").and_then(|f| f.to_plan()) {
+        Err(qcar::Error::Invalid {
+            field,
+            value,
+            allowed,
+        }) => (field, value, allowed),
+        other => panic!("{text}: expected a refusal, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_combination_breaking_a_rule_on_two_road_fields_is_refused_with_its_values() {
+    // Each grid below is valid along every axis from the first row (each value alone
+    // with the other axes' first values), so only checking combinations finds the case
+    // that breaks its road's rule; the error names the field and the whole case.
+    let cases = [
+        // sine: w = 2 pi speed / wavelength overflows.
+        (
+            "[base.road]\ntype = \"sine\"\nspeed = 1.0\nwavelength = 1.0\n[grid]\n\
+             \"road.speed\" = [1.0, 2.0, 1e300]\n\"road.wavelength\" = [1.0, 1e-300, 3.0]",
+            "grid.road.speed",
+            &["road.speed = 1e300", "road.wavelength = 1e-300"][..],
+        ),
+        // bump: length / speed overflows.
+        (
+            "[base.road]\ntype = \"bump\"\n[grid]\n\"road.length\" = [0.5, 1e300, 1.0]\n\
+             \"road.speed\" = [5.0, 1e-300]",
+            "grid.road.length",
+            &["road.length = 1e300", "road.speed = 1e-300"][..],
+        ),
+        // pothole: length / speed rounds to zero.
+        (
+            "[base.road]\ntype = \"pothole\"\n[grid]\n\"road.length\" = [0.5, 1e-300]\n\
+             \"road.speed\" = [5.0, 1e300, 6.0]",
+            "grid.road.length",
+            &["road.length = 1e-300", "road.speed = 1e300"][..],
+        ),
+        // ramp: the start distance / speed plus the crossing time overflows.
+        (
+            "[base.road]\ntype = \"ramp\"\n[grid]\n\"road.distance\" = [1.0, 1.5e308]\n\
+             \"road.length\" = [2.0, 1.5e308]\n\"road.speed\" = [1.0, 2.0]",
+            "grid.road.length",
+            &[
+                "road.distance = 1.5e308",
+                "road.length = 1.5e308",
+                "road.speed = 1",
+            ][..],
+        ),
+        // chirp: the sweep rate max(f) / sweep_time overflows.
+        (
+            "[base.road]\ntype = \"chirp\"\n[grid]\n\"road.f_start\" = [1.0, 1e300]\n\
+             \"road.sweep_time\" = [20.0, 1e-300]",
+            "grid.road.sweep_time",
+            &["road.f_start = 1e300", "road.sweep_time = 1e-300"][..],
+        ),
+        // iso8608: n_min < n_max, broken inside the grid (not on its first row).
+        (
+            "[base.road]\ntype = \"iso8608\"\n[grid]\n\"road.n_min\" = [0.01, 7.0, 5.0]\n\
+             \"road.n_max\" = [10.0, 6.0]",
+            "grid.road.n_max",
+            &["road.n_min = 7", "road.n_max = 6"][..],
+        ),
+        // iso8608: length * n_max >= 1 (the band holds a frequency).
+        (
+            "[base.road]\ntype = \"iso8608\"\nn_min = 0.001\n[grid]\n\
+             \"road.length\" = [250.0, 0.5]\n\"road.n_max\" = [10.0, 1.5]",
+            "grid.road.length",
+            &["road.length = 0.5", "road.n_max = 1.5"][..],
+        ),
+        // Under one road type of several: the bump's rule, on a grid over types.
+        (
+            "[grid]\n\"road.type\" = [\"ramp\", \"bump\"]\n\
+             \"road.length\" = [0.5, 1e300]\n\"road.speed\" = [5.0, 1e-300]",
+            "grid.road.length",
+            &[
+                "road.type = ramp",
+                "road.length = 1e300",
+                "road.speed = 1e-300",
+            ][..],
+        ),
+        // Sampled ranges: the largest ends together give too fine an ISO 8608 grid, each
+        // end alone with the other's low end does not.
+        (
+            "[base.road]\ntype = \"iso8608\"\n[sample]\nn = 1000\n\
+             ranges = { \"road.length\" = [100.0, 1.0e5], \"road.n_max\" = [1.0, 20.0] }",
+            "sample.road.length",
+            &["road.length = 100000", "road.n_max = 20"][..],
+        ),
+    ];
+    for (text, field, named) in cases {
+        let (f, _, allowed) = refused(text);
+        assert_eq!(f, field, "{text}: {allowed}");
+        assert!(allowed.contains("in the case"), "{text}: {allowed}");
+        for n in named {
+            assert!(allowed.contains(n), "{text}: {allowed} lacks {n}");
+        }
+    }
+}
+
+#[test]
+fn axes_with_too_many_combinations_are_checked_at_their_corners() {
+    // 100 x 100 values: more combinations than are checked one by one. The corner of the
+    // largest length and lowest speed breaks the bump's rule (its crossing time
+    // overflows); every rule is monotone, so the corner is where it breaks first.
+    let lengths: Vec<String> = (0..100).map(|i| format!("{:?}", 0.5 + i as f64)).collect();
+    let mut speeds: Vec<String> = (0..99).map(|i| format!("{:?}", 1.0 + i as f64)).collect();
+    speeds.push("1e-307".into());
+    let mut lengths_big = lengths.clone();
+    lengths_big[50] = "1e300".into();
+    let text = format!(
+        "[base.road]\ntype = \"bump\"\n[grid]\n\"road.length\" = [{}]\n\"road.speed\" = [{}]",
+        lengths_big.join(", "),
+        speeds.join(", ")
+    );
+    let (f, _, allowed) = refused(&text);
+    assert_eq!(f, "grid.road.length", "{allowed}");
+    assert!(allowed.contains("road.length = 1e300") && allowed.contains("road.speed = 1e-307"));
+    // The same axes without the offending values make a valid plan.
+    let ok = format!(
+        "[base.road]\ntype = \"bump\"\n[grid]\n\"road.length\" = [{}]\n\"road.speed\" = [{}]",
+        lengths.join(", "),
+        speeds[..99].join(", ")
+    );
+    assert_eq!(
+        SweepFile::from_toml(&ok, "t")
+            .and_then(|f| f.to_plan())
+            .map(|p| p.design.len())
+            .ok(),
+        Some(9900)
+    );
+}
+
+#[test]
+fn an_exponential_chirp_may_sweep_between_equal_frequencies_inside_a_grid() {
+    // f_start = f_end = 2 is a constant tone: valid, and its row is a normal case.
+    let (plan, rows) = rows(
+        "metrics = [\"peak_x1\"]\n[base]\nduration = 0.5\n[base.road]\ntype = \"chirp\"\n\
+         sweep = \"exponential\"\n[grid]\n\"road.f_start\" = [1.0, 2.0, 3.0]\n\"road.f_end\" = [5.0, 2.0]",
+    );
+    assert_eq!(plan.design.len(), 6);
+    let tone = rows
+        .iter()
+        .find(|r| r[1] == "2" && r[2] == "2")
+        .expect("the (2, 2) case");
+    assert_eq!(tone.last().map(String::as_str), Some("ok"), "{tone:?}");
 }

@@ -1,9 +1,9 @@
 //! `qcar frf`: transmissibility curves of the quarter car, linear from its transfer
 //! functions or non-linear by stepped-sine simulation.
 
-use super::run::write_figure;
+use super::run::{figure_format, write_figure};
 use super::vehicle::VehicleArgs;
-use super::writing;
+use super::{output_file, writing};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::table::{num, Table};
 use anyhow::Context;
@@ -49,10 +49,21 @@ pub struct Args {
     /// Draw the curves to this PNG or SVG file.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Print nothing to the terminal.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 /// Run `qcar frf`.
 pub fn main(args: Args) -> anyhow::Result<()> {
+    for (flag, p) in [("--csv", &args.csv), ("--plot", &args.plot)] {
+        if let Some(p) = p {
+            output_file(flag, p)?;
+        }
+    }
+    if let Some(p) = &args.plot {
+        figure_format("--plot", p)?;
+    }
     let (model, name) = args.vehicle.model()?;
     let opts = FrfOptions {
         f_min: args.f_min,
@@ -102,16 +113,18 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         "linear model, transfer function".to_string()
     };
     if let Some(p) = &args.csv {
-        qcar::io::write_atomic(p, |w| write_csv(&curves, w)).with_context(writing(p))?;
+        qcar::io::write_atomic(p, |w| write_csv(&curves, w)).with_context(writing("--csv"))?;
     }
     if let Some(p) = &args.plot {
         let reference = stepped.then_some(linear.as_slice());
         write_figure(&figure(&format!("{name}: {what}"), &curves, reference), p)?;
     }
-    print!("{}", render(&name, &what, &curves));
-    for (p, w) in [(&args.csv, "curves"), (&args.plot, "plot")] {
-        if let Some(p) = p {
-            println!("wrote {w}: {}", p.display());
+    if !args.quiet {
+        print!("{}", render(&name, &what, &curves));
+        for (p, w) in [(&args.csv, "curves"), (&args.plot, "plot")] {
+            if let Some(p) = p {
+                println!("wrote {w}: {}", p.display());
+            }
         }
     }
     Ok(())

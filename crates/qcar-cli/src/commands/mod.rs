@@ -61,7 +61,16 @@ pub fn parse_road(text: &str) -> anyhow::Result<RoadSpec> {
                 "invalid --road parameter {pair:?}: expected key=value, as in --road step:height=0.1,time=0.5"
             ))
         })?;
-        table.insert(k.trim().to_string(), toml_value(v.trim()));
+        if table
+            .insert(k.trim().to_string(), toml_value(v.trim()))
+            .is_some()
+        {
+            return Err(InputError(format!(
+                "invalid --road {text:?}: {} is given twice; give each parameter once",
+                k.trim()
+            ))
+            .into());
+        }
     }
     let spec: RoadSpec = toml::Value::Table(table)
         .try_into()
@@ -96,7 +105,57 @@ pub fn parse_assignment(s: &str) -> Result<(String, f64), String> {
     Ok((k.trim().to_string(), v))
 }
 
-/// Context helper: "writing FILE".
-pub fn writing(path: &Path) -> impl FnOnce() -> String + '_ {
-    move || format!("writing {}", path.display())
+/// Context helper for a failed write: "writing WHAT" (the flag or the kind of output; the
+/// error itself names the file).
+pub fn writing(what: &str) -> impl FnOnce() -> String + '_ {
+    move || format!("writing {what}")
+}
+
+/// Check, before any work, that `path` (given with `flag`) can be written as a file: it
+/// is not a directory, and its nearest existing folder is one (missing folders are made
+/// when the file is written). A failure is an input error naming the flag.
+pub fn output_file(flag: &str, path: &Path) -> anyhow::Result<()> {
+    if path.as_os_str().is_empty() {
+        return Err(qcar::error::invalid(flag, "\"\"", "a file path").into());
+    }
+    if path.is_dir() {
+        return Err(qcar::error::invalid(
+            flag,
+            path.display(),
+            "a file path (this is a directory)",
+        )
+        .into());
+    }
+    parent_folders(flag, path)
+}
+
+/// Check, before any work, that `path` (given with `flag`) can be used as an output
+/// folder: a directory, or not there yet with its nearest existing folder a directory.
+pub fn output_dir(flag: &str, path: &Path) -> anyhow::Result<()> {
+    if path.exists() && !path.is_dir() {
+        return Err(qcar::error::invalid(
+            flag,
+            path.display(),
+            "a folder to write into (this is a file)",
+        )
+        .into());
+    }
+    parent_folders(flag, path)
+}
+
+/// The nearest existing ancestor of `path` must be a directory.
+fn parent_folders(flag: &str, path: &Path) -> anyhow::Result<()> {
+    let existing = path
+        .ancestors()
+        .skip(1)
+        .find(|a| !a.as_os_str().is_empty() && a.exists());
+    match existing {
+        Some(a) if !a.is_dir() => Err(qcar::error::invalid(
+            flag,
+            path.display(),
+            format!("a path inside folders ({} is a file)", a.display()),
+        )
+        .into()),
+        _ => Ok(()),
+    }
 }

@@ -1,7 +1,7 @@
 //! `qcar modes`: natural frequencies, damping ratios and mode shapes of the linear model.
 
 use super::vehicle::VehicleArgs;
-use super::writing;
+use super::{output_file, writing};
 use crate::table::{num, Table};
 use anyhow::Context;
 use qcar::io;
@@ -23,19 +23,27 @@ pub struct Args {
     /// Write the modes to this JSON file.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
+    /// Print nothing to the terminal.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 /// Run `qcar modes`.
 pub fn main(args: Args) -> anyhow::Result<()> {
+    if let Some(p) = &args.json {
+        output_file("--json", p)?;
+    }
     let (model, name) = args.vehicle.model()?;
     let m = modes(&model.car);
     if let Some(p) = &args.json {
         let text = serde_json::to_string_pretty(&m)?;
-        io::write_text(p, &text).with_context(writing(p))?;
+        io::write_text(p, &text).with_context(writing("--json"))?;
     }
-    print!("{}", render(&name, &m));
-    if let Some(p) = &args.json {
-        println!("wrote modes: {}", p.display());
+    if !args.quiet {
+        print!("{}", render(&name, &m));
+        if let Some(p) = &args.json {
+            println!("wrote modes: {}", p.display());
+        }
     }
     Ok(())
 }

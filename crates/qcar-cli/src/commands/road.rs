@@ -1,8 +1,8 @@
 //! `qcar road`: generate a road and write it; for an ISO 8608 road, check the estimated
 //! PSD of the generated profile against its class line.
 
-use super::run::write_figure;
-use super::{parse_road, writing};
+use super::run::{figure_format, write_figure};
+use super::{output_file, parse_road, writing};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::table::{num, Table};
 use anyhow::Context;
@@ -42,10 +42,21 @@ pub struct Args {
     /// Draw the PSD check (ISO 8608) or the road (others) to this PNG or SVG file.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Print nothing to the terminal.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 /// Run `qcar road`.
 pub fn main(args: Args) -> anyhow::Result<()> {
+    for (flag, p) in [("--csv", &args.csv), ("--plot", &args.plot)] {
+        if let Some(p) = p {
+            output_file(flag, p)?;
+        }
+    }
+    if let Some(p) = &args.plot {
+        figure_format("--plot", p)?;
+    }
     let spec = parse_road(&args.road)?;
     let road = spec.build("--road")?;
     match (&spec, &road) {
@@ -59,7 +70,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
                     }
                     Ok(())
                 })
-                .with_context(writing(path))?;
+                .with_context(writing("--csv"))?;
             }
             let seg = args.segment.unwrap_or(p.length / 8.0);
             if !(seg.is_finite() && seg > 0.0 && seg <= p.length) {
@@ -77,7 +88,9 @@ pub fn main(args: Args) -> anyhow::Result<()> {
                     "a segment long enough that ten estimate bins fit below 0.8 n_max",
                 )
             })?;
-            print!("{}", render_check(&spec.describe(), p, &check));
+            if !args.quiet {
+                print!("{}", render_check(&spec.describe(), p, &check));
+            }
             if let Some(path) = &args.plot {
                 write_figure(&psd_figure(&spec.describe(), p, &check), path)?;
             }
@@ -109,7 +122,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
                     }
                     Ok(())
                 })
-                .with_context(writing(path))?;
+                .with_context(writing("--csv"))?;
             }
             let jumps = road.discontinuities(0.0, args.duration);
             let (lo, hi) = rs
@@ -117,22 +130,24 @@ pub fn main(args: Args) -> anyhow::Result<()> {
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (r, _)| {
                     (a.min(*r), b.max(*r))
                 });
-            println!("road            {}", spec.describe());
-            println!(
-                "elevation       {} to {} m over {} s",
-                num(lo),
-                num(hi),
-                num(args.duration)
-            );
-            let j: Vec<String> = jumps.iter().map(|v| format!("{v:.4}")).collect();
-            println!(
-                "discontinuities {}",
-                if j.is_empty() {
-                    "none".into()
-                } else {
-                    format!("{} s", j.join(", "))
-                }
-            );
+            if !args.quiet {
+                println!("road            {}", spec.describe());
+                println!(
+                    "elevation       {} to {} m over {} s",
+                    num(lo),
+                    num(hi),
+                    num(args.duration)
+                );
+                let j: Vec<String> = jumps.iter().map(|v| format!("{v:.4}")).collect();
+                println!(
+                    "discontinuities {}",
+                    if j.is_empty() {
+                        "none".into()
+                    } else {
+                        format!("{} s", j.join(", "))
+                    }
+                );
+            }
             if let Some(path) = &args.plot {
                 let fig = Figure {
                     title: spec.describe(),
@@ -163,9 +178,11 @@ pub fn main(args: Args) -> anyhow::Result<()> {
             }
         }
     }
-    for (p, w) in [(&args.csv, "road"), (&args.plot, "plot")] {
-        if let Some(p) = p {
-            println!("wrote {w}: {}", p.display());
+    if !args.quiet {
+        for (p, w) in [(&args.csv, "road"), (&args.plot, "plot")] {
+            if let Some(p) = p {
+                println!("wrote {w}: {}", p.display());
+            }
         }
     }
     Ok(())

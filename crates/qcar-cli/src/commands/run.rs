@@ -1,6 +1,6 @@
 //! `qcar run`: one quarter car over one road.
 
-use super::{parse_assignment, parse_road, read_input, writing, InputError};
+use super::{output_file, parse_assignment, parse_road, read_input, writing, InputError};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::table::{num, Table};
 use anyhow::Context;
@@ -212,8 +212,17 @@ impl Args {
 
 /// Run `qcar run`.
 pub fn main(args: Args) -> anyhow::Result<()> {
+    for (flag, p) in [
+        ("--csv", &args.csv),
+        ("--json", &args.json),
+        ("--plot", &args.plot),
+    ] {
+        if let Some(p) = p {
+            output_file(flag, p)?;
+        }
+    }
     if let Some(p) = &args.plot {
-        figure_format(p)?;
+        figure_format("--plot", p)?;
     }
     let scenario = args.scenario()?;
     let sim = scenario.to_simulation()?;
@@ -233,19 +242,25 @@ pub fn main(args: Args) -> anyhow::Result<()> {
             value,
             allowed,
         } if field == "sample_rate_hz" => qcar::Error::Invalid {
-            field: "--output-step (digital weighting)".into(),
+            field: format!(
+                "--output-step ({} weighting)",
+                match args.weighting_method {
+                    MethodArg::Exact => "exact",
+                    MethodArg::Digital => "digital",
+                }
+            ),
             value: format!("{} s ({value} Hz)", response.sample_interval()),
             allowed,
         },
         e => e,
     })?;
     if let Some(p) = &args.csv {
-        io::write_atomic(p, |w| io::write_csv(&response, w)).with_context(writing(p))?;
+        io::write_atomic(p, |w| io::write_csv(&response, w)).with_context(writing("--csv"))?;
     }
     if let Some(p) = &args.json {
         let mut v = io::summary_json(&response, scenario.name.as_deref());
         v["metrics"] = serde_json::to_value(&metrics)?;
-        io::write_text(p, &serde_json::to_string_pretty(&v)?).with_context(writing(p))?;
+        io::write_text(p, &serde_json::to_string_pretty(&v)?).with_context(writing("--json"))?;
     }
     if let Some(p) = &args.plot {
         let title = scenario.name.clone().unwrap_or_else(|| {
@@ -321,8 +336,9 @@ pub fn time_histories(title: &str, responses: &[(&str, &Response)]) -> Figure {
     }
 }
 
-/// Whether a figure file is SVG (`true`) or PNG (`false`), from its extension.
-pub fn figure_format(path: &std::path::Path) -> anyhow::Result<bool> {
+/// Whether a figure file (given with `flag`) is SVG (`true`) or PNG (`false`), from its
+/// extension; any other is an input error naming the flag.
+pub fn figure_format(flag: &str, path: &std::path::Path) -> anyhow::Result<bool> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -331,7 +347,7 @@ pub fn figure_format(path: &std::path::Path) -> anyhow::Result<bool> {
         Some("svg") => Ok(true),
         Some("png") => Ok(false),
         other => Err(InputError(format!(
-            "invalid --plot = {}: extension {:?}, expected .svg or .png",
+            "invalid {flag} = {}: extension {:?}, expected .svg or .png",
             path.display(),
             other.unwrap_or("")
         ))
@@ -339,14 +355,15 @@ pub fn figure_format(path: &std::path::Path) -> anyhow::Result<bool> {
     }
 }
 
-/// Write a figure as SVG or PNG, chosen by the file's extension.
+/// Write a figure as SVG or PNG, chosen by the file's extension (callers check it with
+/// [`figure_format`] before any work, under their flag's name).
 pub fn write_figure(fig: &Figure, path: &std::path::Path) -> anyhow::Result<()> {
-    if figure_format(path)? {
+    if figure_format("figure", path)? {
         fig.write_svg(path)
     } else {
         fig.write_png(path)
     }
-    .with_context(writing(path))
+    .with_context(writing("the figure"))
 }
 
 /// The terminal summary of a run.

@@ -1,6 +1,6 @@
 //! `qcar study`: the reference study redone, with its tables, figures and a report.
 
-use super::{read_input, writing};
+use super::{output_dir, read_input, writing};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::report::{self, RenderedFigure, Report};
 use crate::table::{num, Table};
@@ -62,6 +62,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         None => StudySpec::builtin()?,
     };
     let study = spec.to_study()?;
+    output_dir("--out", &args.out)?;
     let reported = ReportedValues::embedded()?;
     let results = study.run(&reported)?;
 
@@ -119,7 +120,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         flag: FLAG,
     });
     let path = out.join("report.html");
-    io::write_text(&path, &html).with_context(writing(&path))?;
+    io::write_text(&path, &html).with_context(writing("the report"))?;
 
     if !args.quiet {
         print!("{}", render(&results));
@@ -463,7 +464,7 @@ fn write_outputs(
     let mut put =
         |name: String, what: &str, fill: &dyn Fn(&mut dyn Write) -> std::io::Result<()>| {
             let path = out.join(&name);
-            io::write_atomic(&path, |w| fill(w)).with_context(writing(&path))?;
+            io::write_atomic(&path, |w| fill(w)).with_context(writing("the study's files"))?;
             files.push((name, what.to_string()));
             anyhow::Ok(())
         };

@@ -1,6 +1,6 @@
 //! `qcar sweep`: many cases through the batch engine, one CSV row per case.
 
-use super::{parse_assignment, parse_road, read_input, InputError};
+use super::{output_file, parse_assignment, parse_road, read_input, InputError};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::table::{num, Table};
 use anyhow::Context;
@@ -160,6 +160,10 @@ enum SampleArg {
     Random,
 }
 
+/// Most worker threads `--threads` accepts: far more than any machine's cores, few
+/// enough that starting them cannot exhaust the process's resources.
+const MAX_THREADS: usize = 1024;
+
 /// Exit code after Ctrl-C (128 + SIGINT), the file holding the finished rows.
 const EXIT_INTERRUPTED: u8 = 130;
 
@@ -218,7 +222,7 @@ impl Args {
     }
 
     /// The design from the flags, if any design flag is given.
-    fn flag_design(&self) -> anyhow::Result<Option<Design>> {
+    fn flag_design(&self, base_kind: &str) -> anyhow::Result<Option<Design>> {
         let sampled = self.sample.is_some() || self.n.is_some() || !self.range.is_empty();
         if !self.grid.is_empty() && sampled {
             return Err(input(
@@ -236,7 +240,7 @@ impl Args {
                     ))
                 })?;
                 let field = format!("--grid {}", name.trim());
-                let p = Param::parse(name.trim(), &field)?;
+                let p = Param::parse_for(name.trim(), "--grid", Some(base_kind))?;
                 values.push(grid_values(p, vals.trim(), &field)?);
                 params.push(p);
             }
@@ -256,7 +260,7 @@ impl Args {
                     input(format!("invalid --range {r:?}: expected NAME=LOW:HIGH"))
                 })?;
                 let field = format!("--range {}", name.trim());
-                params.push(Param::parse(name.trim(), &field)?);
+                params.push(Param::parse_for(name.trim(), "--range", Some(base_kind))?);
                 let parts: Vec<&str> = span.split(':').collect();
                 let nums: Option<Vec<f64>> = parts.iter().map(|s| s.trim().parse().ok()).collect();
                 match nums.as_deref() {
@@ -294,6 +298,14 @@ fn grid_values(p: Param, text: &str, field: &str) -> anyhow::Result<Vec<Value>> 
             .collect();
     }
     let parts: Vec<&str> = text.split(':').collect();
+    if parts.len() != 1 && parts.len() != 3 {
+        return Err(qcar::error::invalid(
+            field,
+            text,
+            "values v1,v2,... or a range FROM:TO:STEPS (three numbers)",
+        )
+        .into());
+    }
     if parts.len() == 3 {
         let nums: Option<Vec<f64>> = parts.iter().map(|s| s.trim().parse().ok()).collect();
         return match nums.as_deref() {
@@ -314,7 +326,7 @@ fn grid_values(p: Param, text: &str, field: &str) -> anyhow::Result<Vec<Value>> 
 
 pub fn main(args: Args) -> anyhow::Result<u8> {
     let file = args.sweep_file()?;
-    let design = match args.flag_design()? {
+    let design = match args.flag_design(file.base.road.kind())? {
         Some(d) => {
             if file.grid.is_some() || file.list.is_some() || file.sample.is_some() {
                 return Err(input(
@@ -353,12 +365,19 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         Some(_) => Some(map_axes(&plan, &args.map_x, &args.map_y)?),
         None => None,
     };
+    output_file("--out", &args.out)?;
     if let Some(p) = &args.map {
-        super::run::figure_format(p)?;
+        output_file("--map", p)?;
+        super::run::figure_format("--map", p)?;
     }
     if let Some(t) = args.threads {
-        if t == 0 {
-            return Err(qcar::error::invalid("--threads", 0, "at least 1").into());
+        if !(1..=MAX_THREADS).contains(&t) {
+            return Err(qcar::error::invalid(
+                "--threads",
+                t,
+                format!("1 to {MAX_THREADS} worker threads"),
+            )
+            .into());
         }
         // Only fails when a global pool exists already, which nothing here creates.
         let _ = rayon::ThreadPoolBuilder::new()
@@ -368,7 +387,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
 
     let header = plan.header();
     let out_path = &args.out;
-    let start = if args.resume && out_path.exists() {
+    let start = if args.resume && out_path.is_file() {
         let (rows, keep) = sweep::resume_point(out_path, &header)?;
         let f = std::fs::OpenOptions::new()
             .write(true)
@@ -383,16 +402,22 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
     // Rows are streamed straight into the output file rather than written atomically:
     // the point is that an interrupted sweep leaves its finished rows, whole lines only,
     // to be resumed. Each chunk is written with one call and flushed.
+    if let Some(d) = out_path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        // As every other output: missing folders are made.
+        std::fs::create_dir_all(d).with_context(|| format!("making {}", d.display()))?;
+    }
     let mut out = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
         .open(out_path)
         .with_context(|| format!("opening {}", out_path.display()))?;
-    if start == 0 {
+    // A device or pipe (-o /dev/null) is written to as it is; only a file is truncated.
+    let regular = out.metadata().map(|m| m.is_file()).unwrap_or(false);
+    if start == 0 && regular {
         out.set_len(0)
             .with_context(|| format!("truncating {}", out_path.display()))?;
     }
-    if out.metadata().map(|m| m.len()).unwrap_or(0) == 0 {
+    if !regular || out.metadata().map(|m| m.len()).unwrap_or(0) == 0 {
         out.write_all(header.as_bytes())
             .with_context(|| format!("writing {}", out_path.display()))?;
     }
@@ -516,18 +541,22 @@ fn report_check(plan: &Plan, c: &sweep::Check) {
 }
 
 fn map_axes(plan: &Plan, x: &str, y: &str) -> anyhow::Result<(Metric, Metric)> {
-    let m = sweep::parse_metrics(&[x, y], "--map-x/--map-y")?;
-    for k in &m {
-        if !plan.metrics.contains(k) {
+    let axis = |name: &str, flag: &str| -> anyhow::Result<Metric> {
+        let m = sweep::parse_metrics(&[name], flag)?
+            .into_iter()
+            .next()
+            .ok_or_else(|| qcar::error::invalid(flag, name, "a metric"))?;
+        if !plan.metrics.contains(&m) {
             return Err(qcar::error::invalid(
-                "--map-x/--map-y",
-                k.name(),
+                flag,
+                m.name(),
                 "a metric the sweep reports (add it to --metrics)",
             )
             .into());
         }
-    }
-    Ok((m[0], m[1]))
+        Ok(m)
+    };
+    Ok((axis(x, "--map-x")?, axis(y, "--map-y")?))
 }
 
 /// Most points drawn on the map; larger sweeps are thinned evenly (the front is always

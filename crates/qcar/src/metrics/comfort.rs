@@ -227,7 +227,7 @@ pub fn comfort_of(a: &[f64], sample_rate_hz: f64, opts: &ComfortOptions) -> Resu
     }
     let dt = 1.0 / sample_rate_hz;
     let aw = match opts.method {
-        WeightingMethod::Exact => weight_exact(opts.weighting, a, sample_rate_hz),
+        WeightingMethod::Exact => weight_exact(opts.weighting, a, sample_rate_hz)?,
         WeightingMethod::Digital => {
             DigitalWeighting::new(opts.weighting, sample_rate_hz)?.filter(a)
         }

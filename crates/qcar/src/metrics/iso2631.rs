@@ -286,11 +286,27 @@ pub const EXACT_PADDING_S: f64 = 12.0;
 /// zero-padded by [`EXACT_PADDING_S`], is transformed, each bin multiplied by the analogue
 /// `W(f)` and transformed back. This is the analogue weighting filter applied to the
 /// record with the body at rest before it, for a signal band-limited to Nyquist.
-pub fn weight_exact(w: Weighting, x: &[f64], sample_rate_hz: f64) -> Vec<f64> {
+///
+/// The padded record may hold at most [`MAX_EXACT_POINTS`] samples (a record sampled
+/// faster than about 1.4 MHz is refused, naming `sample_rate_hz`: use the digital filter).
+pub fn weight_exact(w: Weighting, x: &[f64], sample_rate_hz: f64) -> Result<Vec<f64>, Error> {
     if x.is_empty() || !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
-        return vec![0.0; x.len()];
+        return Ok(vec![0.0; x.len()]);
     }
-    let n = x.len() + (EXACT_PADDING_S * sample_rate_hz).ceil() as usize;
+    let padded = x.len() as f64 + (EXACT_PADDING_S * sample_rate_hz).ceil();
+    if padded > MAX_EXACT_POINTS as f64 {
+        return Err(invalid(
+            "sample_rate_hz",
+            sample_rate_hz,
+            format!(
+                "a rate at which the record and {EXACT_PADDING_S} s of padding fit in \
+                 {MAX_EXACT_POINTS} samples for the exact weighting (this needs {padded:.0}; \
+                 use the digital weighting, or sample less often)"
+            ),
+        ));
+    }
+    // Cannot overflow or truncate: `padded` is at most MAX_EXACT_POINTS.
+    let n = padded as usize;
     let mut buf: Vec<Complex<f64>> = x
         .iter()
         .map(|&v| Complex::new(v, 0.0))
@@ -313,8 +329,12 @@ pub fn weight_exact(w: Weighting, x: &[f64], sample_rate_hz: f64) -> Vec<f64> {
     }
     planner.plan_fft_inverse(n).process(&mut buf);
     let scale = 1.0 / n as f64;
-    buf.iter().take(x.len()).map(|c| c.re * scale).collect()
+    Ok(buf.iter().take(x.len()).map(|c| c.re * scale).collect())
 }
+
+/// Most samples of a zero-padded record [`weight_exact`] transforms (2^24: 256 MiB of
+/// complex samples).
+pub const MAX_EXACT_POINTS: usize = 1 << 24;
 
 #[cfg(test)]
 mod tests {
@@ -404,7 +424,7 @@ mod tests {
                 let x: Vec<f64> = (0..n)
                     .map(|i| (2.0 * PI * f * i as f64 / fs).sin())
                     .collect();
-                let y = weight_exact(w, &x, fs);
+                let y = weight_exact(w, &x, fs).unwrap();
                 let ms = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>() / v.len() as f64;
                 let g = (ms(&y[n_settle..]) / ms(&x[n_settle..])).sqrt();
                 assert!(rel(g, m) < 0.01, "{w:?} at {f} Hz: {g} vs {m}");
@@ -423,7 +443,7 @@ mod tests {
                 (-0.3 * t).exp() * (2.0 * PI * (1.0 + 2.0 * t) * t).sin()
             })
             .collect();
-        let a = weight_exact(Weighting::Wk, &x, fs);
+        let a = weight_exact(Weighting::Wk, &x, fs).unwrap();
         let b = DigitalWeighting::new(Weighting::Wk, fs).unwrap().filter(&x);
         let norm = a.iter().map(|v| v * v).sum::<f64>().sqrt();
         let diff = a

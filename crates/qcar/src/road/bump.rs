@@ -76,14 +76,7 @@ impl BumpSpec {
         let length = positive(join(prefix, "length"), self.length)?;
         let speed = positive(join(prefix, "speed"), self.speed)?;
         let start = start_time(prefix, self.distance, self.time, speed, 0.5)?;
-        let duration = length / speed;
-        if !(start + duration).is_finite() {
-            return Err(invalid(
-                join(prefix, "length"),
-                length,
-                "a length whose crossing time is finite",
-            ));
-        }
+        let duration = crossing_time(prefix, length, speed, start)?;
         Ok(Bump {
             shape: self.shape,
             height: sign * height,
@@ -101,6 +94,28 @@ impl BumpSpec {
     pub fn describe(&self) -> String {
         describe("bump", self, "h")
     }
+}
+
+/// The time `length / speed` a feature starting at `start` takes to cross: > 0 (not
+/// rounded to zero) and ending at a finite time, else an error naming the length.
+pub(super) fn crossing_time(
+    prefix: &str,
+    length: f64,
+    speed: f64,
+    start: f64,
+) -> Result<f64, Error> {
+    let duration = length / speed;
+    if !(duration > 0.0 && (start + duration).is_finite()) {
+        return Err(invalid(
+            join(prefix, "length"),
+            length,
+            format!(
+                "a length whose crossing time at {speed} m/s is > 0 and ends at a finite time \
+                 (length / speed = {duration} s from t = {start} s)"
+            ),
+        ));
+    }
+    Ok(duration)
 }
 
 pub(super) fn describe(kind: &str, s: &BumpSpec, h: &str) -> String {

@@ -70,11 +70,26 @@ impl ChirpSpec {
         let f0 = positive(join(prefix, "f_start"), self.f_start)?;
         let f1 = positive(join(prefix, "f_end"), self.f_end)?;
         let sweep_time = positive(join(prefix, "sweep_time"), self.sweep_time)?;
-        if self.sweep == Sweep::Exponential && f0 == f1 {
+        // The phase must stay finite over the sweep: the exponential law's ratio of the
+        // frequencies, the linear law's rate of change of frequency and the phase
+        // reached at the sweep's end.
+        let ratio = (f1 / f0).max(f0 / f1);
+        if !ratio.is_finite() {
             return Err(invalid(
                 join(prefix, "f_end"),
                 f1,
-                "a frequency different from f_start for an exponential sweep",
+                format!("a frequency whose ratio to f_start = {f0} Hz is finite"),
+            ));
+        }
+        let top = f0.max(f1);
+        if !((top / sweep_time).is_finite() && (2.0 * PI * top * sweep_time).is_finite()) {
+            return Err(invalid(
+                join(prefix, "sweep_time"),
+                sweep_time,
+                format!(
+                    "a sweep time giving a finite sweep rate and phase for frequencies up \
+                     to {top} Hz"
+                ),
             ));
         }
         Ok(Chirp {
@@ -126,9 +141,18 @@ impl Chirp {
                 (2.0 * PI * (f0 * s + 0.5 * k * s * s), f0 + k * s)
             }
             Sweep::Exponential => {
+                // phi = 2 pi f0 T (e^(l s / T) - 1) / l with l = ln(f1 / f0), through
+                // exp_m1 so that it stays accurate as f1 nears f0; at f1 = f0 it is the
+                // limit, a constant tone.
                 let l = (f1 / f0).ln();
-                let g = (l * s / tt).exp();
-                (2.0 * PI * f0 * tt / l * (g - 1.0), f0 * g)
+                let x = l * s / tt;
+                let g = x.exp();
+                let phi = if l == 0.0 {
+                    2.0 * PI * f0 * s
+                } else {
+                    2.0 * PI * f0 * tt * (x.exp_m1() / l)
+                };
+                (phi, f0 * g)
             }
         };
         if t > tt {

@@ -58,10 +58,11 @@ impl RampSpec {
         let length = positive(join(prefix, "length"), self.length)?;
         let speed = positive(join(prefix, "speed"), self.speed)?;
         let start = start_time(prefix, self.distance, self.time, speed, 0.5)?;
+        let duration = super::bump::crossing_time(prefix, length, speed, start)?;
         Ok(Ramp {
             height,
             start,
-            duration: length / speed,
+            duration,
         })
     }
 

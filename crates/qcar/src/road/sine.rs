@@ -62,7 +62,18 @@ impl SineSpec {
             (None, Some(v), Some(l)) => {
                 let v = positive(join(prefix, "speed"), v)?;
                 let l = positive(join(prefix, "wavelength"), l)?;
-                2.0 * std::f64::consts::PI * v / l
+                let w = 2.0 * std::f64::consts::PI * v / l;
+                if !(w.is_finite() && w > 0.0) {
+                    return Err(invalid(
+                        join(prefix, "speed"),
+                        v,
+                        format!(
+                            "a speed giving a finite angular frequency > 0 with wavelength {l} m \
+                             (w = 2 pi speed / wavelength = {w} rad/s)"
+                        ),
+                    ));
+                }
+                w
             }
             (None, None, None) => STUDY_OMEGA,
             (Some(w), _, _) => {

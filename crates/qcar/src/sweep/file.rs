@@ -111,7 +111,7 @@ impl SweepFile {
             let mut values = Vec::new();
             for (name, v) in g {
                 let field = format!("grid.{name}");
-                let p = Param::parse(name, &field)?;
+                let p = Param::parse_for(name, "grid", Some(self.base.road.kind()))?;
                 values.push(grid_values(p, v, &field)?);
                 params.push(p);
             }
@@ -121,7 +121,7 @@ impl SweepFile {
             let params = l
                 .params
                 .iter()
-                .map(|n| Param::parse(n, "list.params"))
+                .map(|n| Param::parse_for(n, "list.params", Some(self.base.road.kind())))
                 .collect::<Result<Vec<_>, _>>()?;
             let rows = l
                 .rows
@@ -156,7 +156,11 @@ impl SweepFile {
         let mut ranges = Vec::new();
         for (name, v) in &s.ranges {
             let field = format!("sample.{name}");
-            params.push(Param::parse(name, &field)?);
+            params.push(Param::parse_for(
+                name,
+                "sample.ranges",
+                Some(self.base.road.kind()),
+            )?);
             let r = v
                 .as_array()
                 .filter(|a| a.len() == 2)

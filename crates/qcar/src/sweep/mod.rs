@@ -166,26 +166,30 @@ impl Plan {
     }
 }
 
-/// Metric names to metrics; unknown names are an error listing the known ones.
+/// Metric names to metrics; unknown names are an error listing the known ones, and a
+/// metric named twice an error too (its CSV column would be repeated).
 pub fn parse_metrics<S: AsRef<str>>(names: &[S], field: &str) -> Result<Vec<Metric>, Error> {
-    names
-        .iter()
-        .map(|n| {
-            let n = n.as_ref().trim();
-            Metric::from_name(n).ok_or_else(|| {
-                invalid(
-                    field,
-                    n,
-                    format!(
-                        "a metric: {}",
-                        Metric::ALL
-                            .iter()
-                            .map(|m| m.name())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
-                )
-            })
-        })
-        .collect()
+    let mut out: Vec<Metric> = Vec::with_capacity(names.len());
+    for n in names {
+        let n = n.as_ref().trim();
+        let m = Metric::from_name(n).ok_or_else(|| {
+            invalid(
+                field,
+                n,
+                format!(
+                    "a metric: {}",
+                    Metric::ALL
+                        .iter()
+                        .map(|m| m.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })?;
+        if out.contains(&m) {
+            return Err(invalid(field, n, "each metric at most once"));
+        }
+        out.push(m);
+    }
+    Ok(out)
 }

@@ -28,8 +28,16 @@ impl Param {
     pub const ROAD_TYPE: Param = Param::Road(&ROAD_FIELDS[0]);
 
     /// Look a name up: a car parameter (`c1`) or a road field (`road.speed` or `speed`,
-    /// `road.type`, `road.seed`, ...). Unknown names are an error listing the known ones.
-    pub fn parse(name: &str, field: &str) -> Result<Param, Error> {
+    /// `road.type`, `road.seed`, ...). An unknown name is an error whose field is
+    /// `section` (where the name was written: `--grid`, `grid`, `list.params`...) and
+    /// which lists the known names.
+    pub fn parse(name: &str, section: &str) -> Result<Param, Error> {
+        Self::parse_for(name, section, None)
+    }
+
+    /// [`Param::parse`], for a sweep whose base road is of kind `base_kind`: an unknown
+    /// road field is answered with that kind's fields first.
+    pub fn parse_for(name: &str, section: &str, base_kind: Option<&str>) -> Result<Param, Error> {
         if let Some(p) = PARAMETERS.iter().find(|p| p.name == name) {
             return Ok(Param::Car(p.name));
         }
@@ -39,17 +47,34 @@ impl Param {
         }
         if bare == "file" {
             return Err(invalid(
-                field,
+                section,
                 name,
                 "a parameter a sweep can vary (a profile's file is part of the base road, \
                  --road profile:file=..., and stays the same in every case)",
             ));
         }
-        Err(invalid(
-            field,
-            name,
-            format!("a parameter name: {}", Self::known().join(", ")),
-        ))
+        let car = PARAMETERS
+            .iter()
+            .map(|p| p.name)
+            .collect::<Vec<_>>()
+            .join(", ");
+        let roads = ROAD_FIELDS
+            .iter()
+            .map(|r| format!("road.{}", r.name))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let allowed = match base_kind {
+            Some(kind) if name.starts_with("road.") => format!(
+                "a field of the base road ({kind}): {}; or road.type, which changes the kind \
+                 (each kind's fields: qcar sweep --help)",
+                road::parameters_of(kind)
+            ),
+            _ if name.starts_with("road.") => {
+                format!("a road field: {roads} (each kind's fields: qcar sweep --help)")
+            }
+            _ => format!("a vehicle parameter ({car}) or a road field ({roads})"),
+        };
+        Err(invalid(section, name, allowed))
     }
 
     /// Every accepted name.
@@ -128,6 +153,17 @@ impl Param {
         let text = text.trim();
         match self.domain() {
             Domain::Names(_) => self.named(text, field),
+            // Too many digits for an i64: refused as written, not as its nearest float.
+            Domain::Integer
+                if !text.is_empty()
+                    && text
+                        .trim_start_matches('-')
+                        .bytes()
+                        .all(|b| b.is_ascii_digit())
+                    && text.parse::<i64>().is_err() =>
+            {
+                Err(invalid(field, text, self.allowed()))
+            }
             Domain::Integer => match text.parse::<i64>() {
                 Ok(i) => self.integer(i, field),
                 Err(_) => match text.parse::<f64>() {
