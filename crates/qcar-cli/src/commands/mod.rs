@@ -45,7 +45,7 @@ impl std::error::Error for InputError {}
 
 /// Read a text input file; failure is an input error.
 pub fn read_input(path: &Path) -> anyhow::Result<String> {
-    std::fs::read_to_string(path)
+    qcar::io::read_text(path, qcar::io::MAX_INPUT_BYTES)
         .map_err(|e| InputError(format!("cannot read {}: {e}", path.display())).into())
 }
 

@@ -249,7 +249,10 @@ pub fn main(args: Args) -> anyhow::Result<()> {
                     MethodArg::Digital => "digital",
                 }
             ),
-            value: format!("{} s ({value} Hz)", response.sample_interval()),
+            value: format!(
+                "{} s ({value} Hz)",
+                qcar::error::number(response.sample_interval())
+            ),
             allowed,
         },
         e => e,

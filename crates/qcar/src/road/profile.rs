@@ -30,11 +30,14 @@ fn default_speed() -> f64 {
     10.0
 }
 
+/// Largest profile file read (256 MiB: millions of rows).
+pub const MAX_PROFILE_BYTES: u64 = 256 << 20;
+
 impl ProfileSpec {
     /// Read, validate and build.
     pub fn build(&self, prefix: &str) -> Result<Profile, Error> {
         let speed = positive(join(prefix, "speed"), self.speed)?;
-        let text = std::fs::read_to_string(&self.file).map_err(|e| {
+        let text = crate::io::read_text(&self.file, MAX_PROFILE_BYTES).map_err(|e| {
             invalid(
                 join(prefix, "file"),
                 self.file.display(),

@@ -214,10 +214,11 @@ impl StudySpec {
 
     /// Read and parse a TOML study file.
     pub fn from_file(path: &std::path::Path) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            crate::io::read_text(path, crate::io::MAX_INPUT_BYTES).map_err(|source| Error::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
         Self::from_toml(&text, &path.display().to_string())
     }
 
