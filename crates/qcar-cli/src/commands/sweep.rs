@@ -1,6 +1,6 @@
 //! `qcar sweep`: many cases through the batch engine, one CSV or Parquet row per case.
 
-use super::{parse_assignment, parse_road, read_input, InputError};
+use super::{output_file, parse_assignment, parse_road, read_input, InputError};
 use crate::plot::{Figure, Panel, Series, Style};
 use crate::table::{num, Table};
 use clap::ValueEnum;
@@ -179,6 +179,10 @@ enum SampleArg {
     Random,
 }
 
+/// Most worker threads `--threads` accepts: far more than any machine's cores, few
+/// enough that starting them cannot exhaust the process's resources.
+const MAX_THREADS: usize = 1024;
+
 /// Exit code after Ctrl-C (128 + SIGINT), the file holding the finished rows.
 const EXIT_INTERRUPTED: u8 = 130;
 
@@ -237,7 +241,7 @@ impl Args {
     }
 
     /// The design from the flags, if any design flag is given.
-    fn flag_design(&self) -> anyhow::Result<Option<Design>> {
+    fn flag_design(&self, base_kind: &str) -> anyhow::Result<Option<Design>> {
         let sampled = self.sample.is_some() || self.n.is_some() || !self.range.is_empty();
         if !self.grid.is_empty() && sampled {
             return Err(input(
@@ -255,7 +259,7 @@ impl Args {
                     ))
                 })?;
                 let field = format!("--grid {}", name.trim());
-                let p = Param::parse(name.trim(), &field)?;
+                let p = Param::parse_for(name.trim(), "--grid", Some(base_kind))?;
                 values.push(grid_values(p, vals.trim(), &field)?);
                 params.push(p);
             }
@@ -275,7 +279,7 @@ impl Args {
                     input(format!("invalid --range {r:?}: expected NAME=LOW:HIGH"))
                 })?;
                 let field = format!("--range {}", name.trim());
-                params.push(Param::parse(name.trim(), &field)?);
+                params.push(Param::parse_for(name.trim(), "--range", Some(base_kind))?);
                 let parts: Vec<&str> = span.split(':').collect();
                 let nums: Option<Vec<f64>> = parts.iter().map(|s| s.trim().parse().ok()).collect();
                 match nums.as_deref() {
@@ -313,6 +317,14 @@ fn grid_values(p: Param, text: &str, field: &str) -> anyhow::Result<Vec<Value>> 
             .collect();
     }
     let parts: Vec<&str> = text.split(':').collect();
+    if parts.len() != 1 && parts.len() != 3 {
+        return Err(qcar::error::invalid(
+            field,
+            text,
+            "values v1,v2,... or a range FROM:TO:STEPS (three numbers)",
+        )
+        .into());
+    }
     if parts.len() == 3 {
         let nums: Option<Vec<f64>> = parts.iter().map(|s| s.trim().parse().ok()).collect();
         return match nums.as_deref() {
@@ -333,7 +345,7 @@ fn grid_values(p: Param, text: &str, field: &str) -> anyhow::Result<Vec<Value>> 
 
 pub fn main(args: Args) -> anyhow::Result<u8> {
     let file = args.sweep_file()?;
-    let design = match args.flag_design()? {
+    let design = match args.flag_design(file.base.road.kind())? {
         Some(d) => {
             if file.grid.is_some() || file.list.is_some() || file.sample.is_some() {
                 return Err(input(
@@ -373,11 +385,17 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         None => None,
     };
     if let Some(p) = &args.map {
-        super::run::figure_format(p)?;
+        output_file("--map", p)?;
+        super::run::figure_format("--map", p)?;
     }
     if let Some(t) = args.threads {
-        if t == 0 {
-            return Err(qcar::error::invalid("--threads", 0, "at least 1").into());
+        if !(1..=MAX_THREADS).contains(&t) {
+            return Err(qcar::error::invalid(
+                "--threads",
+                t,
+                format!("1 to {MAX_THREADS} worker threads"),
+            )
+            .into());
         }
         // Only fails when a global pool exists already, which nothing here creates.
         let _ = rayon::ThreadPoolBuilder::new()
@@ -394,6 +412,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("sweep.{}", format.name())));
+    output_file("--out", out_path)?;
     let (mut out, start) = Writer::create(out_path, format, &plan, args.resume)?;
 
     let opts = RunOptions {
@@ -515,18 +534,22 @@ fn report_check(plan: &Plan, c: &sweep::Check) {
 }
 
 fn map_axes(plan: &Plan, x: &str, y: &str) -> anyhow::Result<(Metric, Metric)> {
-    let m = sweep::parse_metrics(&[x, y], "--map-x/--map-y")?;
-    for k in &m {
-        if !plan.metrics.contains(k) {
+    let axis = |name: &str, flag: &str| -> anyhow::Result<Metric> {
+        let m = sweep::parse_metrics(&[name], flag)?
+            .into_iter()
+            .next()
+            .ok_or_else(|| qcar::error::invalid(flag, name, "a metric"))?;
+        if !plan.metrics.contains(&m) {
             return Err(qcar::error::invalid(
-                "--map-x/--map-y",
-                k.name(),
+                flag,
+                m.name(),
                 "a metric the sweep reports (add it to --metrics)",
             )
             .into());
         }
-    }
-    Ok((m[0], m[1]))
+        Ok(m)
+    };
+    Ok((axis(x, "--map-x")?, axis(y, "--map-y")?))
 }
 
 /// Most points drawn on the map; larger sweeps are thinned evenly (the front is always

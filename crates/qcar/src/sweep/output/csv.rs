@@ -32,7 +32,7 @@ impl CsvWriter {
             source,
         };
         let header = plan.header();
-        let start = if resume && path.exists() {
+        let start = if resume && path.is_file() {
             let (rows, keep) = resume_point(path, &header)?;
             let f = std::fs::OpenOptions::new()
                 .write(true)
@@ -43,15 +43,23 @@ impl CsvWriter {
         } else {
             0
         };
+        // Rows are streamed straight into the file rather than written atomically: the
+        // point is that an interrupted sweep leaves its finished rows, whole lines only,
+        // to be resumed. Missing folders are made, as for every other output.
+        if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(d).map_err(io)?;
+        }
         let mut file = std::fs::OpenOptions::new()
             .create(true)
             .append(true)
             .open(path)
             .map_err(io)?;
-        if start == 0 {
+        // A device or a pipe (-o /dev/null) is written to as it is; only a file is cut.
+        let regular = file.metadata().map(|m| m.is_file()).unwrap_or(false);
+        if start == 0 && regular {
             file.set_len(0).map_err(io)?;
         }
-        if file.metadata().map_err(io)?.len() == 0 {
+        if !regular || file.metadata().map_err(io)?.len() == 0 {
             file.write_all(header.as_bytes()).map_err(io)?;
         }
         let w = Self {

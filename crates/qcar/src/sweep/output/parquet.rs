@@ -201,7 +201,7 @@ impl ParquetWriter {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "sweep.parquet".into());
         let tmp = path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
-        let previous = match resume && path.exists() {
+        let previous = match resume && path.is_file() {
             true => Some(open_matching(path, &columns)?),
             false => None,
         };
@@ -209,6 +209,22 @@ impl ParquetWriter {
             .set_compression(Compression::SNAPPY)
             .set_key_value_metadata(Some(vec![KeyValue::new(UNITS_KEY.into(), units(plan))]))
             .build();
+        // The file is written beside the target and renamed onto it, which must not
+        // replace a device or a pipe (-o /dev/null).
+        if path.exists() && !path.is_file() {
+            return Err(crate::error::invalid(
+                "--out",
+                path.display(),
+                "a regular file for Parquet output (it is written beside the target and renamed onto it); use CSV for a device or a pipe",
+            ));
+        }
+        // Missing folders are made, as for every other output.
+        if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(d).map_err(|source| Error::Io {
+                path: d.to_path_buf(),
+                source,
+            })?;
+        }
         let file = File::create(&tmp).map_err(|source| Error::Io {
             path: tmp.clone(),
             source,
