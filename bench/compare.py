@@ -5,6 +5,8 @@ Every engine runs the same case: the study's linear car (or its non-linear varia
 the 0.15 m, 30 rad/s sine road for 5 s, RK4 at h = 0.005 s (solve_ivp: its default RK45
 with rtol 1e-6, sampled every 0.005 s), with the peak sprung acceleration computed from
 the samples. Throughput is cases per second on one core, the best of a few repetitions.
+qcar is timed twice: with the metrics that need no filter (peaks, r.m.s. values, wheel
+load, lift-off: the comparable set) and with all 13, the Wk-weighted a_w and VDV included.
 
     python3 bench/compare.py            # creates bench/.venv with numpy, scipy, numba
     python3 bench/compare.py --quick    # fewer cases (a rough figure in seconds)
@@ -59,10 +61,11 @@ def presets(exe):
     return None
 
 
-def qcar_rate(exe, model, isa, threads, cases, method="rk4"):
+def qcar_rate(exe, model, isa, threads, cases, method="rk4", metrics="unweighted"):
     preset = "car" if model == "linear" else "car-nl"
     cmd = [str(exe), "bench-batch", "--cases", str(cases), "--preset", preset,
-           "--model", model, "--method", method, "--threads", str(threads), "--isa", isa]
+           "--model", model, "--method", method, "--threads", str(threads), "--isa", isa,
+           "--metrics", metrics]
     out = subprocess.run(cmd, capture_output=True, text=True)
     if out.returncode != 0:
         return None
@@ -184,11 +187,14 @@ def main():
         rows.append((model, "numba RK4", 1, numba))
         for isa in isas:
             rows.append((model, f"qcar batch RK4, {isa}", 1, qcar_rate(exe, model, isa, 1, n_q)))
+            rows.append((model, f"qcar batch RK4, {isa}, all 13", 1,
+                         qcar_rate(exe, model, isa, 1, n_q, metrics="all")))
         rows.append((model, f"qcar batch RK4, {isas[0]}", 2, qcar_rate(exe, model, isas[0], 2, n_q)))
         if model == "linear":
             rows.append((model, f"qcar batch exact, {isas[0]}", 1, qcar_rate(exe, model, isas[0], 1, n_q, "exact")))
-    print(f"5 s car sine case, h = 0.005 s, peak metrics; {os.cpu_count()} logical CPUs")
-    print(f"{'model':<10} {'engine':<28} {'threads':>7} {'cases/s':>12} {'vs numba':>9} {'vs SciPy':>9}")
+    print(f"5 s car sine case, h = 0.005 s, peak metrics (qcar: all but a_w and VDV unless "
+          f"'all 13'); {os.cpu_count()} logical CPUs")
+    print(f"{'model':<10} {'engine':<36} {'threads':>7} {'cases/s':>12} {'vs numba':>9} {'vs SciPy':>9}")
     ref = {}
     for model, engine, threads, rate in rows:
         if engine.startswith("numba"):
@@ -198,7 +204,7 @@ def main():
     for model, engine, threads, rate in rows:
         if rate is None:
             continue
-        print(f"{model:<10} {engine:<28} {threads:>7} {rate:>12,.0f} "
+        print(f"{model:<10} {engine:<36} {threads:>7} {rate:>12,.0f} "
               f"{rate / ref[(model, 'numba')]:>8.1f}x {rate / ref[(model, 'scipy')]:>8.0f}x")
 
 
