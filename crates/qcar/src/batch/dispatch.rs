@@ -146,9 +146,10 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::Avx2` is only chosen when the CPU reports avx2 and fma.
         super::Isa::Avx2 => unsafe { run_avx2(&job, out) },
-        _ => match batch.spec.method {
-            BatchMethod::Rk4 => job.run::<4, false>(out),
-            BatchMethod::Exact => job.run::<4, true>(out),
+        _ => match (batch.spec.method, batch.spec.kind) {
+            (BatchMethod::Rk4, ModelKind::Linear) => job.run::<4, false, true>(out),
+            (BatchMethod::Rk4, ModelKind::Nonlinear) => job.run::<4, false, false>(out),
+            (BatchMethod::Exact, _) => job.run::<4, true, true>(out),
         },
     }
 }
@@ -156,33 +157,40 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
-    // Groups of one register for RK4 (its many live values spill beyond that), of two
-    // for the exact propagator (measured, see docs/sweep.md).
-    match job.batch.spec.method {
-        BatchMethod::Rk4 => job.run::<8, false>(out),
-        BatchMethod::Exact => job.run::<16, true>(out),
+    // Groups of one register for RK4 (its many live values spill beyond that: two
+    // registers measured slower for the linear model too), of two for the exact
+    // propagator (measured, see docs/sweep.md).
+    match (job.batch.spec.method, job.batch.spec.kind) {
+        (BatchMethod::Rk4, ModelKind::Linear) => job.run::<8, false, true>(out),
+        (BatchMethod::Rk4, ModelKind::Nonlinear) => job.run::<8, false, false>(out),
+        (BatchMethod::Exact, _) => job.run::<16, true, true>(out),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
-    match job.batch.spec.method {
-        BatchMethod::Rk4 => job.run::<4, false>(out),
-        BatchMethod::Exact => job.run::<8, true>(out),
+    match (job.batch.spec.method, job.batch.spec.kind) {
+        (BatchMethod::Rk4, ModelKind::Linear) => job.run::<4, false, true>(out),
+        (BatchMethod::Rk4, ModelKind::Nonlinear) => job.run::<4, false, false>(out),
+        (BatchMethod::Exact, _) => job.run::<8, true, true>(out),
     }
 }
 
 impl Job<'_> {
-    /// Every group through the kernel of one method, chosen at compile time (`EXACT`) so
-    /// that each lane count compiles only the kernels it runs.
+    /// Every group through the kernel of one method and model, chosen at compile time
+    /// (`EXACT`, `LINEAR`: the caller passes the spec's) so that each lane count
+    /// compiles only the kernels it runs.
     #[inline(always)]
-    fn run<const L: usize, const EXACT: bool>(&self, out: &mut [Result<Metrics, SolveError>]) {
+    fn run<const L: usize, const EXACT: bool, const LINEAR: bool>(
+        &self,
+        out: &mut [Result<Metrics, SolveError>],
+    ) {
         let cases = self.cases;
         for (table, idx) in &self.groups.shared {
             for chunk in idx.chunks(L) {
                 let idx = pad::<L>(chunk);
-                self.forces::<L, EXACT, _>(&TableLanes::new(table), &idx, chunk.len(), out);
+                self.forces::<L, EXACT, LINEAR, _>(&TableLanes::new(table), &idx, chunk.len(), out);
             }
         }
         for chunk in self.groups.sine.chunks(L) {
@@ -196,7 +204,7 @@ impl Job<'_> {
                     omega: 1.0,
                 },
             });
-            self.forces::<L, EXACT, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, LINEAR, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
         }
         for chunk in self.groups.step.chunks(L) {
             let idx = pad::<L>(chunk);
@@ -208,19 +216,19 @@ impl Job<'_> {
                     time: 0.0,
                 },
             });
-            self.forces::<L, EXACT, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, LINEAR, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
         }
         for chunk in self.groups.other.chunks(L) {
             let idx = pad::<L>(chunk);
             // Evaluated through `BuiltRoad`'s forwarding `Road` impl: a match per call, the
             // price of serving any road kind without a vector form of its own.
             let roads: [&BuiltRoad; L] = std::array::from_fn(|i| &cases[idx[i]].road);
-            self.forces::<L, EXACT, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, LINEAR, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
         }
     }
 
     #[inline(always)]
-    fn forces<const L: usize, const EXACT: bool, R: LaneRoad<L>>(
+    fn forces<const L: usize, const EXACT: bool, const LINEAR: bool, R: LaneRoad<L>>(
         &self,
         road: &R,
         idx: &[usize; L],
@@ -229,9 +237,9 @@ impl Job<'_> {
     ) {
         let cars: [QuarterCar; L] = std::array::from_fn(|i| self.cases[idx[i]].car);
         let spec = &self.batch.spec;
-        // The exact propagator is for the linear model only (checked by `Batch::new`), so
-        // its kernels are compiled for the linear laws alone.
-        if EXACT || spec.kind == ModelKind::Linear {
+        // The exact propagator is for the linear model only (checked by `Batch::new`);
+        // `LINEAR` is the spec's model, so each instantiation compiles one family of laws.
+        if LINEAR {
             return self.lanes::<L, EXACT, _, _>(
                 &LinearLanes::<L>::new(&cars),
                 road,
