@@ -109,7 +109,7 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         other: Vec::new(),
         scalar: Vec::new(),
     };
-    let shared = shared_roads(cases, t_end);
+    let shared = shared_roads(cases, t_end, batch.steps.len());
     let mut shared_cases = vec![Vec::new(); shared.len()];
     let mut last = 0;
     for (i, c) in cases.iter().enumerate() {
@@ -360,11 +360,15 @@ const MIN_SHARED_SINE: usize = 16;
 const MIN_SHARED_OTHER: usize = 2;
 /// Most distinct roads considered for sharing in one batch run (bounds the search).
 const MAX_CANDIDATES: usize = 64;
+/// Most memory the tables of one batch run may take, bytes (each holds the elevation and
+/// rate at the mid and end time of every step: 32 bytes a step). Roads beyond it are
+/// evaluated in the lanes, as unshared ones are.
+const TABLE_BUDGET: usize = 256 << 20;
 
 /// The roads of `cases` that enough cases share to be worth a [`RoadTable`]: any kind
 /// but the step (cheaper in registers than in a table) and roads with several jumps
 /// (which go through the scalar solver).
-fn shared_roads(cases: &[Case], t_end: f64) -> Vec<&BuiltRoad> {
+fn shared_roads(cases: &[Case], t_end: f64, steps: usize) -> Vec<&BuiltRoad> {
     let mut candidates: Vec<(&BuiltRoad, usize)> = Vec::new();
     let mut last = 0;
     for c in cases {
@@ -392,6 +396,7 @@ fn shared_roads(cases: &[Case], t_end: f64) -> Vec<&BuiltRoad> {
             *n >= min && r.discontinuities(0.0, t_end).len() <= 1
         })
         .map(|(r, _)| r)
+        .take(TABLE_BUDGET / steps.saturating_mul(32).max(1))
         .collect()
 }
 
@@ -409,4 +414,27 @@ fn find(shared: &[&BuiltRoad], road: &BuiltRoad, last: &mut usize) -> Option<usi
 /// and discarded).
 fn pad<const L: usize>(chunk: &[usize]) -> [usize; L] {
     std::array::from_fn(|i| chunk.get(i).copied().unwrap_or(chunk[0]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shared_road_tables_keep_to_their_memory_budget() {
+        let car = crate::model::preset("car").expect("preset").car;
+        let road = BuiltRoad::Sine(Sine {
+            amplitude: 0.1,
+            omega: 10.0,
+        });
+        let cases: Vec<Case> = (0..2 * MIN_SHARED_SINE)
+            .map(|_| Case {
+                car,
+                road: road.clone(),
+            })
+            .collect();
+        assert_eq!(shared_roads(&cases, 5.0, 1001).len(), 1);
+        // A table of this many steps alone would exceed the budget.
+        assert!(shared_roads(&cases, 5.0, TABLE_BUDGET / 32 + 1).is_empty());
+    }
 }
