@@ -93,6 +93,8 @@ fn resume_after_interruption_yields_exactly_the_uninterrupted_file() {
     // A row cut off mid-line (a crash, not Ctrl-C) is dropped and recomputed.
     let cut = d.join("cut.csv");
     std::fs::write(&cut, &want[..want.len() / 3]).expect("write");
+    // A crash leaves the plan record beside the rows, as the run wrote it.
+    std::fs::copy(d.join("full.csv.plan"), d.join("cut.csv.plan")).expect("copy");
     assert!(run_to(&cut, &["--resume"]).status.success());
     assert_eq!(std::fs::read(&cut).expect("read"), want);
     let _ = std::fs::remove_dir_all(&d);
@@ -324,7 +326,7 @@ fn as_csv(path: &Path, format: Format) -> String {
 /// Every cell of the file with its type, row by row.
 fn cells(path: &Path) -> Vec<Vec<String>> {
     let mut out = Vec::new();
-    output::read_rows(path, Format::Parquet, |_, row| {
+    output::read_rows(path, Format::of_path(path), |_, row| {
         out.push(row.iter().map(|c| format!("{c:?}")).collect());
         Ok(())
     })
@@ -483,5 +485,137 @@ fn resuming_another_sweeps_parquet_file_exits_2_naming_the_file_and_the_differen
     );
     assert_eq!(std::fs::read(&out).expect("read"), before, "left as it was");
     assert!(temporaries(&d).is_empty());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A small sampled sweep, quiet.
+const SMALL: &[&str] = &[
+    "sweep",
+    "--duration",
+    "0.2",
+    "--sample",
+    "lhs",
+    "--n",
+    "30",
+    "--seed",
+    "1",
+    "--range",
+    "c1=500:3000",
+    "--range",
+    "k1=1e4:4e4",
+    "--road",
+    "sine:amplitude=0.02,omega=20",
+    "--metrics",
+    "aw,rms_tyre_load",
+    "--quiet",
+];
+
+/// `args` with the value after `flag` replaced by `value`.
+fn with(args: &[&'static str], flag: &str, value: &'static str) -> Vec<&'static str> {
+    let mut v = args.to_vec();
+    let k = v.iter().position(|a| *a == flag).expect("flag present");
+    v[k + 1] = value;
+    v
+}
+
+#[test]
+fn resuming_with_another_seed_grid_or_base_exits_2_and_leaves_the_file_as_it_was() {
+    let d = dir("resume-design");
+    let grid: Vec<&str> = vec![
+        "sweep",
+        "--duration",
+        "0.2",
+        "--grid",
+        "c1=500,1000,1500",
+        "--grid",
+        "k1=1e4,2e4",
+        "--metrics",
+        "aw,peak_travel",
+        "--quiet",
+    ];
+    let refusals: Vec<(&[&str], Vec<&str>, &str)> = vec![
+        (
+            SMALL,
+            with(SMALL, "--seed", "2"),
+            "the design differs (another seed, grid, list or range); its plan record too: \
+             `design.sample.seed` is 1 in the file, 2 in this sweep",
+        ),
+        (
+            &grid,
+            with(&grid, "--grid", "c1=500,1200,1500"),
+            "case 2 has c1 = 1000 in the file, 1200 in this sweep",
+        ),
+        (
+            SMALL,
+            with(SMALL, "--road", "sine:amplitude=0.03,omega=20"),
+            "the file was written by a different sweep: `road.amplitude` is 0.02 in the file, \
+             0.03 in this sweep",
+        ),
+        (
+            SMALL,
+            with(SMALL, "--duration", "0.25"),
+            "the file was written by a different sweep: `duration` is 0.2 in the file, 0.25 \
+             in this sweep",
+        ),
+        (
+            &grid,
+            [&grid[..], &["--set", "ms=320"]].concat(),
+            "the file was written by a different sweep: `vehicle.ms` is ",
+        ),
+    ];
+    for ext in ["csv", "parquet"] {
+        for (k, (first, second, why)) in refusals.iter().enumerate() {
+            let out = d.join(format!("s{k}.{ext}"));
+            let o = qcar()
+                .args(*first)
+                .arg("-o")
+                .arg(&out)
+                .output()
+                .expect("runs");
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let before = std::fs::read(&out).expect("read");
+            let rows = cells(&out);
+            let record = d.join(format!("s{k}.{ext}.plan"));
+            let record_before = std::fs::read(&record).ok();
+            assert_eq!(
+                record_before.is_some(),
+                ext == "csv",
+                "a record beside a CSV only"
+            );
+            let o = qcar()
+                .args(second)
+                .arg("-o")
+                .arg(&out)
+                .arg("--resume")
+                .output()
+                .expect("runs");
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{err}");
+            assert!(
+                err.contains(&format!(
+                    "invalid --resume = {}: expected a file written by the same sweep (",
+                    out.display()
+                )),
+                "{err}"
+            );
+            assert!(err.contains(why), "{ext} {k}: {err}");
+            assert_eq!(std::fs::read(&out).expect("read"), before, "left as it was");
+            assert_eq!(std::fs::read(&record).ok(), record_before);
+            assert!(temporaries(&d).is_empty());
+            // The same command resumes (there is nothing left to run) and keeps every row.
+            let o = qcar()
+                .args(*first)
+                .arg("-o")
+                .arg(&out)
+                .arg("--resume")
+                .output()
+                .expect("runs");
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            assert_eq!(cells(&out), rows);
+            if ext == "csv" {
+                assert_eq!(std::fs::read(&out).expect("read"), before);
+            }
+        }
+    }
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -362,3 +362,247 @@ fn the_format_follows_the_extension_and_unknown_extensions_stay_csv() {
     assert_eq!(Format::from_name("parquet"), Some(Format::Parquet));
     assert_eq!(Format::from_name("xlsx"), None);
 }
+
+/// A sampled design over a sine road; 12 cases.
+const SAMPLED: &str = r#"
+    metrics = ["aw", "rms_tyre_load"]
+    [base]
+    duration = 0.3
+    [base.road]
+    type = "sine"
+    amplitude = 0.02
+    [sample]
+    n = 12
+    seed = 3
+    ranges = { c1 = [500.0, 3000.0], k1 = [1.0e4, 4.0e4] }
+"#;
+
+/// Resuming `path` (in `format`) with `plan` is refused, and the file, its plan record
+/// and its folder are left as they were; returns the reason.
+fn refused(path: &Path, format: Format, plan: &Plan) -> String {
+    let record = output::plan_path(path);
+    let before = (std::fs::read(path).ok(), std::fs::read(&record).ok());
+    let why = match Writer::create(path, format, plan, true) {
+        Err(qcar::Error::Invalid {
+            field,
+            value,
+            allowed,
+        }) => {
+            assert_eq!(field, "--resume");
+            assert_eq!(value, path.display().to_string());
+            allowed
+        }
+        other => panic!("{other:?}"),
+    };
+    let after = (std::fs::read(path).ok(), std::fs::read(&record).ok());
+    assert!(before == after, "{} left as it was", path.display());
+    no_temporary_files(path.parent().expect("in a folder"));
+    why
+}
+
+/// Both formats, interrupted after the first chunk of 4 cases.
+fn interrupted(d: &Path, plan: &Plan) -> [(PathBuf, Format); 2] {
+    let files = [
+        (d.join("s.csv"), Format::Csv),
+        (d.join("s.parquet"), Format::Parquet),
+    ];
+    for (p, f) in &files {
+        let _ = std::fs::remove_file(p);
+        write(plan, p, *f, 4, Some(1));
+        assert_eq!(cells(p, *f).len(), 1 + 4);
+    }
+    files
+}
+
+#[test]
+fn resume_refuses_another_seed_naming_the_case_the_parameter_and_both_values() {
+    let d = dir("seed");
+    let a = plan(SAMPLED);
+    let b = plan(&SAMPLED.replace("seed = 3", "seed = 4"));
+    let mut values = Vec::new();
+    a.design.case(0, &mut values);
+    let ours = values[0];
+    b.design.case(0, &mut values);
+    let theirs = values[0];
+    for (path, format) in interrupted(&d, &a) {
+        let why = refused(&path, format, &b);
+        assert!(
+            why.contains(&format!(
+                "case 0 has c1 = {ours} in the file, {theirs} in this sweep: the design differs"
+            )),
+            "{format:?}: {why}"
+        );
+        assert!(
+            why.ends_with(
+                "its plan record too: `design.sample.seed` is 3 in the file, 4 in this sweep)"
+            ),
+            "{format:?}: {why}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn resume_refuses_a_changed_grid_value_at_the_first_row_it_changes() {
+    let d = dir("grid");
+    let a = plan(ROUGH);
+    // c1 is the slowest axis: its first value shows in rows 0..6.
+    let b = plan(&ROUGH.replace("c1 = [800.0, 1600.0]", "c1 = [850.0, 1600.0]"));
+    for (path, format) in interrupted(&d, &a) {
+        let why = refused(&path, format, &b);
+        assert!(
+            why.contains("case 0 has c1 = 800 in the file, 850 in this sweep"),
+            "{format:?}: {why}"
+        );
+    }
+    // Another seed of the road, in the fastest axis: case 1 is the first to differ.
+    let c = plan(&ROUGH.replace("\"road.seed\" = [1, 2, 3]", "\"road.seed\" = [1, 5, 3]"));
+    for (path, format) in interrupted(&d, &a) {
+        let why = refused(&path, format, &c);
+        assert!(
+            why.contains("case 1 has road.seed = 2 in the file, 5 in this sweep"),
+            "{format:?}: {why}"
+        );
+    }
+    // A value of no case written yet: the rows agree, the fingerprint does not.
+    let later = plan(&ROUGH.replace("c1 = [800.0, 1600.0]", "c1 = [800.0, 1700.0]"));
+    for (path, format) in interrupted(&d, &a) {
+        let why = refused(&path, format, &later);
+        assert!(
+            why.contains("the file was written by a different sweep: `design.grid.values_fnv1a64`"),
+            "{format:?}: {why}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn resume_refuses_a_changed_base_that_no_row_shows() {
+    let d = dir("base");
+    let a = plan(SAMPLED);
+    let changes = [
+        (
+            SAMPLED.replace("amplitude = 0.02", "amplitude = 0.03"),
+            "`road.amplitude` is 0.02 in the file, 0.03 in this sweep",
+        ),
+        (
+            SAMPLED.replace("duration = 0.3", "duration = 0.4"),
+            "`duration` is 0.3 in the file, 0.4 in this sweep",
+        ),
+        (
+            SAMPLED.replace("[base.road]", "[base.vehicle]\nms = 300.0\n[base.road]"),
+            "`vehicle.ms` is ",
+        ),
+        (
+            SAMPLED.replace("[base.road]", "[base.solver]\nstep = 0.0025\n[base.road]"),
+            "`solver.step` is 0.005 in the file, 0.0025 in this sweep",
+        ),
+        (
+            SAMPLED.replace(
+                "[base.road]",
+                "[base.vehicle]\nmodel = \"nonlinear\"\n[base.road]",
+            ),
+            "`vehicle.form` is absent in the file, \"literal\" in this sweep",
+        ),
+    ];
+    for (text, what) in &changes {
+        let b = plan(text);
+        for (path, format) in interrupted(&d, &a) {
+            let why = refused(&path, format, &b);
+            assert!(
+                why.contains("the file was written by a different sweep: ") && why.contains(what),
+                "{format:?}: {why}"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn an_unchanged_resume_gives_the_uninterrupted_file_in_both_formats() {
+    let d = dir("same");
+    let a = plan(SAMPLED);
+    // Another description of the same sweep: the base car's preset value set explicitly.
+    let k = a.car.ms;
+    let same = plan(&SAMPLED.replace(
+        "[base.road]",
+        &format!("[base.vehicle]\nms = {k:?}\n[base.road]"),
+    ));
+    assert_eq!(a.fingerprint(), same.fingerprint());
+    for (path, format) in interrupted(&d, &a) {
+        let full = d.join(format!("full.{}", format.name()));
+        write(&a, &full, format, 4, None);
+        let (_, start) = Writer::create(&path, format, &same, true).expect("resumes");
+        assert_eq!(start, 4);
+        no_temporary_files(&d);
+        write(&same, &path, format, 4, None);
+        assert_eq!(cells(&path, format), cells(&full, format));
+        if format == Format::Csv {
+            assert_eq!(std::fs::read(&path).ok(), std::fs::read(&full).ok());
+            assert_eq!(
+                std::fs::read(output::plan_path(&path)).ok(),
+                std::fs::read(output::plan_path(&full)).ok()
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn the_plan_record_is_stored_with_the_rows_and_required_to_resume() {
+    let d = dir("record");
+    let a = plan(SAMPLED);
+    let [(csv, _), (pq, _)] = interrupted(&d, &a);
+    let record = a.fingerprint().record();
+    assert_eq!(
+        std::fs::read_to_string(output::plan_path(&csv)).expect("record"),
+        record.clone() + "\n"
+    );
+    assert_eq!(output::plan_path(&csv), d.join("s.csv.plan"));
+    let reader = SerializedFileReader::new(std::fs::File::open(&pq).expect("open")).expect("pq");
+    let kv = reader
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .expect("metadata")
+        .iter()
+        .find(|e| e.key == output::PLAN_KEY)
+        .and_then(|e| e.value.clone());
+    assert_eq!(kv, Some(record));
+    // Without its record a CSV file is refused: its base cannot be checked.
+    std::fs::remove_file(output::plan_path(&csv)).expect("remove");
+    let why = refused(&csv, Format::Csv, &a);
+    assert!(why.contains("s.csv.plan is missing"), "{why}");
+    // An unreadable record is refused too.
+    std::fs::write(output::plan_path(&csv), "not json").expect("write");
+    let why = refused(&csv, Format::Csv, &a);
+    assert!(
+        why.contains("its plan record is not readable JSON"),
+        "{why}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_measured_profile_is_known_by_its_points_not_its_file_name() {
+    let d = dir("profile");
+    let points = "distance,elevation\n0,0\n5,0.01\n10,-0.02\n20,0.0\n";
+    let (p1, p2, p3) = (d.join("a.csv"), d.join("b.csv"), d.join("c.csv"));
+    std::fs::write(&p1, points).expect("write");
+    std::fs::write(&p2, points).expect("write");
+    std::fs::write(&p3, points.replace("0.01", "0.015")).expect("write");
+    let with = |p: &Path| {
+        plan(&format!(
+            "metrics = [\"aw\"]\n[base]\nduration = 0.2\n[base.road]\ntype = \"profile\"\nfile = {:?}\n[grid]\nc1 = [800.0, 1600.0]\n",
+            p.display().to_string()
+        ))
+    };
+    assert_eq!(with(&p1).fingerprint(), with(&p2).fingerprint());
+    let why = with(&p1)
+        .fingerprint()
+        .check(&with(&p3).fingerprint().record())
+        .expect_err("other points")
+        .reason;
+    assert!(why.contains("`road.points_fnv1a64`"), "{why}");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -55,8 +55,12 @@ Output: one row per case (case, parameters, metrics, status), as CSV, or as Parq
 chunks finish; Parquet goes to a temporary file beside FILE, renamed onto it when the
 run ends or stops on Ctrl-C (a hard kill leaves FILE as it was). Parquet columns: case
 INT64, numbers DOUBLE, road.seed INT64, names UTF8, metrics optional DOUBLE (null for a
-diverged case), status UTF8; units in the metadata key qcar.units. --resume checks that
-the file's columns are the sweep's.
+diverged case), status UTF8; units in the metadata key qcar.units.
+Resume: --resume continues FILE only if the same sweep wrote it: the same columns, each
+row's parameter values those of the design's case, and the same plan (base scenario,
+design, metrics, method, step), whose record is kept in the Parquet metadata (qcar.plan)
+or, for CSV, in FILE.plan beside it. Anything else is refused, naming what differs, and
+FILE is left as it was.
 Metrics: peak_x1 peak_v1 peak_a1 rms_a1 peak_x2 peak_travel rms_travel peak_tyre_load
 rms_tyre_load min_wheel_load lift_off aw vdv (default: all).";
 
@@ -121,7 +125,8 @@ pub struct Args {
     /// Output format (default: parquet for a FILE ending in .parquet, else csv).
     #[arg(long, value_enum)]
     format: Option<FormatArg>,
-    /// Continue an interrupted sweep in the output file (same sweep: same columns).
+    /// Continue an interrupted sweep in the output file; refused unless the same sweep
+    /// wrote it (same columns, rows, base, design, metrics, method and step).
     #[arg(long)]
     resume: bool,
     /// Re-run this many cases (spread over the design) with DOPRI5 and report the worst

@@ -33,7 +33,28 @@ impl CsvWriter {
         };
         let header = plan.header();
         let start = if resume && path.is_file() {
-            let (rows, keep) = resume_point(path, &header)?;
+            // Every check comes before anything is changed: a refused file is left as
+            // it was.
+            let sidecar = plan_path(path);
+            let record = match sidecar.is_file() {
+                true => Some(crate::io::read_text(&sidecar, MAX_RECORD_BYTES).map_err(
+                    |source| Error::Io {
+                        path: sidecar.clone(),
+                        source,
+                    },
+                )?),
+                false => None,
+            };
+            let missing = format!(
+                "its plan record {} is missing, so its base scenario cannot be checked",
+                sidecar.display()
+            );
+            let mut expected = super::Expected::new(plan, record.as_deref(), &missing);
+            let (rows, keep) = scan(path, &header, Some(&mut expected))?;
+            if keep > 0 {
+                // Not even a header: nothing to keep, nothing to check.
+                expected.finish(path)?;
+            }
             let f = std::fs::OpenOptions::new()
                 .write(true)
                 .open(path)
@@ -61,6 +82,12 @@ impl CsvWriter {
         }
         if !regular || file.metadata().map_err(io)?.len() == 0 {
             file.write_all(header.as_bytes()).map_err(io)?;
+        }
+        // The plan record beside a file (not a device), written after the old rows are
+        // gone: a crash in between leaves no rows beside an old record, never old rows
+        // beside a new one.
+        if regular && start == 0 {
+            crate::io::write_text(&plan_path(path), &(plan.fingerprint().record() + "\n"))?;
         }
         let w = Self {
             file,
@@ -122,10 +149,34 @@ pub fn format_rows(rows: &Rows, metrics: &[Metric], out: &mut String) {
     }
 }
 
+/// Largest plan record read (it is a few hundred bytes).
+const MAX_RECORD_BYTES: u64 = 1 << 20;
+
+/// The file beside a CSV sweep file holding its plan's record
+/// ([`Fingerprint::record`](crate::sweep::Fingerprint::record)): `NAME.plan` for `NAME`
+/// (`s.csv.plan` for `s.csv`). A comment line in the CSV itself would trip plain CSV
+/// readers.
+pub fn plan_path(csv: &Path) -> PathBuf {
+    let mut name = csv.file_name().unwrap_or_default().to_os_string();
+    name.push(".plan");
+    csv.with_file_name(name)
+}
+
 /// Where to resume an interrupted sweep written to `path`: checks that the file starts
 /// with `header` and that its rows are cases `0, 1, 2, ...`, drops a last row cut off
-/// mid-line, and returns the number of complete rows and the byte length to keep.
+/// mid-line, and returns the number of complete rows and the byte length to keep. It
+/// checks neither the rows' values nor the plan record: [`CsvWriter::create`] does.
 pub fn resume_point(path: &Path, header: &str) -> Result<(usize, u64), Error> {
+    scan(path, header, None)
+}
+
+/// [`resume_point`], and with `expected`, each row's parameter values against the
+/// plan's cases.
+fn scan(
+    path: &Path,
+    header: &str,
+    mut expected: Option<&mut super::Expected<'_>>,
+) -> Result<(usize, u64), Error> {
     let io = |source| Error::Io {
         path: path.to_path_buf(),
         source,
@@ -136,6 +187,7 @@ pub fn resume_point(path: &Path, header: &str) -> Result<(usize, u64), Error> {
     let mut kept: u64 = 0;
     let mut rows = 0usize;
     let mut first = true;
+    let mut text = String::new();
     loop {
         line.clear();
         let n = reader.read_line(&mut line).map_err(io)?;
@@ -162,6 +214,9 @@ pub fn resume_point(path: &Path, header: &str) -> Result<(usize, u64), Error> {
                     ),
                 ));
             }
+            if let Some(e) = expected.as_mut() {
+                check_values(path, &line, rows, e, &mut text)?;
+            }
             rows += 1;
         }
         kept += n as u64;
@@ -171,6 +226,29 @@ pub fn resume_point(path: &Path, header: &str) -> Result<(usize, u64), Error> {
         return Ok((0, 0));
     }
     Ok((rows, kept))
+}
+
+/// Check that `line`, case `case`'s row, holds the plan's parameter values, as
+/// [`format_rows`] writes them (`text` is scratch space).
+fn check_values(
+    path: &Path,
+    line: &str,
+    case: usize,
+    expected: &mut super::Expected<'_>,
+    text: &mut String,
+) -> Result<(), Error> {
+    let mut fields = line.trim_end_matches(['\n', '\r']).split(',').skip(1);
+    let n = expected.of(path, case)?.len();
+    for j in 0..n {
+        let found = fields.next().unwrap_or("");
+        text.clear();
+        // Writing to a String cannot fail.
+        let _ = write!(text, "{}", expected.values[j]);
+        if found != text {
+            return Err(expected.differs(path, case, j, found));
+        }
+    }
+    Ok(())
 }
 
 /// Read a CSV sweep file line by line: the header's names, then each line's fields as

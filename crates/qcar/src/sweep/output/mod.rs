@@ -8,8 +8,8 @@
 mod csv;
 mod parquet;
 
-pub use self::csv::{format_rows, resume_point, CsvWriter};
-pub use self::parquet::{ParquetWriter, UNITS_KEY};
+pub use self::csv::{format_rows, plan_path, resume_point, CsvWriter};
+pub use self::parquet::{ParquetWriter, PLAN_KEY, UNITS_KEY};
 
 use super::param::Value;
 use super::Plan;
@@ -174,9 +174,13 @@ pub enum Writer {
 
 impl Writer {
     /// Open `path` for `plan`'s rows in `format`. With `resume`, an existing file is
-    /// checked to be the same sweep's (same columns; cases numbered 0, 1, 2, ...) and
-    /// continued; returns the writer and the first case still to run. A file that is
-    /// not the same sweep's is an error naming `--resume`, the file and what differs.
+    /// checked to be the same sweep's and continued: the same columns; cases numbered
+    /// 0, 1, 2, ...; each row's parameter values exactly those of the plan's case; and
+    /// the plan's [`Fingerprint`](crate::sweep::Fingerprint) stored with the file (for
+    /// Parquet in its metadata under [`PLAN_KEY`], for CSV in the file [`plan_path`]
+    /// beside it) equal to this plan's. Returns the writer and the first case still to
+    /// run. A file that is not the same sweep's is an error naming `--resume`, the file
+    /// and what differs, and the file is left as it was.
     pub fn create(
         path: &Path,
         format: Format,
@@ -271,6 +275,72 @@ pub fn columns(plan: &Plan) -> Vec<String> {
     c.extend(plan.metrics.iter().map(|m| m.name().to_string()));
     c.push("status".into());
     c
+}
+
+/// What a resumed file is checked against: the plan's parameter values of each case, and
+/// the verdict on the plan record stored with the file. Rows are checked first, so a
+/// changed design is reported by the first case it changes (with the record's
+/// difference, when it names one); a record that differs while every row agrees (a
+/// changed base) is reported by [`Expected::finish`].
+struct Expected<'p> {
+    plan: &'p Plan,
+    values: Vec<Value>,
+    verdict: Result<(), String>,
+    hint: Option<String>,
+}
+
+impl<'p> Expected<'p> {
+    /// `record`: the plan record stored with the file, `None` if there is none, for
+    /// `missing`'s reason.
+    fn new(plan: &'p Plan, record: Option<&str>, missing: &str) -> Self {
+        let (verdict, hint) = match record.map(|r| plan.fingerprint().check(r)) {
+            None => (Err(missing.to_string()), None),
+            Some(Ok(())) => (Ok(()), None),
+            Some(Err(m)) => (Err(m.reason), m.difference),
+        };
+        Self {
+            plan,
+            values: Vec::new(),
+            verdict,
+            hint,
+        }
+    }
+
+    /// The values of case `case`; an error if the plan has no such case.
+    fn of(&mut self, path: &Path, case: usize) -> Result<&[Value], Error> {
+        let total = self.plan.design.len();
+        if case >= total {
+            return Err(not_resumable(
+                path,
+                format_args!("it holds case {case}, but this sweep has {total} cases"),
+            ));
+        }
+        self.plan.design.case(case, &mut self.values);
+        Ok(&self.values)
+    }
+
+    /// The error for case `case`'s parameter `j` read as `file` where the plan has
+    /// another value.
+    fn differs(&self, path: &Path, case: usize, j: usize, file: impl fmt::Display) -> Error {
+        let name = self.plan.design.params()[j].name();
+        let hint = match &self.hint {
+            Some(h) => format!("; its plan record too: {h}"),
+            None => String::new(),
+        };
+        not_resumable(
+            path,
+            format_args!(
+                "case {case} has {name} = {file} in the file, {} in this sweep: the design \
+                 differs (another seed, grid, list or range){hint}",
+                self.values[j]
+            ),
+        )
+    }
+
+    /// Every row agreed: the verdict on the plan record.
+    fn finish(self, path: &Path) -> Result<(), Error> {
+        self.verdict.map_err(|why| not_resumable(path, why))
+    }
 }
 
 /// The error for a file that `--resume` cannot continue.

@@ -4,7 +4,8 @@
 //! names BYTE_ARRAY UTF8), each metric an optional DOUBLE (null when the case
 //! diverged), `status` BYTE_ARRAY UTF8; the column names are the CSV header's. The units
 //! of the vehicle parameters and metrics are in the file's key-value metadata under
-//! [`UNITS_KEY`], as a JSON object from column name to unit. Pages are Snappy-compressed
+//! [`UNITS_KEY`], as a JSON object from column name to unit, and the plan's record
+//! ([`Fingerprint::record`](crate::sweep::Fingerprint::record)) under [`PLAN_KEY`]. Pages are Snappy-compressed
 //! (a pure-Rust codec).
 //!
 //! Every chunk of cases becomes one row group, so memory is bounded by a chunk. The rows
@@ -36,6 +37,10 @@ use std::sync::Arc;
 /// Key of the key-value metadata entry holding the columns' units (a JSON object from
 /// column name to unit; road fields and `case`/`status` have none).
 pub const UNITS_KEY: &str = "qcar.units";
+
+/// Key of the key-value metadata entry holding the record of the plan that wrote the
+/// file, checked by `--resume`.
+pub const PLAN_KEY: &str = "qcar.plan";
 
 /// A column's type.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -202,12 +207,29 @@ impl ParquetWriter {
             .unwrap_or_else(|| "sweep.parquet".into());
         let tmp = path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
         let previous = match resume && path.is_file() {
-            true => Some(open_matching(path, &columns)?),
+            true => {
+                let reader = open_matching(path, &columns)?;
+                let record = reader
+                    .metadata()
+                    .file_metadata()
+                    .key_value_metadata()
+                    .and_then(|kv| kv.iter().find(|e| e.key == PLAN_KEY))
+                    .and_then(|e| e.value.as_deref());
+                let missing = format!(
+                    "its metadata holds no plan record ({PLAN_KEY}), so its base scenario \
+                     cannot be checked"
+                );
+                let expected = super::Expected::new(plan, record, &missing);
+                Some((reader, expected))
+            }
             false => None,
         };
         let props = WriterProperties::builder()
             .set_compression(Compression::SNAPPY)
-            .set_key_value_metadata(Some(vec![KeyValue::new(UNITS_KEY.into(), units(plan))]))
+            .set_key_value_metadata(Some(vec![
+                KeyValue::new(UNITS_KEY.into(), units(plan)),
+                KeyValue::new(PLAN_KEY.into(), plan.fingerprint().record()),
+            ]))
             .build();
         // The file is written beside the target and renamed onto it, which must not
         // replace a device or a pipe (-o /dev/null).
@@ -239,10 +261,11 @@ impl ParquetWriter {
             metrics: plan.metrics.clone(),
         };
         let mut start = 0;
-        if let Some(reader) = previous {
+        if let Some((reader, mut expected)) = previous {
             for g in 0..reader.num_row_groups() {
                 let group = reader.get_row_group(g).map_err(|e| io_error(path, e))?;
                 let data = read_group(&*group, &w.kinds).map_err(|e| io_error(path, e))?;
+                check_values(path, &data, start, &mut expected)?;
                 if let Some(Data::Int(cases)) = data.first() {
                     for (k, &c) in cases.iter().enumerate() {
                         if c != (start + k) as i64 {
@@ -260,6 +283,8 @@ impl ParquetWriter {
                 }
                 w.write_group(&data)?;
             }
+            // Dropping `w` on a refusal removes the temporary file.
+            expected.finish(path)?;
         }
         Ok((w, start))
     }
@@ -411,6 +436,44 @@ fn write_group(
         col.close()?;
     }
     group.close()?;
+    Ok(())
+}
+
+/// Check that the row group `data`, whose first row is case `first`, holds the plan's
+/// parameter values: numbers bit for bit, seeds and names exactly.
+fn check_values(
+    path: &Path,
+    data: &[Data],
+    first: usize,
+    expected: &mut super::Expected<'_>,
+) -> Result<(), Error> {
+    let rows = match data.first() {
+        Some(Data::Int(cases)) => cases.len(),
+        _ => 0,
+    };
+    for k in 0..rows {
+        let case = first + k;
+        let n = expected.of(path, case)?.len();
+        for j in 0..n {
+            let want = expected.values[j];
+            let same = match (&data[1 + j], want) {
+                (Data::Num(v), Value::Num(x)) => v[k].to_bits() == x.to_bits(),
+                (Data::Int(v), Value::Int(i)) => u64::try_from(v[k]) == Ok(i),
+                (Data::Text(v), Value::Name(s)) => v[k].data() == s.as_bytes(),
+                // The columns' kinds were checked against the plan's.
+                _ => false,
+            };
+            if !same {
+                let found = match &data[1 + j] {
+                    Data::Num(v) => v[k].to_string(),
+                    Data::Int(v) => v[k].to_string(),
+                    Data::Text(v) => String::from_utf8_lossy(v[k].data()).into_owned(),
+                    Data::OptNum(..) => "?".into(),
+                };
+                return Err(expected.differs(path, case, j, found));
+            }
+        }
+    }
     Ok(())
 }
 
