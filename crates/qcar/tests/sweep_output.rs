@@ -446,34 +446,37 @@ fn resume_refuses_another_seed_naming_the_case_the_parameter_and_both_values() {
 fn resume_refuses_a_changed_grid_value_at_the_first_row_it_changes() {
     let d = dir("grid");
     let a = plan(ROUGH);
-    // c1 is the slowest axis: its first value shows in rows 0..6.
-    let b = plan(&ROUGH.replace("c1 = [800.0, 1600.0]", "c1 = [850.0, 1600.0]"));
-    for (path, format) in interrupted(&d, &a) {
-        let why = refused(&path, format, &b);
-        assert!(
-            why.contains("case 0 has c1 = 800 in the file, 850 in this sweep"),
-            "{format:?}: {why}"
-        );
+    let changes = [
+        // c1 is the slowest axis: its first value shows in rows 0..6.
+        (
+            ROUGH.replace("c1 = [800.0, 1600.0]", "c1 = [850.0, 1600.0]"),
+            "case 0 has c1 = 800 in the file, 850 in this sweep",
+        ),
+        // Another seed of the road, in the fastest axis: case 1 is the first to differ.
+        (
+            ROUGH.replace("\"road.seed\" = [1, 2, 3]", "\"road.seed\" = [1, 5, 3]"),
+            "case 1 has road.seed = 2 in the file, 5 in this sweep",
+        ),
+        // A value of no case written yet: the rows agree, the fingerprint does not.
+        (
+            ROUGH.replace("c1 = [800.0, 1600.0]", "c1 = [800.0, 1700.0]"),
+            "the file was written by a different sweep: `design.grid.values_fnv1a64`",
+        ),
+    ];
+    refused_each(&d, &a, &changes);
+}
+
+/// Each `(sweep file, reason)`: a file of `a` interrupted in `d`, in both formats, is
+/// refused by that sweep for that reason.
+fn refused_each(d: &Path, a: &Plan, changes: &[(String, &str)]) {
+    for (text, what) in changes {
+        let b = plan(text);
+        for (path, format) in interrupted(d, a) {
+            let why = refused(&path, format, &b);
+            assert!(why.contains(what), "{format:?}: {why}");
+        }
     }
-    // Another seed of the road, in the fastest axis: case 1 is the first to differ.
-    let c = plan(&ROUGH.replace("\"road.seed\" = [1, 2, 3]", "\"road.seed\" = [1, 5, 3]"));
-    for (path, format) in interrupted(&d, &a) {
-        let why = refused(&path, format, &c);
-        assert!(
-            why.contains("case 1 has road.seed = 2 in the file, 5 in this sweep"),
-            "{format:?}: {why}"
-        );
-    }
-    // A value of no case written yet: the rows agree, the fingerprint does not.
-    let later = plan(&ROUGH.replace("c1 = [800.0, 1600.0]", "c1 = [800.0, 1700.0]"));
-    for (path, format) in interrupted(&d, &a) {
-        let why = refused(&path, format, &later);
-        assert!(
-            why.contains("the file was written by a different sweep: `design.grid.values_fnv1a64`"),
-            "{format:?}: {why}"
-        );
-    }
-    let _ = std::fs::remove_dir_all(&d);
+    let _ = std::fs::remove_dir_all(d);
 }
 
 #[test]
@@ -483,39 +486,29 @@ fn resume_refuses_a_changed_base_that_no_row_shows() {
     let changes = [
         (
             SAMPLED.replace("amplitude = 0.02", "amplitude = 0.03"),
-            "`road.amplitude` is 0.02 in the file, 0.03 in this sweep",
+            "the file was written by a different sweep: `road.amplitude` is 0.02 in the file, 0.03 in this sweep",
         ),
         (
             SAMPLED.replace("duration = 0.3", "duration = 0.4"),
-            "`duration` is 0.3 in the file, 0.4 in this sweep",
+            "the file was written by a different sweep: `duration` is 0.3 in the file, 0.4 in this sweep",
         ),
         (
             SAMPLED.replace("[base.road]", "[base.vehicle]\nms = 300.0\n[base.road]"),
-            "`vehicle.ms` is ",
+            "the file was written by a different sweep: `vehicle.ms` is ",
         ),
         (
             SAMPLED.replace("[base.road]", "[base.solver]\nstep = 0.0025\n[base.road]"),
-            "`solver.step` is 0.005 in the file, 0.0025 in this sweep",
+            "the file was written by a different sweep: `solver.step` is 0.005 in the file, 0.0025 in this sweep",
         ),
         (
             SAMPLED.replace(
                 "[base.road]",
                 "[base.vehicle]\nmodel = \"nonlinear\"\n[base.road]",
             ),
-            "`vehicle.form` is absent in the file, \"literal\" in this sweep",
+            "the file was written by a different sweep: `vehicle.form` is absent in the file, \"literal\" in this sweep",
         ),
     ];
-    for (text, what) in &changes {
-        let b = plan(text);
-        for (path, format) in interrupted(&d, &a) {
-            let why = refused(&path, format, &b);
-            assert!(
-                why.contains("the file was written by a different sweep: ") && why.contains(what),
-                "{format:?}: {why}"
-            );
-        }
-    }
-    let _ = std::fs::remove_dir_all(&d);
+    refused_each(&d, &a, &changes);
 }
 
 #[test]

@@ -296,7 +296,11 @@ impl<'p> Expected<'p> {
         let (verdict, hint) = match record.map(|r| plan.fingerprint().check(r)) {
             None => (Err(missing.to_string()), None),
             Some(Ok(())) => (Ok(()), None),
-            Some(Err(m)) => (Err(m.reason), m.difference),
+            // A difference of hashes (a grid's or list's values) says less than the row.
+            Some(Err(m)) => (
+                Err(m.reason),
+                m.difference.filter(|d| !d.contains("fnv1a64")),
+            ),
         };
         Self {
             plan,
