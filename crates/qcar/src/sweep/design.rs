@@ -164,6 +164,10 @@ impl Design {
     }
 
     /// The values of case `i` (`i < len()`), written into `out` (one per parameter).
+    ///
+    /// # Panics
+    /// A list design panics for `i >= len()`, as a slice index would; the runner and
+    /// resume only ask for cases of the design.
     pub fn case(&self, i: usize, out: &mut Vec<Value>) {
         out.clear();
         match self {
