@@ -485,3 +485,102 @@ fn resuming_another_sweeps_parquet_file_exits_2_naming_the_file_and_the_differen
     assert!(temporaries(&d).is_empty());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A unilateral tyre end to end: the sweep's rows equal single `qcar run`s with the same
+/// tyre (a case that flies and one that does not), `--check` re-runs with that tyre, and
+/// the exact propagator is refused naming the field.
+#[test]
+fn unilateral_tyre_sweeps_give_the_rows_of_single_runs() {
+    let d = dir("unilateral");
+    let common = ["--duration", "1", "--solver", "rk4", "--step", "0.005"];
+    let out = qcar()
+        .arg("sweep")
+        .args(common)
+        .args([
+            "--tyre",
+            "unilateral",
+            "--road",
+            "sine:amplitude=0.15,omega=30",
+        ])
+        .args(["--grid", "road.amplitude=0.15,0.005"])
+        .args([
+            "--metrics",
+            "peak_a1,peak_tyre_load,min_wheel_load,lift_off",
+        ])
+        .args(["--check", "2", "--quiet", "-o"])
+        .arg(d.join("u.csv"))
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(d.join("u.csv")).expect("csv");
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "case,road.amplitude,peak_a1,peak_tyre_load,min_wheel_load,lift_off,status"
+    );
+    assert_eq!(lines.len(), 3);
+    for (line, flies) in lines[1..].iter().zip([true, false]) {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f[6], "ok");
+        assert_eq!(f[5], if flies { "1" } else { "0" }, "{line}");
+        let json = d.join(format!("run-{}.json", f[0]));
+        let run = qcar()
+            .arg("run")
+            .args(common)
+            .args(["--tyre", "unilateral", "-q", "--json"])
+            .arg(&json)
+            .arg("--road")
+            .arg(format!("sine:amplitude={},omega=30", f[1]))
+            .output()
+            .expect("runs");
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("parses");
+        let h = &v["metrics"]["road_holding"];
+        let want = [
+            peak(&json, "sprung_acceleration"),
+            h["dynamic_load_peak"].as_f64().expect("peak load"),
+            h["min_total_load"].as_f64().expect("min load"),
+        ];
+        for (k, want) in (2..5).zip(want) {
+            let got: f64 = f[k].parse().expect("number");
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "{line}: column {k} {got} vs {want}"
+            );
+        }
+        let lifted = !h["lift_off"].as_array().expect("intervals").is_empty();
+        assert_eq!(lifted, flies, "{line}");
+        if flies {
+            assert_eq!(f[4], "0", "the clamped load reaches zero in flight");
+        }
+    }
+    let exact = qcar()
+        .args([
+            "sweep",
+            "--tyre",
+            "unilateral",
+            "--solver",
+            "exact",
+            "--quiet",
+        ])
+        .args(["--grid", "c1=1000,2000", "-o"])
+        .arg(d.join("e.csv"))
+        .output()
+        .expect("runs");
+    assert_eq!(exact.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&exact.stderr);
+    assert!(
+        err.contains("solver.method") && err.contains("unilateral"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -2,7 +2,7 @@
 
 use proptest::prelude::*;
 use qcar::batch::{Batch, BatchMethod, BatchSpec, Case, Isa, Metric, Metrics};
-use qcar::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar};
+use qcar::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, TyreContact};
 use qcar::road::{BuiltRoad, Sine, Step};
 use qcar::simulation::{Method, Simulation};
 use qcar::solver::Rk4;
@@ -12,7 +12,7 @@ fn scalar(spec: &BatchSpec, case: &Case) -> Option<Metrics> {
         car: case.car,
         kind: spec.kind,
         form: spec.form,
-        tyre: qcar::model::TyreContact::Bilateral,
+        tyre: spec.tyre,
     };
     let method = match spec.method {
         BatchMethod::Rk4 => Method::Rk4(Rk4::with_step(spec.step)),
@@ -152,6 +152,16 @@ proptest! {
     }
 
     #[test]
+    fn batch_rk4_equals_scalar_rk4_with_a_unilateral_tyre(
+        spec in spec_strategy(),
+        cases in prop::collection::vec((car_strategy(), road_strategy()), 1..40),
+    ) {
+        let spec = BatchSpec { tyre: TyreContact::Unilateral, ..spec };
+        let cases: Vec<Case> = cases.into_iter().map(|(car, road)| Case { car, road }).collect();
+        check(spec, &cases);
+    }
+
+    #[test]
     fn batch_exact_equals_scalar_exact(
         spec in spec_strategy(),
         cases in prop::collection::vec((car_strategy(), road_strategy()), 1..40),
@@ -220,8 +230,13 @@ fn invalid_specs_are_rejected_by_field() {
             method: BatchMethod::Exact,
             ..BatchSpec::default()
         },
+        BatchSpec {
+            method: BatchMethod::Exact,
+            tyre: TyreContact::Unilateral,
+            ..BatchSpec::default()
+        },
     ];
-    for (spec, field) in bad.iter().zip(["step", "duration", "method"]) {
+    for (spec, field) in bad.iter().zip(["step", "duration", "method", "method"]) {
         match Batch::new(*spec) {
             Err(qcar::Error::Invalid { field: f, .. }) => assert_eq!(f, field),
             other => panic!("{spec:?}: {other:?}"),
@@ -361,4 +376,120 @@ fn unweighted_batches_leave_out_only_aw_and_vdv() {
     .unwrap()
     .run(&cases[..1]);
     assert!(r[0].as_ref().unwrap().peak_x1 > 0.0);
+}
+
+/// Cases of the car that lift off under a unilateral tyre (a fast sine of 0.15 m, a step
+/// up of 0.15 m, then falling away) and cases that do not (a gentle sine, a small step).
+fn lift_off_cases(car: QuarterCar) -> (Vec<Case>, Vec<Case>) {
+    let lifting = vec![
+        Case {
+            car,
+            road: BuiltRoad::Sine(Sine {
+                amplitude: 0.15,
+                omega: 30.0,
+            }),
+        },
+        Case {
+            car,
+            road: BuiltRoad::Step(Step {
+                height: -0.15,
+                time: 0.2,
+            }),
+        },
+        Case {
+            car: QuarterCar {
+                c1: 3.0 * car.c1,
+                ..car
+            },
+            road: BuiltRoad::Sine(Sine {
+                amplitude: 0.08,
+                omega: 60.0,
+            }),
+        },
+    ];
+    let grounded = vec![
+        Case {
+            car,
+            road: BuiltRoad::Sine(Sine {
+                amplitude: 0.01,
+                omega: 10.0,
+            }),
+        },
+        Case {
+            car,
+            road: BuiltRoad::Step(Step {
+                height: 0.005,
+                time: 0.3,
+            }),
+        },
+    ];
+    (lifting, grounded)
+}
+
+/// A unilateral tyre through the batch engine: equal to the scalar RK4 run with the same
+/// tyre on cases that fly and cases that stay on the road; in flight the clamped load
+/// is exactly zero while lift-off is judged on the unclamped law; on cases that stay
+/// on the road the tyre never clamps, so every metric equals the bilateral one.
+#[test]
+fn unilateral_tyre_lifts_off_as_a_single_run_does() {
+    for (name, kind) in [("car", ModelKind::Linear), ("car-nl", ModelKind::Nonlinear)] {
+        let car = preset(name).unwrap().car;
+        let (lifting, grounded) = lift_off_cases(car);
+        let spec = BatchSpec {
+            kind,
+            tyre: TyreContact::Unilateral,
+            duration: 2.0,
+            ..BatchSpec::default()
+        };
+        let all: Vec<Case> = lifting.iter().chain(&grounded).cloned().collect();
+        check(spec, &all);
+        let uni = Batch::new(spec).unwrap().run(&all);
+        let bi = Batch::new(BatchSpec {
+            tyre: TyreContact::Bilateral,
+            ..spec
+        })
+        .unwrap()
+        .run(&all);
+        for (i, (u, b)) in uni.iter().zip(&bi).enumerate() {
+            let (u, b) = (u.as_ref().unwrap(), b.as_ref().unwrap());
+            if i < lifting.len() {
+                assert!(u.lift_off && b.lift_off, "{name} case {i}: {u:?}");
+                // The clamped load never goes below zero, and reaches it in flight.
+                assert_eq!(u.min_wheel_load, 0.0, "{name} case {i}");
+                assert!(b.min_wheel_load < 0.0, "{name} case {i}");
+                assert!(u.peak_a1 != b.peak_a1, "{name} case {i}");
+            } else {
+                assert!(!u.lift_off && u.min_wheel_load > 0.0, "{name} case {i}");
+                // The linear bilateral model folds its RK4 stages, the unilateral one
+                // does not: equal up to rounding.
+                let what = format!("{name} case {i} against the bilateral tyre");
+                assert_close(u, b, car.static_wheel_load(), 1e-12, &what);
+            }
+        }
+    }
+}
+
+/// A damped tyre under a unilateral contact (lift-off judged with the road's rate as the
+/// single run estimates it) and lanes padded from a partial group still match.
+#[test]
+fn unilateral_damped_tyres_and_partial_groups_match_single_runs() {
+    let car = QuarterCar {
+        ct: 150.0,
+        ..preset("car").unwrap().car
+    };
+    let (lifting, grounded) = lift_off_cases(car);
+    let mut cases: Vec<Case> = lifting.into_iter().chain(grounded).collect();
+    let undamped = preset("car").unwrap().car;
+    cases.extend(lift_off_cases(undamped).0);
+    for kind in [ModelKind::Linear, ModelKind::Nonlinear] {
+        check(
+            BatchSpec {
+                kind,
+                tyre: TyreContact::Unilateral,
+                duration: 1.0,
+                ..BatchSpec::default()
+            },
+            &cases,
+        );
+    }
 }

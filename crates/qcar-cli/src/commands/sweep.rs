@@ -5,7 +5,7 @@ use crate::plot::{Figure, Panel, Series, Style};
 use crate::table::{num, Table};
 use clap::ValueEnum;
 use qcar::batch::{Isa, Metric};
-use qcar::model::{ModelKind, PolynomialForm};
+use qcar::model::{ModelKind, PolynomialForm, TyreContact};
 use qcar::scenario::{MethodKind, Scenario};
 use qcar::sweep::output::{self, Cell};
 use qcar::sweep::pareto::StreamingFront;
@@ -27,6 +27,8 @@ Examples:
   qcar sweep study.toml -o study.csv --resume      continue an interrupted sweep
   qcar sweep study.toml -o study.parquet           the same rows as Parquet
   qcar sweep --grid road.type=sine,step --grid ms=200,300,400 --metrics aw,peak_tyre_load,lift_off
+  qcar sweep --tyre unilateral --road sine:amplitude=0.15,omega=30 --grid c1=500:3000:6 \
+             --metrics min_wheel_load,lift_off,peak_a1    the wheel may leave the road
   qcar sweep --road iso8608:speed=20 --grid road.class=A,B,C,D --grid road.seed=1:20:20 \\
              --grid c1=800,1600 -o rough.csv          20 random roads of each class
   qcar sweep --road iso8608 --sample lhs --n 10000 --range road.seed=0:9999 --range c1=500:3000
@@ -58,7 +60,12 @@ INT64, numbers DOUBLE, road.seed INT64, names UTF8, metrics optional DOUBLE (nul
 diverged case), status UTF8; units in the metadata key qcar.units. --resume checks that
 the file's columns are the sweep's.
 Metrics: peak_x1 peak_v1 peak_a1 rms_a1 peak_x2 peak_travel rms_travel peak_tyre_load
-rms_tyre_load min_wheel_load lift_off aw vdv (default: all).";
+rms_tyre_load min_wheel_load lift_off aw vdv (default: all).
+Tyre: --tyre unilateral (or vehicle.tyre = \"unilateral\" in the base scenario) clamps
+the tyre force so the wheel load never goes below zero; it needs --solver rk4. Tyre loads
+are of the clamped force (min_wheel_load is then >= 0); lift_off is 1 when the unclamped
+law's load reached zero, as for `qcar run`. RK4 does not locate the contact changes (about
+second order through them); --check re-runs with DOPRI5, which does.";
 
 /// Arguments of `qcar sweep`.
 #[derive(Debug, clap::Args)]
@@ -80,6 +87,10 @@ pub struct Args {
     /// Form of the even powers of the non-linear laws.
     #[arg(long, value_enum)]
     form: Option<FormArg>,
+    /// Tyre contact of every case: bilateral (can pull the wheel down) or unilateral
+    /// (the wheel flies; RK4 only).
+    #[arg(long, value_enum)]
+    tyre: Option<TyreArg>,
     /// Override a base vehicle parameter, e.g. --set k3=1e6 (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, f64)>,
@@ -162,6 +173,12 @@ enum FormArg {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
+enum TyreArg {
+    Bilateral,
+    Unilateral,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
 enum SolverArg {
     Rk4,
     Exact,
@@ -214,6 +231,12 @@ impl Args {
             b.vehicle.form = Some(match fm {
                 FormArg::Literal => PolynomialForm::Literal,
                 FormArg::SignPreserving => PolynomialForm::SignPreserving,
+            });
+        }
+        if let Some(t) = self.tyre {
+            b.vehicle.tyre = Some(match t {
+                TyreArg::Bilateral => TyreContact::Bilateral,
+                TyreArg::Unilateral => TyreContact::Unilateral,
             });
         }
         for (name, v) in &self.set {

@@ -1,7 +1,7 @@
 //! Choosing the instruction set at run time and packing cases into lane groups.
 
 use super::exact;
-use super::forces::{LaneForces, LinearLanes, PolynomialLanes};
+use super::forces::{LaneForces, LinearLanes, PolynomialLanes, UnilateralLanes};
 use super::lanes::Lanes;
 use super::metrics::Metrics;
 use super::rk4::{self, System};
@@ -9,7 +9,7 @@ use super::road::{LaneRoad, RoadTable, ScalarLanes, SineLanes, StepLanes, TableL
 use super::{Batch, BatchMethod, Case};
 use crate::error::Error;
 use crate::model::Model;
-use crate::model::{Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving};
+use crate::model::{Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving, TyreContact};
 use crate::propagator::Exact;
 use crate::road::{BuiltRoad, Road, Sine, Step};
 use crate::simulation::{Method, Simulation};
@@ -112,7 +112,15 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
     let shared = shared_roads(cases, t_end);
     let mut shared_cases = vec![Vec::new(); shared.len()];
     let mut last = 0;
+    let unilateral = batch.spec.tyre == TyreContact::Unilateral;
     for (i, c) in cases.iter().enumerate() {
+        // Under a unilateral tyre with damping, the single-run analysis judges lift-off
+        // with the road's rate estimated from its samples, which the lanes do not
+        // reproduce: such cases run through the scalar solver and its metrics.
+        if unilateral && c.car.ct != 0.0 {
+            groups.scalar.push(i);
+            continue;
+        }
         if let Some(j) = find(&shared, &c.road, &mut last) {
             shared_cases[j].push(i);
             continue;
@@ -232,32 +240,35 @@ impl Job<'_> {
         // The exact propagator is for the linear model only (checked by `Batch::new`), so
         // its kernels are compiled for the linear laws alone.
         if EXACT || spec.kind == ModelKind::Linear {
-            return self.lanes::<L, EXACT, _, _>(
-                &LinearLanes::<L>::new(&cars),
-                road,
-                &cars,
-                idx,
-                used,
-                out,
-            );
+            return self.contact::<L, EXACT, LinearLanes<L>, _>(road, &cars, idx, used, out);
         }
         match spec.form {
-            PolynomialForm::Literal => self.lanes::<L, EXACT, _, _>(
-                &PolynomialLanes::<L, Literal>::new(&cars),
-                road,
-                &cars,
-                idx,
-                used,
-                out,
-            ),
-            PolynomialForm::SignPreserving => self.lanes::<L, EXACT, _, _>(
-                &PolynomialLanes::<L, SignPreserving>::new(&cars),
-                road,
-                &cars,
-                idx,
-                used,
-                out,
-            ),
+            PolynomialForm::Literal => self
+                .contact::<L, EXACT, PolynomialLanes<L, Literal>, _>(road, &cars, idx, used, out),
+            PolynomialForm::SignPreserving => self
+                .contact::<L, EXACT, PolynomialLanes<L, SignPreserving>, _>(
+                    road, &cars, idx, used, out,
+                ),
+        }
+    }
+
+    /// The lanes with the bilateral law `F`, or with `F` clamped by a unilateral tyre:
+    /// one branch per group, each side its own kernel. The exact propagator is for the
+    /// bilateral tyre only (checked by `Batch::new`), so it compiles no unilateral kernel.
+    #[inline(always)]
+    fn contact<const L: usize, const EXACT: bool, F: LaneForces<L>, R: LaneRoad<L>>(
+        &self,
+        road: &R,
+        cars: &[QuarterCar; L],
+        idx: &[usize; L],
+        used: usize,
+        out: &mut [Result<Metrics, SolveError>],
+    ) {
+        if !EXACT && self.batch.spec.tyre == TyreContact::Unilateral {
+            let forces = UnilateralLanes::<L, F>::new(cars);
+            self.lanes::<L, EXACT, _, _>(&forces, road, cars, idx, used, out)
+        } else {
+            self.lanes::<L, EXACT, _, _>(&F::new(cars), road, cars, idx, used, out)
         }
     }
 
@@ -316,7 +327,7 @@ fn scalar_case(batch: &Batch, c: &Case) -> Result<Metrics, SolveError> {
             car: c.car,
             kind: spec.kind,
             form: spec.form,
-            tyre: crate::model::TyreContact::Bilateral,
+            tyre: spec.tyre,
         },
         road: c.road.clone(),
         road_description: String::new(),

@@ -7,7 +7,7 @@
 
 use super::forces::LaneForces;
 use super::lanes::{Lanes, Mask};
-use super::metrics::{Accumulator, Outcome, Sample, Weighting, BLOCK};
+use super::metrics::{Accumulator, Outcome, Weighting, BLOCK};
 use super::rk4::{locate, Event, System};
 use super::road::LaneRoad;
 use crate::model::QuarterCar;
@@ -90,8 +90,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
         let (r_a, rate_a) = road_a;
-        let (_, ft, a1) = sys.forces_at(r_a, rate_a, &y);
-        acc.push(&Sample { y, a1, ft });
+        acc.push(&sys.sample_at(r_a, rate_a, &y).1);
         let hit = events.iter().any(|e| event_k(e) == k);
         let road_b = if hit {
             let r = sys.road.at(Lanes::splat(t_b));
@@ -126,10 +125,9 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         }
         road_a = road_b;
     }
-    let (_, ft, a1) = sys.forces_at(road_a.0, road_a.1, &y);
-    acc.push(&Sample { y, a1, ft });
+    acc.push(&sys.sample_at(road_a.0, road_a.1, &y).1);
     let static_load: [f64; L] = std::array::from_fn(|i| cars[i].static_wheel_load());
-    acc.outcome(&static_load, ABSURD_STATE)
+    acc.outcome(&static_load, false, ABSURD_STATE)
 }
 
 /// Lane `i` over `[t_a, t_b]` in two parts split at its road's jump `d`, as

@@ -12,12 +12,27 @@ pub trait LaneForces<const L: usize>: Sized {
     /// Whether the laws are linear, so the equations of motion are affine in the state
     /// (see [`crate::model::ForceLaw::LINEAR`]).
     const LINEAR: bool = false;
+    /// Whether the tyre can leave the road (see [`UnilateralLanes`] and
+    /// [`crate::model::ForceLaw::CAN_LEAVE_ROAD`]).
+    const CAN_LEAVE_ROAD: bool = false;
+    /// Whether the equations of motion are affine in the state, so the RK4 stages fold
+    /// into one linear map: linear laws whose tyre cannot leave the road (as
+    /// [`crate::solver::OdeProblem::AFFINE`] for the scalar problem).
+    const AFFINE: bool = Self::LINEAR && !Self::CAN_LEAVE_ROAD;
     /// The laws of `cars` (one per lane).
     fn new(cars: &[QuarterCar; L]) -> Self;
     /// Spring and damper forces for deflection `d` and relative velocity `w`, N.
     fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>);
     /// Dynamic tyre force for tyre deflection `e` and its rate, N.
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L>;
+    /// The tyre force and the force of the unclamped law (the same value unless the tyre
+    /// can leave the road), N: the second judges lift-off, as
+    /// [`crate::metrics::road_holding`] does under a unilateral tyre.
+    #[inline(always)]
+    fn tyre_parts(&self, e: Lanes<L>, e_rate: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        let ft = self.tyre(e, e_rate);
+        (ft, ft)
+    }
 }
 
 fn lanes<const L: usize>(cars: &[QuarterCar; L], f: impl Fn(&QuarterCar) -> f64) -> Lanes<L> {
@@ -101,5 +116,39 @@ impl<const L: usize, E: EvenPower> LaneForces<L> for PolynomialLanes<L, E> {
     #[inline(always)]
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
         e * (self.kt[0] + Self::s(e) * self.kt[1]) + self.ct * e_rate
+    }
+}
+
+/// [`crate::model::Unilateral`] per lane: the tyre force of `F` clamped at each lane's
+/// static wheel load, `Ft = min(F::tyre, static)`, so the tyre never pulls the wheel
+/// down. The clamp is one lane-wise `min`, applied at every RK4 stage as the scalar
+/// solver applies it.
+#[derive(Debug, Clone, Copy)]
+pub struct UnilateralLanes<const L: usize, F> {
+    inner: F,
+    static_load: Lanes<L>,
+}
+
+impl<const L: usize, F: LaneForces<L>> LaneForces<L> for UnilateralLanes<L, F> {
+    const LINEAR: bool = F::LINEAR;
+    const CAN_LEAVE_ROAD: bool = true;
+    fn new(cars: &[QuarterCar; L]) -> Self {
+        Self {
+            inner: F::new(cars),
+            static_load: lanes(cars, QuarterCar::static_wheel_load),
+        }
+    }
+    #[inline(always)]
+    fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        self.inner.suspension_parts(d, w)
+    }
+    #[inline(always)]
+    fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
+        self.inner.tyre(e, e_rate).min(self.static_load)
+    }
+    #[inline(always)]
+    fn tyre_parts(&self, e: Lanes<L>, e_rate: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        let free = self.inner.tyre(e, e_rate);
+        (free.min(self.static_load), free)
     }
 }

@@ -261,6 +261,7 @@ static PASS_THROUGH: Weighting = Weighting {
 pub struct Accumulator<const L: usize, const HOLD: usize> {
     peak: [Lanes<L>; 7],
     sum: [Lanes<L>; 3],
+    /// Largest unclamped tyre force ([`Sample::ft_free`]).
     max_ft: Lanes<L>,
     samples: usize,
     weighted: Weighted<L, HOLD>,
@@ -350,6 +351,9 @@ pub struct Sample<const L: usize> {
     pub a1: Lanes<L>,
     /// Dynamic tyre force, N.
     pub ft: Lanes<L>,
+    /// The tyre force of the unclamped law, N: `ft` itself for a bilateral tyre; under a
+    /// unilateral one, what the law would ask for, which judges lift-off.
+    pub ft_free: Lanes<L>,
 }
 
 impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
@@ -389,7 +393,7 @@ impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
         p[4] = p[4].raise_to(travel.abs());
         p[5] = p[5].raise_to(s.ft.abs());
         p[6] = p[6].raise_to(s.y[3].abs());
-        self.max_ft = self.max_ft.raise_to(s.ft);
+        self.max_ft = self.max_ft.raise_to(s.ft_free);
         let q = &mut self.sum;
         q[0] = q[0] + s.a1 * s.a1;
         q[1] = q[1] + travel * travel;
@@ -416,9 +420,17 @@ impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
         self.weighted.flush();
     }
 
-    /// The metrics of lane `i`, given its static wheel load (after
-    /// [`Accumulator::close`]). Without a weighting, a_w and VDV are NaN.
-    pub fn finish(&self, i: usize, static_load: f64) -> Metrics {
+    /// The metrics of lane `i`, given its static wheel load and whether its tyre can
+    /// leave the road (after [`Accumulator::close`]). Without a weighting, a_w and VDV
+    /// are NaN.
+    ///
+    /// Under a unilateral tyre the smallest wheel load is that of the clamped force
+    /// `min(Ft, static)`, and lift-off is judged on the unclamped law's load, as
+    /// [`crate::metrics::road_holding`] judges them. Both follow from the largest
+    /// unclamped force alone: rounding is monotonic, so the smallest `static - min(Ft_i,
+    /// static)` is `static - min(max Ft_i, static)`, and the smallest `static - Ft_i` is
+    /// `static - max Ft_i`.
+    pub fn finish(&self, i: usize, static_load: f64, unilateral: bool) -> Metrics {
         let n = self.samples.max(1) as f64;
         let rms = |k: usize| (self.sum[k].0[i] / n).sqrt();
         let wd = &self.weighted;
@@ -432,7 +444,16 @@ impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
         } else {
             (f64::NAN, f64::NAN)
         };
-        let min_wheel_load = static_load - self.max_ft.0[i];
+        let max_ft = self.max_ft.0[i];
+        let (min_wheel_load, lift_off) = if unilateral {
+            (
+                static_load - max_ft.min(static_load),
+                static_load - max_ft <= 0.0,
+            )
+        } else {
+            let min = static_load - max_ft;
+            (min, min <= 0.0)
+        };
         Metrics {
             peak_x1: self.peak[0].0[i],
             peak_v1: self.peak[1].0[i],
@@ -444,7 +465,7 @@ impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
             peak_tyre_load: self.peak[5].0[i],
             rms_tyre_load: rms(2),
             min_wheel_load,
-            lift_off: min_wheel_load <= 0.0,
+            lift_off,
             aw,
             vdv,
         }
@@ -461,13 +482,14 @@ impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
     }
 
     /// Close the sums (see [`Accumulator::close`]) and finish every lane, given the
-    /// lanes' static wheel loads; a lane whose state left `[-bound, bound]` gets `None`.
-    pub fn outcome(mut self, static_load: &[f64; L], bound: f64) -> Outcome<L> {
+    /// lanes' static wheel loads and whether their tyre can leave the road (see
+    /// [`Accumulator::finish`]); a lane whose state left `[-bound, bound]` gets `None`.
+    pub fn outcome(mut self, static_load: &[f64; L], unilateral: bool, bound: f64) -> Outcome<L> {
         self.close();
         let mut lanes = [None; L];
         for (i, lane) in lanes.iter_mut().enumerate() {
             if !self.diverged(i, bound) {
-                *lane = Some(self.finish(i, static_load[i]));
+                *lane = Some(self.finish(i, static_load[i], unilateral));
             }
         }
         Outcome { lanes }

@@ -3,8 +3,9 @@
 //! Cases share a model kind and form of force law, a fixed step and a duration; each has
 //! its own [`QuarterCar`] and road. They are packed `L` to a group in
 //! structure-of-arrays form ([`lanes::Lanes`]), one lane per case, and integrated
-//! together by the RK4 kernel ([`rk4`]) or, for the linear model, the exact
-//! discrete-time propagator ([`exact`]). No trajectory is stored: [`metrics`] are
+//! together by the RK4 kernel ([`rk4`]) or, for the linear model with a bilateral tyre,
+//! the exact discrete-time propagator ([`exact`]). The tyre may be unilateral
+//! ([`BatchSpec::tyre`], [`forces::UnilateralLanes`]). No trajectory is stored: [`metrics`] are
 //! accumulated in the loop.
 //!
 //! The instruction set is chosen at run time, once per [`Batch::run`] ([`Isa::detect`]):
@@ -45,7 +46,7 @@ pub use dispatch::Isa;
 pub use metrics::{Metric, Metrics, Weighting};
 
 use crate::error::{invalid, Error};
-use crate::model::{ModelKind, PolynomialForm, QuarterCar};
+use crate::model::{ModelKind, PolynomialForm, QuarterCar, TyreContact};
 use crate::road::BuiltRoad;
 use crate::solver::{OutputGrid, SolveError};
 
@@ -76,6 +77,12 @@ pub struct BatchSpec {
     pub kind: ModelKind,
     /// Form of the even powers (non-linear only). Default literal.
     pub form: PolynomialForm,
+    /// Tyre contact. Default bilateral (the tyre may pull the wheel down). A unilateral
+    /// tyre clamps the tyre force at each case's static wheel load, as
+    /// [`crate::model::Unilateral`] does; it needs RK4 (the exact propagator is for the
+    /// bilateral linear model), and the contact changes are not located within a step
+    /// (see [`crate::model::Unilateral`] on RK4's order there).
+    pub tyre: TyreContact,
     /// Integration method. Default RK4.
     pub method: BatchMethod,
     /// Fixed step, which is also the sample interval of the metrics, s. Default 0.005.
@@ -95,6 +102,7 @@ impl Default for BatchSpec {
         Self {
             kind: ModelKind::Linear,
             form: PolynomialForm::Literal,
+            tyre: TyreContact::Bilateral,
             method: BatchMethod::Rk4,
             step: 0.005,
             duration: 5.0,
@@ -153,6 +161,13 @@ impl Batch {
                 "method",
                 "exact",
                 "rk4 for the non-linear model (the exact propagator is for the linear model only)",
+            ));
+        }
+        if spec.method == BatchMethod::Exact && spec.tyre != TyreContact::Bilateral {
+            return Err(invalid(
+                "method",
+                "exact",
+                "rk4 with a unilateral tyre (tyre = unilateral; the exact propagator is for the linear model with a bilateral tyre)",
             ));
         }
         let isa = match spec.isa {

@@ -44,13 +44,41 @@ impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
         rate: Lanes<L>,
         y: &State<L>,
     ) -> (State<L>, Lanes<L>, Lanes<L>) {
+        let (d, ft, _, a1) = self.point(r, rate, y);
+        (d, ft, a1)
+    }
+
+    /// Derivative and output sample (with the unclamped tyre force, for lift-off) for
+    /// road `r` with rate `rate`.
+    #[inline(always)]
+    pub fn sample_at(&self, r: Lanes<L>, rate: Lanes<L>, y: &State<L>) -> (State<L>, Sample<L>) {
+        let (d, ft, ft_free, a1) = self.point(r, rate, y);
+        (
+            d,
+            Sample {
+                y: *y,
+                a1,
+                ft,
+                ft_free,
+            },
+        )
+    }
+
+    /// Derivative, tyre force, unclamped tyre force and sprung acceleration.
+    #[inline(always)]
+    fn point(
+        &self,
+        r: Lanes<L>,
+        rate: Lanes<L>,
+        y: &State<L>,
+    ) -> (State<L>, Lanes<L>, Lanes<L>, Lanes<L>) {
         let [x1, v1, x2, v2] = *y;
         let (spring, damper) = self.forces.suspension_parts(x1 - x2, v1 - v2);
-        let ft = self.forces.tyre(x2 - r, v2 - rate);
+        let (ft, ft_free) = self.forces.tyre_parts(x2 - r, v2 - rate);
         let fs = spring + damper;
         let a1 = -fs * self.inv_ms;
         let a2 = (damper + (spring - ft)) * self.inv_mus;
-        ([v1, a1, v2, a2], ft, a1)
+        ([v1, a1, v2, a2], ft, ft_free, a1)
     }
 
     /// One RK4 step from `t` over `h` with `k1` already known; `th`, `tf` are the
@@ -273,9 +301,10 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     // solver reuses it.
     let mut road_a = sys.road.at(Lanes::splat(t0));
     let h_nominal = steps.step();
-    // The linear model's folded step (compiled out for the others), used where the
-    // scalar solver uses it: full steps clear of any jump.
-    let folded = if F::LINEAR {
+    // The linear model's folded step (compiled out for the others, the unilateral tyre
+    // included, whose clamp makes the equations non-affine), used where the scalar
+    // solver uses it: full steps clear of any jump.
+    let folded = if F::AFFINE {
         Some(FoldedLanes::new(sys, road_a, h_nominal))
     } else {
         None
@@ -283,8 +312,8 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     for k in 0..n {
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
-        let (k1, ft, a1) = sys.forces_at(road_a.0, road_a.1, &y);
-        acc.push(&Sample { y, a1, ft });
+        let (k1, sample) = sys.sample_at(road_a.0, road_a.1, &y);
+        acc.push(&sample);
         if k != next_event {
             let h = t_b - t_a;
             let th = (t_a + 0.5 * h).min(t_b);
@@ -314,9 +343,8 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
                 .unwrap_or(usize::MAX);
         }
     }
-    let (_, ft, a1) = sys.forces_at(road_a.0, road_a.1, &y);
-    acc.push(&Sample { y, a1, ft });
-    acc.outcome(static_load, ABSURD_STATE)
+    acc.push(&sys.sample_at(road_a.0, road_a.1, &y).1);
+    acc.outcome(static_load, F::CAN_LEAVE_ROAD, ABSURD_STATE)
 }
 
 /// Step `k` for a set of lanes of which some meet their road's discontinuity in it.

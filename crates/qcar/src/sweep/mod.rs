@@ -94,19 +94,13 @@ impl Plan {
                 format!("the solver step {step} s (or unset): sweep metrics use every step"),
             ));
         }
-        if sim.model.tyre != crate::model::TyreContact::Bilateral {
-            return Err(invalid(
-                "vehicle.tyre",
-                "unilateral",
-                "bilateral: the batch engine has no unilateral tyre yet",
-            ));
-        }
         if metrics.is_empty() {
             return Err(invalid("metrics", "[]", "at least one metric"));
         }
         let spec = BatchSpec {
             kind: sim.model.kind,
             form: sim.model.form,
+            tyre: sim.model.tyre,
             method,
             step,
             duration: sim.duration,

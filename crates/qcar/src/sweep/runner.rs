@@ -165,7 +165,7 @@ pub fn check(plan: &Plan, sample: usize, isa: Option<crate::batch::Isa>) -> Resu
                     car: c.car,
                     kind: plan.spec.kind,
                     form: plan.spec.form,
-                    tyre: crate::model::TyreContact::Bilateral,
+                    tyre: plan.spec.tyre,
                 },
                 road: c.road.clone(),
                 road_description: String::new(),
