@@ -147,6 +147,21 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         cases,
         groups: &groups,
     };
+    if unilateral {
+        // The unilateral kernels have entry points of their own, so the bilateral ones
+        // compile as they would alone; they are built for AVX2 and the baseline only
+        // (an AVX-512 CPU runs them with AVX2), which keeps the build time down.
+        match batch.isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: AVX-512F CPUs chosen as `Isa::Avx512` have AVX2 and FMA too, and
+            // `Isa::Avx2` is only chosen when the CPU reports both.
+            super::Isa::Avx512 | super::Isa::Avx2 if super::Isa::Avx2.available() => unsafe {
+                run_avx2_unilateral(&job, out)
+            },
+            _ => job.run::<4, false, true>(out),
+        }
+        return;
+    }
     match batch.isa {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::Avx512` is only chosen when the CPU reports avx512f.
@@ -155,8 +170,8 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         // SAFETY: `Isa::Avx2` is only chosen when the CPU reports avx2 and fma.
         super::Isa::Avx2 => unsafe { run_avx2(&job, out) },
         _ => match batch.spec.method {
-            BatchMethod::Rk4 => job.run::<4, false>(out),
-            BatchMethod::Exact => job.run::<4, true>(out),
+            BatchMethod::Rk4 => job.run::<4, false, false>(out),
+            BatchMethod::Exact => job.run::<4, true, false>(out),
         },
     }
 }
@@ -167,8 +182,8 @@ unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
     // Groups of one register for RK4 (its many live values spill beyond that), of two
     // for the exact propagator (measured, see docs/sweep.md).
     match job.batch.spec.method {
-        BatchMethod::Rk4 => job.run::<8, false>(out),
-        BatchMethod::Exact => job.run::<16, true>(out),
+        BatchMethod::Rk4 => job.run::<8, false, false>(out),
+        BatchMethod::Exact => job.run::<16, true, false>(out),
     }
 }
 
@@ -176,21 +191,31 @@ unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
     match job.batch.spec.method {
-        BatchMethod::Rk4 => job.run::<4, false>(out),
-        BatchMethod::Exact => job.run::<8, true>(out),
+        BatchMethod::Rk4 => job.run::<4, false, false>(out),
+        BatchMethod::Exact => job.run::<8, true, false>(out),
     }
+}
+
+/// The unilateral tyre's kernels (RK4 only: `Batch::new` refuses the exact propagator).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_avx2_unilateral(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
+    job.run::<4, false, true>(out)
 }
 
 impl Job<'_> {
     /// Every group through the kernel of one method, chosen at compile time (`EXACT`) so
     /// that each lane count compiles only the kernels it runs.
     #[inline(always)]
-    fn run<const L: usize, const EXACT: bool>(&self, out: &mut [Result<Metrics, SolveError>]) {
+    fn run<const L: usize, const EXACT: bool, const UNI: bool>(
+        &self,
+        out: &mut [Result<Metrics, SolveError>],
+    ) {
         let cases = self.cases;
         for (table, idx) in &self.groups.shared {
             for chunk in idx.chunks(L) {
                 let idx = pad::<L>(chunk);
-                self.forces::<L, EXACT, _>(&TableLanes::new(table), &idx, chunk.len(), out);
+                self.forces::<L, EXACT, UNI, _>(&TableLanes::new(table), &idx, chunk.len(), out);
             }
         }
         for chunk in self.groups.sine.chunks(L) {
@@ -204,7 +229,7 @@ impl Job<'_> {
                     omega: 1.0,
                 },
             });
-            self.forces::<L, EXACT, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
         }
         for chunk in self.groups.step.chunks(L) {
             let idx = pad::<L>(chunk);
@@ -216,19 +241,19 @@ impl Job<'_> {
                     time: 0.0,
                 },
             });
-            self.forces::<L, EXACT, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
         }
         for chunk in self.groups.other.chunks(L) {
             let idx = pad::<L>(chunk);
             // Evaluated through `BuiltRoad`'s forwarding `Road` impl: a match per call, the
             // price of serving any road kind without a vector form of its own.
             let roads: [&BuiltRoad; L] = std::array::from_fn(|i| &cases[idx[i]].road);
-            self.forces::<L, EXACT, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
         }
     }
 
     #[inline(always)]
-    fn forces<const L: usize, const EXACT: bool, R: LaneRoad<L>>(
+    fn forces<const L: usize, const EXACT: bool, const UNI: bool, R: LaneRoad<L>>(
         &self,
         road: &R,
         idx: &[usize; L],
@@ -240,23 +265,31 @@ impl Job<'_> {
         // The exact propagator is for the linear model only (checked by `Batch::new`), so
         // its kernels are compiled for the linear laws alone.
         if EXACT || spec.kind == ModelKind::Linear {
-            return self.contact::<L, EXACT, LinearLanes<L>, _>(road, &cars, idx, used, out);
+            return self.contact::<L, EXACT, UNI, LinearLanes<L>, _>(road, &cars, idx, used, out);
         }
         match spec.form {
             PolynomialForm::Literal => self
-                .contact::<L, EXACT, PolynomialLanes<L, Literal>, _>(road, &cars, idx, used, out),
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, Literal>, _>(
+                    road, &cars, idx, used, out,
+                ),
             PolynomialForm::SignPreserving => self
-                .contact::<L, EXACT, PolynomialLanes<L, SignPreserving>, _>(
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, SignPreserving>, _>(
                     road, &cars, idx, used, out,
                 ),
         }
     }
 
-    /// The lanes with the bilateral law `F`, or with `F` clamped by a unilateral tyre:
-    /// one branch per group, each side its own kernel. The exact propagator is for the
-    /// bilateral tyre only (checked by `Batch::new`), so it compiles no unilateral kernel.
+    /// The lanes with the bilateral law `F`, or (`UNI`) with `F` clamped by a unilateral
+    /// tyre, chosen at compile time. The exact propagator is for the bilateral tyre only
+    /// (checked by `Batch::new`), so it compiles no unilateral kernel.
     #[inline(always)]
-    fn contact<const L: usize, const EXACT: bool, F: LaneForces<L>, R: LaneRoad<L>>(
+    fn contact<
+        const L: usize,
+        const EXACT: bool,
+        const UNI: bool,
+        F: LaneForces<L>,
+        R: LaneRoad<L>,
+    >(
         &self,
         road: &R,
         cars: &[QuarterCar; L],
@@ -264,7 +297,7 @@ impl Job<'_> {
         used: usize,
         out: &mut [Result<Metrics, SolveError>],
     ) {
-        if !EXACT && self.batch.spec.tyre == TyreContact::Unilateral {
+        if UNI && !EXACT {
             let forces = UnilateralLanes::<L, F>::new(cars);
             self.lanes::<L, EXACT, _, _>(&forces, road, cars, idx, used, out)
         } else {
