@@ -1,7 +1,7 @@
 //! Choosing the instruction set at run time and packing cases into lane groups.
 
 use super::exact;
-use super::forces::{LaneForces, LinearLanes, PolynomialLanes};
+use super::forces::{LaneForces, LinearLanes, PolynomialLanes, UnilateralLanes};
 use super::lanes::Lanes;
 use super::metrics::Metrics;
 use super::rk4::{self, System};
@@ -9,7 +9,7 @@ use super::road::{LaneRoad, RoadTable, ScalarLanes, SineLanes, StepLanes, TableL
 use super::{Batch, BatchMethod, Case};
 use crate::error::Error;
 use crate::model::Model;
-use crate::model::{Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving};
+use crate::model::{Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving, TyreContact};
 use crate::propagator::Exact;
 use crate::road::{BuiltRoad, Road, Sine, Step};
 use crate::simulation::{Method, Simulation};
@@ -112,7 +112,15 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
     let shared = shared_roads(cases, t_end, batch.steps.len());
     let mut shared_cases = vec![Vec::new(); shared.len()];
     let mut last = 0;
+    let unilateral = batch.spec.tyre == TyreContact::Unilateral;
     for (i, c) in cases.iter().enumerate() {
+        // Under a unilateral tyre with damping, the single-run analysis judges lift-off
+        // with the road's rate estimated from its samples, which the lanes do not
+        // reproduce: such cases run through the scalar solver and its metrics.
+        if unilateral && c.car.ct != 0.0 {
+            groups.scalar.push(i);
+            continue;
+        }
         if let Some(j) = find(&shared, &c.road, &mut last) {
             shared_cases[j].push(i);
             continue;
@@ -139,6 +147,21 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         cases,
         groups: &groups,
     };
+    if unilateral {
+        // The unilateral kernels have entry points of their own, so the bilateral ones
+        // compile as they would alone; they are built for AVX2 and the baseline only
+        // (an AVX-512 CPU runs them with AVX2), which keeps the build time down.
+        match batch.isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: AVX-512F CPUs chosen as `Isa::Avx512` have AVX2 and FMA too, and
+            // `Isa::Avx2` is only chosen when the CPU reports both.
+            super::Isa::Avx512 | super::Isa::Avx2 if super::Isa::Avx2.available() => unsafe {
+                run_avx2_unilateral(&job, out)
+            },
+            _ => job.run::<4, false, true>(out),
+        }
+        return;
+    }
     match batch.isa {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::Avx512` is only chosen when the CPU reports avx512f.
@@ -146,10 +169,9 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::Avx2` is only chosen when the CPU reports avx2 and fma.
         super::Isa::Avx2 => unsafe { run_avx2(&job, out) },
-        _ => match (batch.spec.method, batch.spec.kind) {
-            (BatchMethod::Rk4, ModelKind::Linear) => job.run::<4, false, true>(out),
-            (BatchMethod::Rk4, ModelKind::Nonlinear) => job.run::<4, false, false>(out),
-            (BatchMethod::Exact, _) => job.run::<4, true, true>(out),
+        _ => match batch.spec.method {
+            BatchMethod::Rk4 => job.run::<4, false, false>(out),
+            BatchMethod::Exact => job.run::<4, true, false>(out),
         },
     }
 }
@@ -157,24 +179,28 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
-    // Groups of one register for RK4 (its many live values spill beyond that: two
-    // registers measured slower for the linear model too), of two for the exact
-    // propagator (measured, see docs/sweep.md).
-    match (job.batch.spec.method, job.batch.spec.kind) {
-        (BatchMethod::Rk4, ModelKind::Linear) => job.run::<8, false, true>(out),
-        (BatchMethod::Rk4, ModelKind::Nonlinear) => job.run::<8, false, false>(out),
-        (BatchMethod::Exact, _) => job.run::<16, true, true>(out),
+    // Groups of one register for RK4 (its many live values spill beyond that), of two
+    // for the exact propagator (measured, see docs/sweep.md).
+    match job.batch.spec.method {
+        BatchMethod::Rk4 => job.run::<8, false, false>(out),
+        BatchMethod::Exact => job.run::<16, true, false>(out),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
-    match (job.batch.spec.method, job.batch.spec.kind) {
-        (BatchMethod::Rk4, ModelKind::Linear) => job.run::<4, false, true>(out),
-        (BatchMethod::Rk4, ModelKind::Nonlinear) => job.run::<4, false, false>(out),
-        (BatchMethod::Exact, _) => job.run::<8, true, true>(out),
+    match job.batch.spec.method {
+        BatchMethod::Rk4 => job.run::<4, false, false>(out),
+        BatchMethod::Exact => job.run::<8, true, false>(out),
     }
+}
+
+/// The unilateral tyre's kernels (RK4 only: `Batch::new` refuses the exact propagator).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_avx2_unilateral(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
+    job.run::<4, false, true>(out)
 }
 
 impl Job<'_> {
@@ -182,7 +208,7 @@ impl Job<'_> {
     /// (`EXACT`, `LINEAR`: the caller passes the spec's) so that each lane count
     /// compiles only the kernels it runs.
     #[inline(always)]
-    fn run<const L: usize, const EXACT: bool, const LINEAR: bool>(
+    fn run<const L: usize, const EXACT: bool, const UNI: bool>(
         &self,
         out: &mut [Result<Metrics, SolveError>],
     ) {
@@ -190,7 +216,7 @@ impl Job<'_> {
         for (table, idx) in &self.groups.shared {
             for chunk in idx.chunks(L) {
                 let idx = pad::<L>(chunk);
-                self.forces::<L, EXACT, LINEAR, _>(&TableLanes::new(table), &idx, chunk.len(), out);
+                self.forces::<L, EXACT, UNI, _>(&TableLanes::new(table), &idx, chunk.len(), out);
             }
         }
         for chunk in self.groups.sine.chunks(L) {
@@ -204,7 +230,7 @@ impl Job<'_> {
                     omega: 1.0,
                 },
             });
-            self.forces::<L, EXACT, LINEAR, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
         }
         for chunk in self.groups.step.chunks(L) {
             let idx = pad::<L>(chunk);
@@ -216,19 +242,19 @@ impl Job<'_> {
                     time: 0.0,
                 },
             });
-            self.forces::<L, EXACT, LINEAR, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
         }
         for chunk in self.groups.other.chunks(L) {
             let idx = pad::<L>(chunk);
             // Evaluated through `BuiltRoad`'s forwarding `Road` impl: a match per call, the
             // price of serving any road kind without a vector form of its own.
             let roads: [&BuiltRoad; L] = std::array::from_fn(|i| &cases[idx[i]].road);
-            self.forces::<L, EXACT, LINEAR, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
         }
     }
 
     #[inline(always)]
-    fn forces<const L: usize, const EXACT: bool, const LINEAR: bool, R: LaneRoad<L>>(
+    fn forces<const L: usize, const EXACT: bool, const UNI: bool, R: LaneRoad<L>>(
         &self,
         road: &R,
         idx: &[usize; L],
@@ -237,35 +263,46 @@ impl Job<'_> {
     ) {
         let cars: [QuarterCar; L] = std::array::from_fn(|i| self.cases[idx[i]].car);
         let spec = &self.batch.spec;
-        // The exact propagator is for the linear model only (checked by `Batch::new`);
-        // `LINEAR` is the spec's model, so each instantiation compiles one family of laws.
-        if LINEAR {
-            return self.lanes::<L, EXACT, _, _>(
-                &LinearLanes::<L>::new(&cars),
-                road,
-                &cars,
-                idx,
-                used,
-                out,
-            );
+        // The exact propagator is for the linear model only (checked by `Batch::new`), so
+        // its kernels are compiled for the linear laws alone.
+        if EXACT || spec.kind == ModelKind::Linear {
+            return self.contact::<L, EXACT, UNI, LinearLanes<L>, _>(road, &cars, idx, used, out);
         }
         match spec.form {
-            PolynomialForm::Literal => self.lanes::<L, EXACT, _, _>(
-                &PolynomialLanes::<L, Literal>::new(&cars),
-                road,
-                &cars,
-                idx,
-                used,
-                out,
-            ),
-            PolynomialForm::SignPreserving => self.lanes::<L, EXACT, _, _>(
-                &PolynomialLanes::<L, SignPreserving>::new(&cars),
-                road,
-                &cars,
-                idx,
-                used,
-                out,
-            ),
+            PolynomialForm::Literal => self
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, Literal>, _>(
+                    road, &cars, idx, used, out,
+                ),
+            PolynomialForm::SignPreserving => self
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, SignPreserving>, _>(
+                    road, &cars, idx, used, out,
+                ),
+        }
+    }
+
+    /// The lanes with the bilateral law `F`, or (`UNI`) with `F` clamped by a unilateral
+    /// tyre, chosen at compile time. The exact propagator is for the bilateral tyre only
+    /// (checked by `Batch::new`), so it compiles no unilateral kernel.
+    #[inline(always)]
+    fn contact<
+        const L: usize,
+        const EXACT: bool,
+        const UNI: bool,
+        F: LaneForces<L>,
+        R: LaneRoad<L>,
+    >(
+        &self,
+        road: &R,
+        cars: &[QuarterCar; L],
+        idx: &[usize; L],
+        used: usize,
+        out: &mut [Result<Metrics, SolveError>],
+    ) {
+        if UNI && !EXACT {
+            let forces = UnilateralLanes::<L, F>::new(cars);
+            self.lanes::<L, EXACT, _, _>(&forces, road, cars, idx, used, out)
+        } else {
+            self.lanes::<L, EXACT, _, _>(&F::new(cars), road, cars, idx, used, out)
         }
     }
 
@@ -324,7 +361,7 @@ fn scalar_case(batch: &Batch, c: &Case) -> Result<Metrics, SolveError> {
             car: c.car,
             kind: spec.kind,
             form: spec.form,
-            tyre: crate::model::TyreContact::Bilateral,
+            tyre: spec.tyre,
         },
         road: c.road.clone(),
         road_description: String::new(),
