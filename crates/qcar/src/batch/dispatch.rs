@@ -204,8 +204,8 @@ unsafe fn run_avx2_unilateral(job: &Job<'_>, out: &mut [Result<Metrics, SolveErr
 }
 
 impl Job<'_> {
-    /// Every group through the kernel of one method and model, chosen at compile time
-    /// (`EXACT`, `LINEAR`: the caller passes the spec's) so that each lane count
+    /// Every group through the kernel of one method and tyre contact, chosen at compile
+    /// time (`EXACT`, `UNI`: the caller passes the spec's) so that each entry point
     /// compiles only the kernels it runs.
     #[inline(always)]
     fn run<const L: usize, const EXACT: bool, const UNI: bool>(

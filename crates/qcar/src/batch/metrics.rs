@@ -415,8 +415,8 @@ impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
         }
     }
 
-    /// Filter the samples still held: call once, after the last [`Accumulator::push`].
-    pub fn close(&mut self) {
+    /// Filter the samples still held: once, after the last [`Accumulator::push`].
+    fn close(&mut self) {
         self.weighted.flush();
     }
 
@@ -430,7 +430,7 @@ impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
     /// unclamped force alone: rounding is monotonic, so the smallest `static - min(Ft_i,
     /// static)` is `static - min(max Ft_i, static)`, and the smallest `static - Ft_i` is
     /// `static - max Ft_i`.
-    pub fn finish(&self, i: usize, static_load: f64, unilateral: bool) -> Metrics {
+    fn finish(&self, i: usize, static_load: f64, unilateral: bool) -> Metrics {
         let n = self.samples.max(1) as f64;
         let rms = |k: usize| (self.sum[k].0[i] / n).sqrt();
         let wd = &self.weighted;
@@ -476,14 +476,16 @@ impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
     /// `true` when lane `i`'s state left `[-bound, bound]` or stopped being finite at
     /// some sample: every step's end state is a sample, so the running peaks of the four
     /// state components catch an excursion, and a NaN spreads into the sums.
-    pub fn diverged(&self, i: usize, bound: f64) -> bool {
+    fn diverged(&self, i: usize, bound: f64) -> bool {
         let peaks = [0, 1, 3, 6].map(|k| self.peak[k].0[i]);
         !(peaks.iter().all(|&p| p <= bound) && self.sum.iter().all(|s| s.0[i].is_finite()))
     }
 
-    /// Close the sums (see [`Accumulator::close`]) and finish every lane, given the
-    /// lanes' static wheel loads and whether their tyre can leave the road (see
-    /// [`Accumulator::finish`]); a lane whose state left `[-bound, bound]` gets `None`.
+    /// Filter the samples still held and finish every lane, given the lanes' static
+    /// wheel loads and whether their tyre can leave the road (under a unilateral tyre
+    /// the smallest wheel load is the clamped force's, lift-off the unclamped law's, as
+    /// [`crate::metrics::road_holding`] judges them); a lane whose state left
+    /// `[-bound, bound]` or stopped being finite gets `None`.
     pub fn outcome(mut self, static_load: &[f64; L], unilateral: bool, bound: f64) -> Outcome<L> {
         self.close();
         let mut lanes = [None; L];
