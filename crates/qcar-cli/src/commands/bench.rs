@@ -91,7 +91,7 @@ pub fn main(a: Args) -> anyhow::Result<()> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.threads)
         .build()?;
-    let mut best = f64::INFINITY;
+    let mut times = Vec::with_capacity(a.repeat.max(1));
     let mut peak = 0.0f64;
     for _ in 0..a.repeat.max(1) {
         let t0 = Instant::now();
@@ -108,13 +108,20 @@ pub fn main(a: Args) -> anyhow::Result<()> {
                 })
                 .reduce(|| 0.0, f64::max)
         });
-        best = best.min(t0.elapsed().as_secs_f64());
+        times.push(t0.elapsed().as_secs_f64());
         peak = peak.max(p);
     }
+    // The fastest repetition is the machine's speed with the least interference from
+    // other work; the median says how typical that is on a shared machine.
+    times.sort_by(f64::total_cmp);
+    let best = times[0];
+    let median = times[times.len() / 2];
     println!(
-        "{{\"cases\": {}, \"seconds\": {best}, \"cases_per_s\": {}, \"isa\": \"{}\", \"threads\": {}, \"model\": \"{}\", \"method\": \"{}\", \"metrics\": \"{}\", \"peak_a1\": {peak}}}",
+        "{{\"cases\": {}, \"seconds\": {best}, \"cases_per_s\": {}, \"median_cases_per_s\": {}, \"repeat\": {}, \"isa\": \"{}\", \"threads\": {}, \"model\": \"{}\", \"method\": \"{}\", \"metrics\": \"{}\", \"peak_a1\": {peak}}}",
         a.cases,
         a.cases as f64 / best,
+        a.cases as f64 / median,
+        times.len(),
         batch.isa().name(),
         a.threads,
         a.model,

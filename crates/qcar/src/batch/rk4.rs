@@ -300,6 +300,9 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     // The road at the current step's start: the previous step's end value, as the scalar
     // solver reuses it.
     let mut road_a = sys.road.at(Lanes::splat(t0));
+    // Kept in memory: promoted to registers, an array of lanes carried from one step
+    // to the next is split into scalars and reassembled, at a cost of many shuffles.
+    std::hint::black_box(&mut road_a);
     let h_nominal = steps.step();
     // The linear model's folded step (compiled out for the others, the unilateral tyre
     // included, whose clamp makes the equations non-affine), used where the scalar
