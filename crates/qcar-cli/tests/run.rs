@@ -262,6 +262,17 @@ fn invalid_roads_are_rejected() {
         &["field omega", "fast", "f64"],
     );
     rejects(&["run", "--road", "step:height"], &["key=value"]);
+    // A speed so high that speed x time overflows: refused up front, not a divergence.
+    rejects(
+        &[
+            "run",
+            "--road",
+            "iso8608:class=C,speed=1e308",
+            "--duration",
+            "5",
+        ],
+        &["duration", "5", "speed x duration"],
+    );
 }
 
 #[test]
