@@ -562,6 +562,12 @@ fn resuming_with_another_seed_grid_or_base_exits_2_and_leaves_the_file_as_it_was
             [&grid[..], &["--set", "ms=320"]].concat(),
             "the file was written by a different sweep: `vehicle.ms` is ",
         ),
+        (
+            &grid,
+            [&grid[..], &["--tyre", "unilateral"]].concat(),
+            "the file was written by a different sweep: `vehicle.tyre` is \"bilateral\" in the \
+             file, \"unilateral\" in this sweep",
+        ),
     ];
     for ext in ["csv", "parquet"] {
         for (k, (first, second, why)) in refusals.iter().enumerate() {

@@ -6,8 +6,10 @@
 //! not varied, would write rows that look alike and mean something else. The
 //! [`Fingerprint`] of a [`Plan`] is a canonical description of everything its rows depend
 //! on, and a 64-bit hash of it:
+//! - `qcar`: the version that wrote the rows;
 //! - `vehicle`: every parameter of the base car (after preset and overrides), the force
-//!   laws, their form (non-linear laws only: the linear laws have none) and the tyre;
+//!   laws, their form (non-linear laws only: the linear laws have none) and the tyre
+//!   contact (bilateral or unilateral);
 //! - `road`: the base road as its description serialises (a measured profile by the hash
 //!   of its points instead of the file's name, so a moved or renamed file of the same
 //!   points is the same road, and an edited file another);
@@ -58,9 +60,10 @@ impl Plan {
         if self.spec.kind == ModelKind::Nonlinear {
             vehicle.insert("form".into(), self.spec.form.name().into());
         }
-        // Plan::new accepts only the bilateral tyre.
-        vehicle.insert("tyre".into(), "bilateral".into());
+        vehicle.insert("tyre".into(), self.spec.tyre.name().into());
         let description = json!({
+            // Another release may round differently: its rows are not this one's.
+            "qcar": env!("CARGO_PKG_VERSION"),
             "vehicle": vehicle,
             "road": road(&self.road, self.roads().base()),
             "solver": {
