@@ -142,6 +142,11 @@ fn map_lists_the_front_and_bad_input_exits_2_naming_the_field() {
         ),
         (vec!["--grid", "ms=300", "--metrics", "bogus"], "metrics"),
         (vec![], "design"),
+        // A speed whose distance over the run overflows: refused, not run as divergent.
+        (
+            vec!["--road", "iso8608:class=C", "--grid", "road.speed=10,1e308"],
+            "grid.road.speed",
+        ),
     ] {
         let out = qcar()
             .arg("sweep")

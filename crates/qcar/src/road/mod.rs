@@ -160,6 +160,20 @@ impl RoadSpec {
         }
     }
 
+    /// The speed the road is crossed at, m/s, for the kinds that have one (a sine given
+    /// by its speed and wavelength included).
+    pub fn speed(&self) -> Option<f64> {
+        match self {
+            Self::Sine(s) => s.speed,
+            Self::Step(_) | Self::Chirp(_) => None,
+            Self::Bump(b) => Some(b.speed),
+            Self::Pothole(p) => Some(p.speed),
+            Self::Ramp(r) => Some(r.speed),
+            Self::Iso8608(r) => Some(r.speed),
+            Self::Profile(p) => Some(p.speed),
+        }
+    }
+
     /// The names accepted by `type`.
     pub const KINDS: &'static [&'static str] = &[
         "sine", "step", "bump", "pothole", "ramp", "chirp", "iso8608", "profile",
