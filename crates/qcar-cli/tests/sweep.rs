@@ -11,6 +11,17 @@ fn qcar() -> Command {
     Command::new(env!("CARGO_BIN_EXE_qcar"))
 }
 
+/// Run `cmd` and require it to succeed (its stderr in the message otherwise).
+fn succeeds(cmd: &mut Command) -> std::process::Output {
+    let out = cmd.output().expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("qcar-sweep-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).expect("temp dir");
@@ -103,27 +114,22 @@ fn resume_after_interruption_yields_exactly_the_uninterrupted_file() {
 #[test]
 fn map_lists_the_front_and_bad_input_exits_2_naming_the_field() {
     let d = dir("map");
-    let out = qcar()
-        .args([
-            "sweep",
-            "--grid",
-            "c1=500:3000:6",
-            "--grid",
-            "k1=1e4,2e4,3e4",
-            "--road",
-            "sine:amplitude=0.02,omega=20",
-            "--map",
-        ])
-        .arg(d.join("map.svg"))
-        .arg("-o")
-        .arg(d.join("g.csv"))
-        .args(["--check", "3"])
-        .output()
-        .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeeds(
+        qcar()
+            .args([
+                "sweep",
+                "--grid",
+                "c1=500:3000:6",
+                "--grid",
+                "k1=1e4,2e4,3e4",
+                "--road",
+                "sine:amplitude=0.02,omega=20",
+                "--map",
+            ])
+            .arg(d.join("map.svg"))
+            .arg("-o")
+            .arg(d.join("g.csv"))
+            .args(["--check", "3"]),
     );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("Pareto front"), "{text}");
@@ -182,17 +188,12 @@ fn peak(json: &Path, signal: &str) -> f64 {
 fn seed_and_class_sweeps_give_the_rows_of_single_runs() {
     let d = dir("seeds");
     let road = "iso8608:speed=15,length=120";
-    let out = qcar()
-        .args(["sweep", "--duration", "2", "--road", road])
-        .args(["--grid", "road.class=B,e", "--grid", "road.seed=3:5:3"])
-        .args(["--metrics", "peak_a1,peak_x2", "--quiet", "-o"])
-        .arg(d.join("s.csv"))
-        .output()
-        .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        qcar()
+            .args(["sweep", "--duration", "2", "--road", road])
+            .args(["--grid", "road.class=B,e", "--grid", "road.seed=3:5:3"])
+            .args(["--metrics", "peak_a1,peak_x2", "--quiet", "-o"])
+            .arg(d.join("s.csv")),
     );
     let csv = std::fs::read_to_string(d.join("s.csv")).expect("csv");
     let lines: Vec<&str> = csv.lines().collect();
@@ -202,17 +203,12 @@ fn seed_and_class_sweeps_give_the_rows_of_single_runs() {
         let f: Vec<&str> = line.split(',').collect();
         assert_eq!(f[5], "ok");
         let json = d.join(format!("run-{}.json", f[0]));
-        let run = qcar()
-            .args(["run", "--duration", "2", "-q", "--json"])
-            .arg(&json)
-            .arg("--road")
-            .arg(format!("{road},class={},seed={}", f[1], f[2]))
-            .output()
-            .expect("runs");
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
+        succeeds(
+            qcar()
+                .args(["run", "--duration", "2", "-q", "--json"])
+                .arg(&json)
+                .arg("--road")
+                .arg(format!("{road},class={},seed={}", f[1], f[2])),
         );
         for (k, signal) in [(3, "sprung_acceleration"), (4, "unsprung_displacement")] {
             let got: f64 = f[k].parse().expect("number");
@@ -231,20 +227,15 @@ fn seed_and_class_sweeps_give_the_rows_of_single_runs() {
 #[test]
 fn every_buildable_road_type_sweeps_and_bad_road_parameters_exit_2() {
     let d = dir("types");
-    let out = qcar()
-        .args(["sweep", "--duration", "1", "--quiet", "--metrics", "aw"])
-        .args([
-            "--grid",
-            "road.type=sine,step,bump,pothole,ramp,chirp,iso8608",
-            "-o",
-        ])
-        .arg(d.join("t.csv"))
-        .output()
-        .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        qcar()
+            .args(["sweep", "--duration", "1", "--quiet", "--metrics", "aw"])
+            .args([
+                "--grid",
+                "road.type=sine,step,bump,pothole,ramp,chirp,iso8608",
+                "-o",
+            ])
+            .arg(d.join("t.csv")),
     );
     let csv = std::fs::read_to_string(d.join("t.csv")).expect("csv");
     assert_eq!(csv.lines().count(), 8);
@@ -638,28 +629,23 @@ fn resuming_with_another_seed_grid_or_base_exits_2_and_leaves_the_file_as_it_was
 fn unilateral_tyre_sweeps_give_the_rows_of_single_runs() {
     let d = dir("unilateral");
     let common = ["--duration", "1", "--solver", "rk4", "--step", "0.005"];
-    let out = qcar()
-        .arg("sweep")
-        .args(common)
-        .args([
-            "--tyre",
-            "unilateral",
-            "--road",
-            "sine:amplitude=0.15,omega=30",
-        ])
-        .args(["--grid", "road.amplitude=0.15,0.005"])
-        .args([
-            "--metrics",
-            "peak_a1,peak_tyre_load,min_wheel_load,lift_off",
-        ])
-        .args(["--check", "2", "--quiet", "-o"])
-        .arg(d.join("u.csv"))
-        .output()
-        .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        qcar()
+            .arg("sweep")
+            .args(common)
+            .args([
+                "--tyre",
+                "unilateral",
+                "--road",
+                "sine:amplitude=0.15,omega=30",
+            ])
+            .args(["--grid", "road.amplitude=0.15,0.005"])
+            .args([
+                "--metrics",
+                "peak_a1,peak_tyre_load,min_wheel_load,lift_off",
+            ])
+            .args(["--check", "2", "--quiet", "-o"])
+            .arg(d.join("u.csv")),
     );
     let csv = std::fs::read_to_string(d.join("u.csv")).expect("csv");
     let lines: Vec<&str> = csv.lines().collect();
@@ -673,19 +659,14 @@ fn unilateral_tyre_sweeps_give_the_rows_of_single_runs() {
         assert_eq!(f[6], "ok");
         assert_eq!(f[5], if flies { "1" } else { "0" }, "{line}");
         let json = d.join(format!("run-{}.json", f[0]));
-        let run = qcar()
-            .arg("run")
-            .args(common)
-            .args(["--tyre", "unilateral", "-q", "--json"])
-            .arg(&json)
-            .arg("--road")
-            .arg(format!("sine:amplitude={},omega=30", f[1]))
-            .output()
-            .expect("runs");
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
+        succeeds(
+            qcar()
+                .arg("run")
+                .args(common)
+                .args(["--tyre", "unilateral", "-q", "--json"])
+                .arg(&json)
+                .arg("--road")
+                .arg(format!("sine:amplitude={},omega=30", f[1])),
         );
         let v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("parses");

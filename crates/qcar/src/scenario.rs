@@ -25,7 +25,7 @@
 use crate::error::{invalid, Error};
 use crate::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, TyreContact, PARAMETERS};
 use crate::propagator::Exact;
-use crate::road::{Road, RoadSpec};
+use crate::road::RoadSpec;
 use crate::simulation::{Method, Simulation};
 use crate::solver::{Dopri5, Rk4};
 use serde::{Deserialize, Serialize};
@@ -355,19 +355,7 @@ impl Scenario {
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return Err(invalid("duration", self.duration, "a finite time > 0 s"));
         }
-        // A road crossed at a speed is undefined once speed x time leaves the range of
-        // floating point; say so here rather than let the run stop as if it diverged.
-        let (r, rate) = road.sample(self.duration);
-        if !(r.is_finite() && rate.is_finite()) {
-            return Err(invalid(
-                "duration",
-                self.duration,
-                format!(
-                    "a horizon over which the road is defined: at t = {} s it gives r = {r} m, r' = {rate} m/s (is speed x duration beyond floating-point range?)",
-                    self.duration
-                ),
-            ));
-        }
+        self.road.check_horizon("road", self.duration)?;
         let mut method = method;
         if let Method::Rk4(m) = &mut method {
             if self.solver.step.is_none() {

@@ -27,7 +27,7 @@ pub use ramp::{Ramp, RampSpec};
 pub use sine::{Sine, SineSpec};
 pub use step::{Step, StepSpec};
 
-use crate::error::Error;
+use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
 
 /// A road profile seen by the tyre as a function of time.
@@ -160,17 +160,35 @@ impl RoadSpec {
         }
     }
 
-    /// The speed the road is crossed at, m/s, for the kinds that have one (a sine given
-    /// by its speed and wavelength included).
-    pub fn speed(&self) -> Option<f64> {
-        match self {
-            Self::Sine(s) => s.speed,
-            Self::Step(_) | Self::Chirp(_) => None,
-            Self::Bump(b) => Some(b.speed),
-            Self::Pothole(p) => Some(p.speed),
-            Self::Ramp(r) => Some(r.speed),
-            Self::Iso8608(r) => Some(r.speed),
-            Self::Profile(p) => Some(p.speed),
+    /// Refuse a road whose argument leaves floating-point range within `duration`:
+    /// the distance `speed x duration` of a road crossed at a speed, the frequency times
+    /// the duration of a sine or a chirp. Beyond that range the road is NaN, and a run
+    /// would stop as if it had diverged. `field` prefixes the error's field name.
+    pub fn check_horizon(&self, field: &str, duration: f64) -> Result<(), Error> {
+        let (name, value) = match self {
+            Self::Sine(s) => match (s.omega, s.speed) {
+                (Some(w), _) => ("omega", w),
+                (None, Some(v)) => ("speed", v),
+                (None, None) => return Ok(()),
+            },
+            Self::Step(_) => return Ok(()),
+            Self::Chirp(c) => ("f_end", c.f_end),
+            Self::Bump(b) => ("speed", b.speed),
+            Self::Pothole(p) => ("speed", p.speed),
+            Self::Ramp(r) => ("speed", r.speed),
+            Self::Iso8608(r) => ("speed", r.speed),
+            Self::Profile(p) => ("speed", p.speed),
+        };
+        if (value * duration).is_finite() {
+            Ok(())
+        } else {
+            Err(invalid(
+                join(field, name),
+                value,
+                format!(
+                    "a value whose {name} x duration over the {duration} s run is within floating-point range"
+                ),
+            ))
         }
     }
 
@@ -284,7 +302,7 @@ pub(crate) fn positive(field: String, v: f64) -> Result<f64, Error> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(crate::error::invalid(field, v, "a finite number > 0"))
+        Err(invalid(field, v, "a finite number > 0"))
     }
 }
 
@@ -293,7 +311,7 @@ pub(crate) fn finite(field: String, v: f64) -> Result<f64, Error> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(crate::error::invalid(field, v, "a finite number"))
+        Err(invalid(field, v, "a finite number"))
     }
 }
 

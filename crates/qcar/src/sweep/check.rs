@@ -22,9 +22,8 @@
 use super::param::{self, Param, Value};
 use super::road::Domain;
 use super::{Design, Plan};
-use crate::error::{invalid, number, Error};
+use crate::error::{number, Error};
 use crate::model::QuarterCar;
-use crate::road::RoadSpec;
 
 /// Road fields whose allowed values depend on each other: one entry per kind of road
 /// and rule of its `build`. Each rule is monotone in each of its fields (pushing a field
@@ -201,23 +200,6 @@ impl Plan {
         }
     }
 
-    /// A road crossed at a speed must stay within floating-point range over the run:
-    /// `speed x duration` finite (the single run's horizon check, without building the
-    /// road).
-    fn check_distance(&self, road: &RoadSpec) -> Result<(), Error> {
-        match road.speed() {
-            Some(v) if !(v * self.spec.duration).is_finite() => Err(invalid(
-                "road.speed",
-                v,
-                format!(
-                    "a speed whose distance over the {} s run, speed x duration, is within floating-point range",
-                    self.spec.duration
-                ),
-            )),
-            _ => Ok(()),
-        }
-    }
-
     /// Apply one row of values to the base case and validate the car and the road. An
     /// error is renamed to the design column it concerns, `{section}.{column}`: the
     /// column its field names, else `varied`; without either, `section` itself.
@@ -234,7 +216,7 @@ impl Plan {
         param::apply_all(&mut car, &mut road, params, values)
             .and_then(|_| car.validate("vehicle"))
             .and_then(|_| self.roads().check(&road))
-            .and_then(|_| self.check_distance(&road))
+            .and_then(|_| road.check_horizon("road", self.spec.duration))
             .map_err(|e| match e {
                 Error::Invalid {
                     field: inner,
