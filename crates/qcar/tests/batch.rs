@@ -28,7 +28,7 @@ fn scalar(spec: &BatchSpec, case: &Case) -> Option<Metrics> {
     };
     sim.run()
         .ok()
-        .map(|r| Metrics::of_response(&r).expect("metrics"))
+        .map(|r| Metrics::of_response_weighted(&r, spec.weighted).expect("metrics"))
 }
 
 /// Every metric within `rel` of the reference, relative to the metric's own size (with
@@ -38,6 +38,10 @@ fn scalar(spec: &BatchSpec, case: &Case) -> Option<Metrics> {
 fn assert_close(got: &Metrics, want: &Metrics, static_load: f64, rel: f64, what: &str) {
     for &m in Metric::ALL {
         let (g, w) = (got.get(m), want.get(m));
+        if g.is_nan() && w.is_nan() {
+            // a_w and VDV, not wanted.
+            continue;
+        }
         let scale = if m == Metric::MinWheelLoad {
             w.abs().max(static_load)
         } else {
@@ -120,10 +124,12 @@ fn road_strategy() -> impl Strategy<Value = BuiltRoad> {
 fn spec_strategy() -> impl Strategy<Value = BatchSpec> {
     (
         0usize..3,
-        prop::sample::select(vec![0.002, 0.005]),
+        prop::sample::select(vec![0.0005, 0.002, 0.005]),
         0.3f64..1.5,
+        // Without the weighted metrics, the kernels built with FMA fuse.
+        any::<bool>(),
     )
-        .prop_map(|(kind, step, duration)| {
+        .prop_map(|(kind, step, duration, weighted)| {
             let (kind, form) = match kind {
                 0 => (ModelKind::Linear, PolynomialForm::Literal),
                 1 => (ModelKind::Nonlinear, PolynomialForm::Literal),
@@ -134,6 +140,7 @@ fn spec_strategy() -> impl Strategy<Value = BatchSpec> {
                 form,
                 step,
                 duration,
+                weighted,
                 ..BatchSpec::default()
             }
         })
@@ -346,14 +353,26 @@ fn unweighted_batches_leave_out_only_aw_and_vdv() {
             })
             .unwrap()
             .run(&cases);
-            for (w, wo) in with.iter().zip(&without) {
+            for ((w, wo), c) in with.iter().zip(&without).zip(&cases) {
                 let (w, wo) = (w.as_ref().unwrap(), wo.as_ref().unwrap());
                 assert!(w.aw > 0.0 && w.vdv > 0.0, "{w:?}");
                 assert!(wo.aw.is_nan() && wo.vdv.is_nan(), "{wo:?}");
-                for &m in Metric::ALL {
-                    if !matches!(m, Metric::Aw | Metric::Vdv) {
-                        assert_eq!(w.get(m).to_bits(), wo.get(m).to_bits(), "{}", m.name());
+                if isa == Isa::Portable {
+                    // Neither run fuses: the same operations.
+                    for &m in Metric::ALL {
+                        if !matches!(m, Metric::Aw | Metric::Vdv) {
+                            assert_eq!(w.get(m).to_bits(), wo.get(m).to_bits(), "{}", m.name());
+                        }
                     }
+                } else {
+                    // The unweighted run fuses, the weighted one does not.
+                    let w = Metrics {
+                        aw: f64::NAN,
+                        vdv: f64::NAN,
+                        ..*w
+                    };
+                    let what = format!("{} {kind:?} {method:?}", isa.name());
+                    assert_close(wo, &w, c.car.static_wheel_load(), 1e-12, &what);
                 }
             }
         }
@@ -491,5 +510,63 @@ fn unilateral_damped_tyres_and_partial_groups_match_single_runs() {
             },
             &cases,
         );
+    }
+}
+
+/// With a_w and VDV wanted, every kernel computes the scalar solver's operations (no
+/// fused multiply-adds: the Wk filter would amplify their rounding past 1e-12 of the
+/// single run's a_w at fine steps), so all instruction sets agree bit for bit, here at
+/// a step of 0.5 ms. (On roads without jumps: a lane whose group holds a jump takes that
+/// step unfolded, which agrees with the folded step to rounding, and groups are as wide
+/// as the instruction set.)
+#[test]
+fn weighted_kernels_agree_bit_for_bit_on_every_instruction_set() {
+    let car = preset("car").unwrap().car;
+    let cases: Vec<Case> = (0..11)
+        .map(|i| Case {
+            car: QuarterCar {
+                k1: car.k1 * (0.6 + 0.1 * i as f64),
+                ..car
+            },
+            road: BuiltRoad::Sine(Sine {
+                amplitude: 0.05,
+                omega: 6.0 + i as f64,
+            }),
+        })
+        .collect();
+    for (kind, method, tyre) in [
+        (ModelKind::Linear, BatchMethod::Rk4, TyreContact::Bilateral),
+        (
+            ModelKind::Linear,
+            BatchMethod::Exact,
+            TyreContact::Bilateral,
+        ),
+        (
+            ModelKind::Nonlinear,
+            BatchMethod::Rk4,
+            TyreContact::Bilateral,
+        ),
+        (ModelKind::Linear, BatchMethod::Rk4, TyreContact::Unilateral),
+    ] {
+        let spec = |isa| BatchSpec {
+            kind,
+            method,
+            tyre,
+            step: 0.0005,
+            duration: 1.0,
+            isa: Some(isa),
+            ..BatchSpec::default()
+        };
+        let portable = Batch::new(spec(Isa::Portable)).unwrap().run(&cases);
+        for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+            let got = Batch::new(spec(isa)).unwrap().run(&cases);
+            for (g, p) in got.iter().zip(&portable) {
+                let (g, p) = (g.as_ref().unwrap(), p.as_ref().unwrap());
+                for &m in Metric::ALL {
+                    let what = format!("{} {kind:?} {method:?} {tyre:?} {}", isa.name(), m.name());
+                    assert_eq!(g.get(m).to_bits(), p.get(m).to_bits(), "{what}");
+                }
+            }
+        }
     }
 }

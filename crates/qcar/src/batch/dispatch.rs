@@ -2,7 +2,7 @@
 
 use super::exact;
 use super::forces::{LaneForces, LinearLanes, PolynomialLanes, UnilateralLanes};
-use super::lanes::Lanes;
+use super::lanes::{Fused, Lanes, MulAdd, Separate};
 use super::metrics::Metrics;
 use super::rk4::{self, System};
 use super::road::{LaneRoad, RoadTable, ScalarLanes, SineLanes, StepLanes, TableLanes};
@@ -18,13 +18,15 @@ use crate::solver::{Rk4, SolveError};
 /// An instruction set the batch kernel is compiled for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Isa {
-    /// AVX-512F: 8 lanes of `f64` per register; 8 cases per group for RK4, 16 for the
-    /// exact propagator.
+    /// AVX-512F with FMA: 8 lanes of `f64` per register; 8 cases per group for RK4, 16
+    /// for the exact propagator. Without a_w and VDV, RK4's products-plus-sums are fused
+    /// ([`super::lanes::Fused`]).
     Avx512,
-    /// AVX2 with FMA enabled (FMA is never used for contraction): 4 lanes per register,
-    /// 4 cases per group for RK4, 8 for the exact propagator.
+    /// AVX2 with FMA: 4 lanes per register, 4 cases per group for RK4, 8 for the exact
+    /// propagator. Without a_w and VDV, RK4's products-plus-sums are fused.
     Avx2,
-    /// The target's baseline (SSE2 on x86-64): 4 cases per group.
+    /// The target's baseline (SSE2 on x86-64): 4 cases per group, always the scalar
+    /// solver's operations bit for bit ([`super::lanes::Separate`]).
     Portable,
 }
 
@@ -51,7 +53,10 @@ impl Isa {
         match self {
             Self::Portable => true,
             #[cfg(target_arch = "x86_64")]
-            Self::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            Self::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
             #[cfg(target_arch = "x86_64")]
             Self::Avx2 => {
                 std::arch::is_x86_feature_detected!("avx2")
@@ -158,41 +163,43 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
             super::Isa::Avx512 | super::Isa::Avx2 if super::Isa::Avx2.available() => unsafe {
                 run_avx2_unilateral(&job, out)
             },
-            _ => job.run::<4, false, true>(out),
+            _ => job.run::<4, false, true, Separate>(out),
         }
         return;
     }
     match batch.isa {
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Isa::Avx512` is only chosen when the CPU reports avx512f.
+        // SAFETY: `Isa::Avx512` is only chosen when the CPU reports avx512f and fma.
         super::Isa::Avx512 => unsafe { run_avx512(&job, out) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::Avx2` is only chosen when the CPU reports avx2 and fma.
         super::Isa::Avx2 => unsafe { run_avx2(&job, out) },
         _ => match batch.spec.method {
-            BatchMethod::Rk4 => job.run::<4, false, false>(out),
-            BatchMethod::Exact => job.run::<4, true, false>(out),
+            BatchMethod::Rk4 => job.run::<4, false, false, Separate>(out),
+            BatchMethod::Exact => job.run::<4, true, false, Separate>(out),
         },
     }
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,fma")]
 unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
     // Groups of one register for RK4 (its many live values spill beyond that), of two
     // for the exact propagator (measured, see docs/sweep.md).
-    match job.batch.spec.method {
-        BatchMethod::Rk4 => job.run::<8, false, false>(out),
-        BatchMethod::Exact => job.run::<16, true, false>(out),
+    match (job.batch.spec.method, job.fused()) {
+        (BatchMethod::Rk4, false) => job.run::<8, false, false, Separate>(out),
+        (BatchMethod::Rk4, true) => job.run::<8, false, false, Fused>(out),
+        (BatchMethod::Exact, _) => job.run::<16, true, false, Separate>(out),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
-    match job.batch.spec.method {
-        BatchMethod::Rk4 => job.run::<4, false, false>(out),
-        BatchMethod::Exact => job.run::<8, true, false>(out),
+    match (job.batch.spec.method, job.fused()) {
+        (BatchMethod::Rk4, false) => job.run::<4, false, false, Separate>(out),
+        (BatchMethod::Rk4, true) => job.run::<4, false, false, Fused>(out),
+        (BatchMethod::Exact, _) => job.run::<8, true, false, Separate>(out),
     }
 }
 
@@ -200,15 +207,32 @@ unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2_unilateral(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
-    job.run::<4, false, true>(out)
+    if job.fused() {
+        job.run::<4, false, true, Fused>(out)
+    } else {
+        job.run::<4, false, true, Separate>(out)
+    }
 }
 
 impl Job<'_> {
+    /// Whether an RK4 kernel built with FMA fuses its products-plus-sums: only when a_w
+    /// and VDV are not wanted. (The exact propagator never fuses: measured, it gained
+    /// nothing.) Fused lanes differ from the scalar solver by rounding, and the
+    /// Wk filter's recursion amplifies rounding (by about the square of the samples per
+    /// filter time constant: measured, fused a_w strayed past 1e-12 of the scalar value
+    /// at steps of 0.5 ms), while every other metric stays within 1e-13 of it at any
+    /// step. So with the weighted metrics the kernels compute the scalar solver's
+    /// operations bit for bit ([`Separate`]).
+    fn fused(&self) -> bool {
+        !self.batch.spec.weighted
+    }
+
     /// Every group through the kernel of one method and tyre contact, chosen at compile
     /// time (`EXACT`, `UNI`: the caller passes the spec's) so that each entry point
-    /// compiles only the kernels it runs.
+    /// compiles only the kernels it runs; `M` is how the entry point's instruction set
+    /// forms products-plus-sums.
     #[inline(always)]
-    fn run<const L: usize, const EXACT: bool, const UNI: bool>(
+    fn run<const L: usize, const EXACT: bool, const UNI: bool, M: MulAdd>(
         &self,
         out: &mut [Result<Metrics, SolveError>],
     ) {
@@ -216,7 +240,7 @@ impl Job<'_> {
         for (table, idx) in &self.groups.shared {
             for chunk in idx.chunks(L) {
                 let idx = pad::<L>(chunk);
-                self.forces::<L, EXACT, UNI, _>(&TableLanes::new(table), &idx, chunk.len(), out);
+                self.forces::<L, EXACT, UNI, M, _>(&TableLanes::new(table), &idx, chunk.len(), out);
             }
         }
         for chunk in self.groups.sine.chunks(L) {
@@ -230,7 +254,7 @@ impl Job<'_> {
                     omega: 1.0,
                 },
             });
-            self.forces::<L, EXACT, UNI, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, M, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
         }
         for chunk in self.groups.step.chunks(L) {
             let idx = pad::<L>(chunk);
@@ -242,19 +266,19 @@ impl Job<'_> {
                     time: 0.0,
                 },
             });
-            self.forces::<L, EXACT, UNI, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, M, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
         }
         for chunk in self.groups.other.chunks(L) {
             let idx = pad::<L>(chunk);
             // Evaluated through `BuiltRoad`'s forwarding `Road` impl: a match per call, the
             // price of serving any road kind without a vector form of its own.
             let roads: [&BuiltRoad; L] = std::array::from_fn(|i| &cases[idx[i]].road);
-            self.forces::<L, EXACT, UNI, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, M, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
         }
     }
 
     #[inline(always)]
-    fn forces<const L: usize, const EXACT: bool, const UNI: bool, R: LaneRoad<L>>(
+    fn forces<const L: usize, const EXACT: bool, const UNI: bool, M: MulAdd, R: LaneRoad<L>>(
         &self,
         road: &R,
         idx: &[usize; L],
@@ -266,15 +290,16 @@ impl Job<'_> {
         // The exact propagator is for the linear model only (checked by `Batch::new`), so
         // its kernels are compiled for the linear laws alone.
         if EXACT || spec.kind == ModelKind::Linear {
-            return self.contact::<L, EXACT, UNI, LinearLanes<L>, _>(road, &cars, idx, used, out);
+            return self
+                .contact::<L, EXACT, UNI, LinearLanes<L, M>, _>(road, &cars, idx, used, out);
         }
         match spec.form {
             PolynomialForm::Literal => self
-                .contact::<L, EXACT, UNI, PolynomialLanes<L, Literal>, _>(
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, Literal, M>, _>(
                     road, &cars, idx, used, out,
                 ),
             PolynomialForm::SignPreserving => self
-                .contact::<L, EXACT, UNI, PolynomialLanes<L, SignPreserving>, _>(
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, SignPreserving, M>, _>(
                     road, &cars, idx, used, out,
                 ),
         }

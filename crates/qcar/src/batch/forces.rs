@@ -1,14 +1,18 @@
 //! The force laws of [`crate::model`] with one set of coefficients per lane.
 //!
-//! Each law performs exactly the operations of its scalar counterpart, in the same order,
-//! so lane `i` reproduces the scalar force for case `i` bit for bit.
+//! Each law performs the operations of its scalar counterpart, in the same order, with
+//! its products-plus-sums formed by the law's [`MulAdd`]: under [`Separate`] lane `i`
+//! reproduces the scalar force for case `i` bit for bit, under
+//! [`super::lanes::Fused`] to rounding.
 
-use super::lanes::Lanes;
+use super::lanes::{Lanes, MulAdd, Separate};
 use crate::model::{EvenPower, QuarterCar};
 use std::marker::PhantomData;
 
 /// Suspension and tyre forces for `L` cases at once; see [`crate::model::ForceLaw`].
 pub trait LaneForces<const L: usize>: Sized {
+    /// How the kernel running these laws forms `a * b + c`.
+    type Arith: MulAdd;
     /// Whether the laws are linear, so the equations of motion are affine in the state
     /// (see [`crate::model::ForceLaw::LINEAR`]).
     const LINEAR: bool = false;
@@ -39,16 +43,18 @@ fn lanes<const L: usize>(cars: &[QuarterCar; L], f: impl Fn(&QuarterCar) -> f64)
     Lanes::from_fn(|i| f(&cars[i]))
 }
 
-/// [`crate::model::LinearForces`] per lane.
+/// [`crate::model::LinearForces`] per lane, with products-plus-sums formed by `M`.
 #[derive(Debug, Clone, Copy)]
-pub struct LinearLanes<const L: usize> {
+pub struct LinearLanes<const L: usize, M = Separate> {
     k1: Lanes<L>,
     c1: Lanes<L>,
     kt1: Lanes<L>,
     ct: Lanes<L>,
+    arith: PhantomData<M>,
 }
 
-impl<const L: usize> LaneForces<L> for LinearLanes<L> {
+impl<const L: usize, M: MulAdd> LaneForces<L> for LinearLanes<L, M> {
+    type Arith = M;
     const LINEAR: bool = true;
     fn new(cars: &[QuarterCar; L]) -> Self {
         Self {
@@ -56,6 +62,7 @@ impl<const L: usize> LaneForces<L> for LinearLanes<L> {
             c1: lanes(cars, |c| c.c1),
             kt1: lanes(cars, |c| c.kt1),
             ct: lanes(cars, |c| c.ct),
+            arith: PhantomData,
         }
     }
     #[inline(always)]
@@ -64,28 +71,30 @@ impl<const L: usize> LaneForces<L> for LinearLanes<L> {
     }
     #[inline(always)]
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
-        self.kt1 * e + self.ct * e_rate
+        M::mul_add(self.kt1, e, self.ct * e_rate)
     }
 }
 
-/// [`crate::model::PolynomialForces`] per lane, with even powers formed by `E`.
+/// [`crate::model::PolynomialForces`] per lane, with even powers formed by `E` and
+/// products-plus-sums by `M`.
 #[derive(Debug, Clone, Copy)]
-pub struct PolynomialLanes<const L: usize, E: EvenPower> {
+pub struct PolynomialLanes<const L: usize, E: EvenPower, M = Separate> {
     k: [Lanes<L>; 4],
     c: [Lanes<L>; 3],
     kt: [Lanes<L>; 2],
     ct: Lanes<L>,
-    form: PhantomData<E>,
+    form: PhantomData<(E, M)>,
 }
 
-impl<const L: usize, E: EvenPower> PolynomialLanes<L, E> {
+impl<const L: usize, E: EvenPower, M> PolynomialLanes<L, E, M> {
     #[inline(always)]
     fn s(x: Lanes<L>) -> Lanes<L> {
         x.map(E::s)
     }
 }
 
-impl<const L: usize, E: EvenPower> LaneForces<L> for PolynomialLanes<L, E> {
+impl<const L: usize, E: EvenPower, M: MulAdd> LaneForces<L> for PolynomialLanes<L, E, M> {
+    type Arith = M;
     fn new(cars: &[QuarterCar; L]) -> Self {
         Self {
             k: [
@@ -108,14 +117,17 @@ impl<const L: usize, E: EvenPower> LaneForces<L> for PolynomialLanes<L, E> {
     fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
         let (k, c) = (&self.k, &self.c);
         let s = Self::s(d);
-        let spring = d * ((k[0] + s * k[1]) + (s * s) * (k[2] + s * k[3]));
+        // (k0 + s k1) + s^2 (k2 + s k3), and the damper's and tyre's likewise.
+        let low = M::mul_add(s, k[1], k[0]);
+        let spring = d * M::mul_add(s * s, M::mul_add(s, k[3], k[2]), low);
         let s = Self::s(w);
-        let damper = w * ((c[0] + s * c[1]) + (s * s) * c[2]);
+        let damper = w * M::mul_add(s * s, c[2], M::mul_add(s, c[1], c[0]));
         (spring, damper)
     }
     #[inline(always)]
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
-        e * (self.kt[0] + Self::s(e) * self.kt[1]) + self.ct * e_rate
+        let stiffness = M::mul_add(Self::s(e), self.kt[1], self.kt[0]);
+        M::mul_add(e, stiffness, self.ct * e_rate)
     }
 }
 
@@ -130,6 +142,7 @@ pub struct UnilateralLanes<const L: usize, F> {
 }
 
 impl<const L: usize, F: LaneForces<L>> LaneForces<L> for UnilateralLanes<L, F> {
+    type Arith = F::Arith;
     const LINEAR: bool = F::LINEAR;
     const CAN_LEAVE_ROAD: bool = true;
     fn new(cars: &[QuarterCar; L]) -> Self {

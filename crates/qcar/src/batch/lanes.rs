@@ -7,9 +7,12 @@
 //! in the portable build the same loops become SSE2 code.
 //!
 //! Rust never fuses a multiply and an add into an FMA unless `mul_add` is called, so
-//! each lane computes bit for bit what the scalar code computes with the same operations
-//! in the same order, whatever the instruction set. The batch engine relies on this to
-//! reproduce the scalar solver exactly.
+//! `a * b + c` on lanes rounds twice, as the scalar code does. The kernels form their
+//! products-plus-sums through a [`MulAdd`] chosen with the instruction set: [`Separate`]
+//! (two roundings, the scalar code's operations bit for bit) where the CPU has no FMA or
+//! the Wk-weighted metrics are wanted, [`Fused`] (one rounding, fewer instructions)
+//! otherwise. Fused lanes differ from the scalar solver by rounding alone, well inside
+//! the engine's 1e-12 agreement (see `dispatch` on why not with the weighted metrics).
 //!
 //! (A portable SIMD crate such as `wide` fixes the vector width at compile time per type;
 //! the plain array lets one generic kernel serve every width chosen at run time.)
@@ -23,6 +26,41 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(transparent)]
 pub struct Lanes<const L: usize>(pub [f64; L]);
+
+/// How a kernel forms `a * b + c` on lanes: chosen at compile time with the
+/// instruction set the kernel is built for.
+pub trait MulAdd {
+    /// `a * b + c` in every lane.
+    fn mul_add<const L: usize>(a: Lanes<L>, b: Lanes<L>, c: Lanes<L>) -> Lanes<L>;
+}
+
+/// A multiply, then an add: two roundings, the operations of the scalar code. For the
+/// kernels built without FMA, where `f64::mul_add` would be a slow library call.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Separate;
+
+/// A fused multiply-add, one rounding. For the kernels built with FMA (AVX2+FMA and
+/// AVX-512): one instruction where [`Separate`] takes two.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Fused;
+
+impl MulAdd for Separate {
+    #[inline(always)]
+    fn mul_add<const L: usize>(a: Lanes<L>, b: Lanes<L>, c: Lanes<L>) -> Lanes<L> {
+        a * b + c
+    }
+}
+
+impl MulAdd for Fused {
+    #[inline(always)]
+    fn mul_add<const L: usize>(a: Lanes<L>, b: Lanes<L>, c: Lanes<L>) -> Lanes<L> {
+        let mut o = a.0;
+        for i in 0..L {
+            o[i] = o[i].mul_add(b.0[i], c.0[i]);
+        }
+        Lanes(o)
+    }
+}
 
 /// `L` booleans, one per case.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -217,5 +255,17 @@ mod tests {
         let m = a.le(b);
         assert_eq!(m.0, [false, true, false, false]);
         assert_eq!(Lanes::select(m, a, b).0[..3], [0.5, -2.0, -1.0]);
+    }
+
+    #[test]
+    fn fused_and_separate_products() {
+        // 1 + 2^-30 squared is 1 + 2^-29 + 2^-60: the last term is lost when the product
+        // is rounded before the add, kept when the add is fused.
+        let x = Lanes::<2>::splat(1.0 + 2f64.powi(-30));
+        let c = Lanes::splat(-(1.0 + 2f64.powi(-29)));
+        assert_eq!(Separate::mul_add(x, x, c).0, [0.0; 2]);
+        assert_eq!(Fused::mul_add(x, x, c).0, [2f64.powi(-60); 2]);
+        let (a, b) = (Lanes([1.5, -2.0]), Lanes([4.0, 0.25]));
+        assert_eq!(Fused::mul_add(a, b, Lanes([1.0, 1.0])).0, [7.0, 0.5]);
     }
 }

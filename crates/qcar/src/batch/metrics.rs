@@ -6,12 +6,13 @@
 //! samples (peak = largest |value|, r.m.s. = root of the mean square over all samples,
 //! summed in time order), so the batch engine and a single run agree to rounding.
 
-use super::lanes::Lanes;
+use super::lanes::{Lanes, MulAdd};
 use crate::error::{invalid, Error};
 use crate::metrics::iso2631::{DigitalWeighting, Weighting as IsoWeighting};
 use crate::metrics::{comfort, road_holding, ComfortOptions, WeightingMethod};
 use crate::response::{Response, Signal};
 use serde::Serialize;
+use std::marker::PhantomData;
 
 macro_rules! metrics {
     ($($variant:ident => $name:literal, $unit:literal, $desc:literal;)*) => {
@@ -221,14 +222,16 @@ impl Weighting {
 }
 
 impl<const L: usize> FilterState<L> {
-    /// Filter one sample of every lane.
+    /// Filter one sample of every lane, products-plus-sums formed by `M`.
     #[inline(always)]
-    pub fn push(&mut self, w: &Weighting, x: Lanes<L>) -> Lanes<L> {
+    pub fn push<M: MulAdd>(&mut self, w: &Weighting, x: Lanes<L>) -> Lanes<L> {
         let mut v = x;
         for (s, z) in w.sections.iter().zip(self.z.iter_mut()) {
-            let y = s[0] * v + z[0];
-            z[0] = s[1] * v - s[3] * y + z[1];
-            z[1] = s[2] * v - s[4] * y;
+            let [b0, b1, b2, a1, a2] = s.map(Lanes::splat);
+            // y = b0 v + z0; z0 = (b1 v - a1 y) + z1; z1 = b2 v - a2 y.
+            let y = M::mul_add(b0, v, z[0]);
+            z[0] = M::mul_add(-a1, y, b1 * v) + z[1];
+            z[1] = M::mul_add(-a2, y, b2 * v);
             v = y;
         }
         v
@@ -257,14 +260,16 @@ static PASS_THROUGH: Weighting = Weighting {
 ///   tight loop of their own. That suits a kernel bound by throughput (the linear
 ///   model's, whose live values would otherwise spill): the filter's state stays in
 ///   registers, and when the weighted metrics are not wanted it does not run at all.
+///
+/// Its sums are formed by `M`, the kernel's [`MulAdd`].
 #[derive(Debug, Clone)]
-pub struct Accumulator<const L: usize, const HOLD: usize> {
+pub struct Accumulator<const L: usize, const HOLD: usize, M> {
     peak: [Lanes<L>; 7],
     sum: [Lanes<L>; 3],
     /// Largest unclamped tyre force ([`Sample::ft_free`]).
     max_ft: Lanes<L>,
     samples: usize,
-    weighted: Weighted<L, HOLD>,
+    weighted: Weighted<L, HOLD, M>,
 }
 
 /// What became of `L` cases: their metrics, or `None` for a case that diverged.
@@ -276,7 +281,7 @@ pub struct Outcome<const L: usize> {
 
 /// The Wk-weighted sums of [`Accumulator`].
 #[derive(Debug, Clone)]
-struct Weighted<const L: usize, const HOLD: usize> {
+struct Weighted<const L: usize, const HOLD: usize, M> {
     /// The weighting ([`PASS_THROUGH`] when a_w and VDV are not wanted), copied in: a
     /// local copy is known not to change, so its coefficients stay in registers.
     weighting: Weighting,
@@ -289,9 +294,10 @@ struct Weighted<const L: usize, const HOLD: usize> {
     first: [Lanes<L>; 2],
     last: [Lanes<L>; 2],
     filtered: usize,
+    arith: PhantomData<M>,
 }
 
-impl<const L: usize, const HOLD: usize> Weighted<L, HOLD> {
+impl<const L: usize, const HOLD: usize, M: MulAdd> Weighted<L, HOLD, M> {
     /// Hold one sample, filtering the block first when it is full.
     #[inline(always)]
     fn hold(&mut self, a1: Lanes<L>) {
@@ -329,7 +335,7 @@ impl<const L: usize, const HOLD: usize> Weighted<L, HOLD> {
         last: &mut [Lanes<L>; 2],
         x: Lanes<L>,
     ) {
-        let aw = filter.push(&self.weighting, x);
+        let aw = filter.push::<M>(&self.weighting, x);
         let aw2 = aw * aw;
         let aw4 = aw2 * aw2;
         if self.filtered == 0 {
@@ -356,7 +362,7 @@ pub struct Sample<const L: usize> {
     pub ft_free: Lanes<L>,
 }
 
-impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
+impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
     /// Nothing accumulated yet; the Wk-weighted sums only when `weighting` is given.
     pub fn new(weighting: Option<&Weighting>) -> Self {
         let zero = Lanes::splat(0.0);
@@ -377,6 +383,7 @@ impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
                 first: [zero; 2],
                 last: [zero; 2],
                 filtered: 0,
+                arith: PhantomData,
             },
         }
     }
@@ -395,9 +402,9 @@ impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
         p[6] = p[6].raise_to(s.y[3].abs());
         self.max_ft = self.max_ft.raise_to(s.ft_free);
         let q = &mut self.sum;
-        q[0] = q[0] + s.a1 * s.a1;
-        q[1] = q[1] + travel * travel;
-        q[2] = q[2] + s.ft * s.ft;
+        q[0] = M::mul_add(s.a1, s.a1, q[0]);
+        q[1] = M::mul_add(travel, travel, q[1]);
+        q[2] = M::mul_add(s.ft, s.ft, q[2]);
         self.samples += 1;
     }
 
@@ -472,7 +479,7 @@ impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
     }
 }
 
-impl<const L: usize, const HOLD: usize> Accumulator<L, HOLD> {
+impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
     /// `true` when lane `i`'s state left `[-bound, bound]` or stopped being finite at
     /// some sample: every step's end state is a sample, so the running peaks of the four
     /// state components catch an excursion, and a NaN spreads into the sums.

@@ -11,9 +11,12 @@
 //! The instruction set is chosen at run time, once per [`Batch::run`] ([`Isa::detect`]):
 //! the same generic kernel is compiled three times, inside functions built with
 //! `avx512f`, with `avx2,fma`, and with the baseline of the target, so one portable binary
-//! uses the widest vectors the CPU has. Results are the same on all three (no FMA
-//! contraction happens in Rust; see [`lanes`]), and equal to the scalar
-//! [`crate::Simulation::run`] with RK4.
+//! uses the widest vectors the CPU has. Results equal the scalar
+//! [`crate::Simulation::run`] to 1e-12 relative. With the Wk-weighted metrics every
+//! kernel performs the scalar solver's operations in its order (no FMA contraction
+//! happens in Rust; see [`lanes`]); without them, the AVX2 and AVX-512 RK4 kernels fuse
+//! their multiply-adds, one rounding fewer each, and differ from single runs by
+//! rounding alone (within 1e-13 at any step tested).
 //!
 //! ```
 //! use qcar::batch::{Batch, BatchSpec, Case};

@@ -1,6 +1,7 @@
 //! The lock-step RK4 kernel: `L` cases advance together through the same steps.
 //!
-//! The kernel repeats [`crate::solver::Rk4`] operation for operation on every lane: the
+//! The kernel repeats [`crate::solver::Rk4`] operation for operation on every lane (its
+//! products-plus-sums formed by the force laws' [`super::lanes::MulAdd`]): the
 //! same step grid, the same stage times (clamped to the left limit before a
 //! discontinuity, the last stage at the step's end time itself), the same sums in the
 //! same order. A lane whose road jumps strictly
@@ -9,7 +10,7 @@
 //! unchanged exactly) in the second, so the lanes stay in lock-step.
 
 use super::forces::LaneForces;
-use super::lanes::{Lanes, Mask};
+use super::lanes::{Lanes, Mask, MulAdd};
 use super::metrics::{Accumulator, Outcome, Sample, Weighting, BLOCK};
 use super::road::{LaneRoad, RoadLanes};
 use crate::problem::ABSURD_STATE;
@@ -106,13 +107,22 @@ impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
         end: RoadLanes<L>,
     ) -> State<L> {
         let half = 0.5 * h;
-        let k2 = self.forces_at(mid.0, mid.1, &axpy(y, half, k1)).0;
-        let k3 = self.forces_at(mid.0, mid.1, &axpy(y, half, &k2)).0;
-        let k4 = self.forces_at(end.0, end.1, &axpy(y, h, &k3)).0;
+        let k2 = self
+            .forces_at(mid.0, mid.1, &axpy::<L, F::Arith>(y, half, k1))
+            .0;
+        let k3 = self
+            .forces_at(mid.0, mid.1, &axpy::<L, F::Arith>(y, half, &k2))
+            .0;
+        let k4 = self
+            .forces_at(end.0, end.1, &axpy::<L, F::Arith>(y, h, &k3))
+            .0;
         let h6 = h / 6.0;
+        let two = Lanes::splat(2.0);
         let mut o = *y;
         for i in 0..4 {
-            o[i] = o[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+            // y + h/6 ((k1 + 2 (k2 + k3)) + k4)
+            let slope = F::Arith::mul_add(two, k2[i] + k3[i], k1[i]) + k4[i];
+            o[i] = F::Arith::mul_add(h6, slope, o[i]);
         }
         o
     }
@@ -130,7 +140,8 @@ impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
 
 /// [`crate::solver::rk4::FoldedStep`] of every lane, for the linear model: RK4's step as
 /// `P y + Q0 g0 + Qh gh + (h/6) g1`, formed lane by lane by the scalar code from the
-/// same state matrix, so lanes repeat the scalar solver's full steps exactly.
+/// same state matrix, so lanes repeat the scalar solver's full steps exactly (to
+/// rounding when products-plus-sums are fused).
 ///
 /// The quarter car's forcing `g(t) = f(t, u, 0)` has one non-zero component, the
 /// wheel's (the others are the zero state's velocities and the sprung mass's zero
@@ -173,20 +184,23 @@ impl<const L: usize> FoldedLanes<L> {
         }
     }
 
-    /// One full step from `y` with the wheel's forcing at the start, middle and end.
+    /// One full step from `y` with the wheel's forcing at the start, middle and end,
+    /// products-plus-sums formed by `M`.
     #[inline(always)]
-    fn step(&self, y: &State<L>, g0: Lanes<L>, gh: Lanes<L>, g1: Lanes<L>) -> State<L> {
+    fn step<M: MulAdd>(&self, y: &State<L>, g0: Lanes<L>, gh: Lanes<L>, g1: Lanes<L>) -> State<L> {
         // Plain loops, not `array::from_fn`: that may stay an out-of-line call, compiled
         // without the instruction set of the kernel that calls it.
         let mut o = *y;
         for (i, o) in o.iter_mut().enumerate() {
-            let mut w = self.q0[i] * g0 + self.qh[i] * gh;
+            // (P y)_i + Q0_i g0 + Qh_i gh (+ h/6 g1 for the wheel), summed as the scalar
+            // `FoldedStep::apply` sums.
+            let mut w = M::mul_add(self.q0[i], g0, self.qh[i] * gh);
             if i == 3 {
-                w = self.h6 * g1 + w;
+                w = M::mul_add(self.h6, g1, w);
             }
             let row = &self.p[i];
-            let even = row[0] * y[0] + row[2] * y[2];
-            let odd = row[1] * y[1] + row[3] * y[3];
+            let even = M::mul_add(row[0], y[0], row[2] * y[2]);
+            let odd = M::mul_add(row[1], y[1], row[3] * y[3]);
             *o = (even + odd) + w;
         }
         o
@@ -201,11 +215,12 @@ impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
     }
 }
 
+/// `y + h k`.
 #[inline(always)]
-fn axpy<const L: usize>(y: &State<L>, h: Lanes<L>, k: &State<L>) -> State<L> {
+fn axpy<const L: usize, M: MulAdd>(y: &State<L>, h: Lanes<L>, k: &State<L>) -> State<L> {
     let mut o = *y;
     for i in 0..4 {
-        o[i] = o[i] + h * k[i];
+        o[i] = M::mul_add(h, k[i], o[i]);
     }
     o
 }
@@ -294,7 +309,7 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     };
     let mut next_event = events.iter().map(event_step).min().unwrap_or(usize::MAX);
 
-    let mut acc = Accumulator::<L, HOLD>::new(weighting);
+    let mut acc = Accumulator::<L, HOLD, F::Arith>::new(weighting);
     let mut y: State<L> = [Lanes::splat(0.0); 4];
     let mut cursor = sys.road.cursor(steps);
     // The road at the current step's start: the previous step's end value, as the scalar
@@ -323,7 +338,8 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
             let (mid, end) = sys.road.advance(&mut cursor, k, t_a, th, t_b);
             y = match &folded {
                 Some(f) if (h - h_nominal).abs() <= 1e-9 * h_nominal => {
-                    f.step(&y, sys.forcing(road_a), sys.forcing(mid), sys.forcing(end))
+                    let g = (sys.forcing(road_a), sys.forcing(mid), sys.forcing(end));
+                    f.step::<F::Arith>(&y, g.0, g.1, g.2)
                 }
                 _ => sys.step_with(&y, &k1, Lanes::splat(h), mid, end),
             };
