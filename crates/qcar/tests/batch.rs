@@ -302,7 +302,9 @@ fn shared_roads_reproduce_single_runs() {
 }
 
 /// Without the weighted metrics the Wk filter does not run: a_w and VDV are NaN, every
-/// other metric is the same to the bit, and a step too coarse for the filter is accepted.
+/// other metric is the same (to the bit where neither run fuses its multiply-adds, to
+/// 1e-12 where the unweighted one does), and a step too coarse for the filter is
+/// accepted.
 #[test]
 fn unweighted_batches_leave_out_only_aw_and_vdv() {
     let car = preset("car").unwrap().car;
@@ -357,7 +359,7 @@ fn unweighted_batches_leave_out_only_aw_and_vdv() {
                 let (w, wo) = (w.as_ref().unwrap(), wo.as_ref().unwrap());
                 assert!(w.aw > 0.0 && w.vdv > 0.0, "{w:?}");
                 assert!(wo.aw.is_nan() && wo.vdv.is_nan(), "{wo:?}");
-                if isa == Isa::Portable {
+                if isa == Isa::Portable || method == BatchMethod::Exact {
                     // Neither run fuses: the same operations.
                     for &m in Metric::ALL {
                         if !matches!(m, Metric::Aw | Metric::Vdv) {
@@ -365,7 +367,7 @@ fn unweighted_batches_leave_out_only_aw_and_vdv() {
                         }
                     }
                 } else {
-                    // The unweighted run fuses, the weighted one does not.
+                    // The unweighted RK4 run fuses, the weighted one does not.
                     let w = Metrics {
                         aw: f64::NAN,
                         vdv: f64::NAN,
@@ -558,6 +560,22 @@ fn weighted_kernels_agree_bit_for_bit_on_every_instruction_set() {
             ..BatchSpec::default()
         };
         let portable = Batch::new(spec(Isa::Portable)).unwrap().run(&cases);
+        // The portable kernel's peaks are the single runs' own bits.
+        for (p, c) in portable.iter().zip(&cases) {
+            let (p, want) = (
+                p.as_ref().unwrap(),
+                scalar(&spec(Isa::Portable), c).unwrap(),
+            );
+            for m in [
+                Metric::PeakX1,
+                Metric::PeakV1,
+                Metric::PeakA1,
+                Metric::PeakX2,
+            ] {
+                let what = format!("portable {kind:?} {method:?} {tyre:?} {}", m.name());
+                assert_eq!(p.get(m).to_bits(), want.get(m).to_bits(), "{what}");
+            }
+        }
         for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
             let got = Batch::new(spec(isa)).unwrap().run(&cases);
             for (g, p) in got.iter().zip(&portable) {
@@ -566,6 +584,24 @@ fn weighted_kernels_agree_bit_for_bit_on_every_instruction_set() {
                     let what = format!("{} {kind:?} {method:?} {tyre:?} {}", isa.name(), m.name());
                     assert_eq!(g.get(m).to_bits(), p.get(m).to_bits(), "{what}");
                 }
+            }
+            // Without a_w and VDV the RK4 kernels built with FMA do fuse: some bit differs.
+            if isa != Isa::Portable && method == BatchMethod::Rk4 {
+                let unweighted = BatchSpec {
+                    weighted: false,
+                    ..spec(isa)
+                };
+                let fused = Batch::new(unweighted).unwrap().run(&cases);
+                let differs = fused.iter().zip(&portable).any(|(f, p)| {
+                    let (f, p) = (f.as_ref().unwrap(), p.as_ref().unwrap());
+                    f.peak_x1.to_bits() != p.peak_x1.to_bits()
+                        || f.rms_a1.to_bits() != p.rms_a1.to_bits()
+                });
+                assert!(
+                    differs,
+                    "{} {kind:?} {tyre:?}: no fused rounding seen",
+                    isa.name()
+                );
             }
         }
     }

@@ -215,16 +215,16 @@ unsafe fn run_avx2_unilateral(job: &Job<'_>, out: &mut [Result<Metrics, SolveErr
 }
 
 impl Job<'_> {
-    /// Whether an RK4 kernel built with FMA fuses its products-plus-sums: only when a_w
-    /// and VDV are not wanted. (The exact propagator never fuses: measured, it gained
-    /// nothing.) Fused lanes differ from the scalar solver by rounding, and the
+    /// Whether a kernel built with FMA fuses its products-plus-sums: RK4 only, and only
+    /// when a_w and VDV are not wanted. (The exact propagator never fuses: measured, it
+    /// gained nothing.) Fused lanes differ from the scalar solver by rounding, and the
     /// Wk filter's recursion amplifies rounding (by about the square of the samples per
     /// filter time constant: measured, fused a_w strayed past 1e-12 of the scalar value
-    /// at steps of 0.5 ms), while every other metric stays within 1e-13 of it at any
-    /// step. So with the weighted metrics the kernels compute the scalar solver's
-    /// operations bit for bit ([`Separate`]).
+    /// at steps of 0.5 ms), while the other metrics stayed within 3e-14 of it at steps
+    /// from 5 ms to 0.05 ms. So with the weighted metrics the kernels compute the scalar
+    /// solver's operations bit for bit ([`Separate`]).
     fn fused(&self) -> bool {
-        !self.batch.spec.weighted
+        self.batch.spec.method == BatchMethod::Rk4 && !self.batch.spec.weighted
     }
 
     /// Every group through the kernel of one method and tyre contact, chosen at compile

@@ -23,8 +23,13 @@ pub trait LaneForces<const L: usize>: Sized {
     /// into one linear map: linear laws whose tyre cannot leave the road (as
     /// [`crate::solver::OdeProblem::AFFINE`] for the scalar problem).
     const AFFINE: bool = Self::LINEAR && !Self::CAN_LEAVE_ROAD;
+    /// The same laws with products-plus-sums never fused: for kernel code left out of
+    /// line, which is compiled without the entry point's FMA.
+    type Unfused: LaneForces<L, Arith = Separate>;
     /// The laws of `cars` (one per lane).
     fn new(cars: &[QuarterCar; L]) -> Self;
+    /// These laws as [`LaneForces::Unfused`].
+    fn unfused(&self) -> Self::Unfused;
     /// Spring and damper forces for deflection `d` and relative velocity `w`, N.
     fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>);
     /// Dynamic tyre force for tyre deflection `e` and its rate, N.
@@ -55,7 +60,17 @@ pub struct LinearLanes<const L: usize, M = Separate> {
 
 impl<const L: usize, M: MulAdd> LaneForces<L> for LinearLanes<L, M> {
     type Arith = M;
+    type Unfused = LinearLanes<L, Separate>;
     const LINEAR: bool = true;
+    fn unfused(&self) -> Self::Unfused {
+        LinearLanes {
+            k1: self.k1,
+            c1: self.c1,
+            kt1: self.kt1,
+            ct: self.ct,
+            arith: PhantomData,
+        }
+    }
     fn new(cars: &[QuarterCar; L]) -> Self {
         Self {
             k1: lanes(cars, |c| c.k1),
@@ -95,6 +110,16 @@ impl<const L: usize, E: EvenPower, M> PolynomialLanes<L, E, M> {
 
 impl<const L: usize, E: EvenPower, M: MulAdd> LaneForces<L> for PolynomialLanes<L, E, M> {
     type Arith = M;
+    type Unfused = PolynomialLanes<L, E, Separate>;
+    fn unfused(&self) -> Self::Unfused {
+        PolynomialLanes {
+            k: self.k,
+            c: self.c,
+            kt: self.kt,
+            ct: self.ct,
+            form: PhantomData,
+        }
+    }
     fn new(cars: &[QuarterCar; L]) -> Self {
         Self {
             k: [
@@ -143,6 +168,13 @@ pub struct UnilateralLanes<const L: usize, F> {
 
 impl<const L: usize, F: LaneForces<L>> LaneForces<L> for UnilateralLanes<L, F> {
     type Arith = F::Arith;
+    type Unfused = UnilateralLanes<L, F::Unfused>;
+    fn unfused(&self) -> Self::Unfused {
+        UnilateralLanes {
+            inner: self.inner.unfused(),
+            static_load: self.static_load,
+        }
+    }
     const LINEAR: bool = F::LINEAR;
     const CAN_LEAVE_ROAD: bool = true;
     fn new(cars: &[QuarterCar; L]) -> Self {

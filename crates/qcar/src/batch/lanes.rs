@@ -2,17 +2,18 @@
 //!
 //! [`Lanes<L>`] is a plain array with element-wise arithmetic written as loops over the
 //! lanes. Every operation is `#[inline(always)]`, so when the kernel is instantiated
-//! inside a function compiled with `#[target_feature(enable = "avx512f")]` (or
+//! inside a function compiled with `#[target_feature(enable = "avx512f,fma")]` (or
 //! `avx2,fma`), LLVM turns each loop into one or two vector instructions of that width;
 //! in the portable build the same loops become SSE2 code.
 //!
 //! Rust never fuses a multiply and an add into an FMA unless `mul_add` is called, so
 //! `a * b + c` on lanes rounds twice, as the scalar code does. The kernels form their
-//! products-plus-sums through a [`MulAdd`] chosen with the instruction set: [`Separate`]
-//! (two roundings, the scalar code's operations bit for bit) where the CPU has no FMA or
-//! the Wk-weighted metrics are wanted, [`Fused`] (one rounding, fewer instructions)
-//! otherwise. Fused lanes differ from the scalar solver by rounding alone, well inside
-//! the engine's 1e-12 agreement (see `dispatch` on why not with the weighted metrics).
+//! products-plus-sums through a [`MulAdd`] chosen at dispatch: [`Fused`] (one rounding,
+//! fewer instructions) for the RK4 kernels built with FMA when the Wk-weighted metrics
+//! are not wanted, [`Separate`] (two roundings, the scalar code's operations bit for bit)
+//! for every other kernel. Fused lanes differ from the scalar solver by rounding alone,
+//! well inside the engine's 1e-12 agreement (see `dispatch` on why not with the weighted
+//! metrics).
 //!
 //! (A portable SIMD crate such as `wide` fixes the vector width at compile time per type;
 //! the plain array lets one generic kernel serve every width chosen at run time.)
@@ -34,13 +35,16 @@ pub trait MulAdd {
     fn mul_add<const L: usize>(a: Lanes<L>, b: Lanes<L>, c: Lanes<L>) -> Lanes<L>;
 }
 
-/// A multiply, then an add: two roundings, the operations of the scalar code. For the
-/// kernels built without FMA, where `f64::mul_add` would be a slow library call.
+/// A multiply, then an add: two roundings, the operations of the scalar code. Every
+/// kernel that must reproduce the scalar code bit for bit uses it, and so does every
+/// kernel built without FMA, where `f64::mul_add` would be a slow library call.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Separate;
 
-/// A fused multiply-add, one rounding. For the kernels built with FMA (AVX2+FMA and
-/// AVX-512): one instruction where [`Separate`] takes two.
+/// A fused multiply-add, one rounding: one instruction where [`Separate`] takes two,
+/// inside code compiled with FMA. Only for kernels inlined into the entry points built
+/// with it (AVX2+FMA, AVX-512F+FMA): code of the kernel left out of line is compiled
+/// without the feature, and there `f64::mul_add` is a library call.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Fused;
 

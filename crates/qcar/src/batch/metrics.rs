@@ -263,7 +263,7 @@ static PASS_THROUGH: Weighting = Weighting {
 ///
 /// Its sums are formed by `M`, the kernel's [`MulAdd`].
 #[derive(Debug, Clone)]
-pub struct Accumulator<const L: usize, const HOLD: usize, M> {
+pub struct Accumulator<const L: usize, const HOLD: usize, M = super::lanes::Separate> {
     peak: [Lanes<L>; 7],
     sum: [Lanes<L>; 3],
     /// Largest unclamped tyre force ([`Sample::ft_free`]).

@@ -10,13 +10,13 @@
 //!
 //! The instruction set is chosen at run time, once per [`Batch::run`] ([`Isa::detect`]):
 //! the same generic kernel is compiled three times, inside functions built with
-//! `avx512f`, with `avx2,fma`, and with the baseline of the target, so one portable binary
+//! `avx512f,fma`, with `avx2,fma`, and with the baseline of the target, so one portable binary
 //! uses the widest vectors the CPU has. Results equal the scalar
 //! [`crate::Simulation::run`] to 1e-12 relative. With the Wk-weighted metrics every
 //! kernel performs the scalar solver's operations in its order (no FMA contraction
 //! happens in Rust; see [`lanes`]); without them, the AVX2 and AVX-512 RK4 kernels fuse
 //! their multiply-adds, one rounding fewer each, and differ from single runs by
-//! rounding alone (within 1e-13 at any step tested).
+//! rounding alone (measured within 3e-14 at steps from 5 ms to 0.05 ms).
 //!
 //! ```
 //! use qcar::batch::{Batch, BatchSpec, Case};

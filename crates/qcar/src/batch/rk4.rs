@@ -367,6 +367,10 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
 }
 
 /// Step `k` for a set of lanes of which some meet their road's discontinuity in it.
+///
+/// Out of line (rare, and large), so compiled without the entry point's instruction set:
+/// it steps with the unfused laws ([`LaneForces::unfused`]), since a fused multiply-add
+/// would be a library call here.
 #[inline(never)]
 fn event_step_pair<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     sys: &System<'_, L, F, R>,
@@ -377,6 +381,13 @@ fn event_step_pair<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     y: &State<L>,
     k1: &State<L>,
 ) -> State<L> {
+    let forces = sys.forces.unfused();
+    let sys = &System {
+        forces: &forces,
+        road: sys.road,
+        inv_ms: sys.inv_ms,
+        inv_mus: sys.inv_mus,
+    };
     // First part: up to the jump for split lanes, the whole step for the others.
     let h_full = t_b - t_a;
     let mut h1 = [h_full; L];
