@@ -113,6 +113,7 @@ pub fn main(a: Args) -> anyhow::Result<()> {
     }
     // The fastest repetition is the machine's speed with the least interference from
     // other work; the median says how typical that is on a shared machine.
+    // `times` is not empty: at least one repetition runs.
     times.sort_by(f64::total_cmp);
     let best = times[0];
     let median = times[times.len() / 2];

@@ -6,7 +6,7 @@
 //! jumps strictly inside a step propagates that one step in two parts, on its own.
 
 use super::forces::LaneForces;
-use super::lanes::{Lanes, Mask, MulAdd};
+use super::lanes::{Lanes, Mask};
 use super::metrics::{Accumulator, Outcome, Weighting, BLOCK};
 use super::rk4::{locate, Event, System};
 use super::road::LaneRoad;
@@ -34,22 +34,20 @@ impl<const L: usize> Packed<L> {
         }
     }
 
-    /// [`Propagator::apply`], lane by lane, in the same order of operations, its
-    /// products-plus-sums formed by `M`.
+    /// [`Propagator::apply`], lane by lane, in the same order of operations.
     #[inline(always)]
-    fn apply<M: MulAdd>(&self, y: &[Lanes<L>; 4], r0: Lanes<L>, r1: Lanes<L>) -> [Lanes<L>; 4] {
+    fn apply(&self, y: &[Lanes<L>; 4], r0: Lanes<L>, r1: Lanes<L>) -> [Lanes<L>; 4] {
         let p = &self.phi;
         // A plain loop, not `array::from_fn`: that may stay an out-of-line call, compiled
         // without the instruction set of the kernel that calls it.
         let mut o = *y;
         for (i, o) in o.iter_mut().enumerate() {
-            // p0 y0 + p1 y1 + p2 y2 + p3 y3 + g0 r0 + g1 r1, summed left to right.
-            let mut sum = p[i][0] * y[0];
-            for j in 1..4 {
-                sum = M::mul_add(p[i][j], y[j], sum);
-            }
-            sum = M::mul_add(self.g0[i], r0, sum);
-            *o = M::mul_add(self.g1[i], r1, sum);
+            *o = p[i][0] * y[0]
+                + p[i][1] * y[1]
+                + p[i][2] * y[2]
+                + p[i][3] * y[3]
+                + self.g0[i] * r0
+                + self.g1[i] * r1;
         }
         o
     }
@@ -84,7 +82,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         Event::Split(k, _) | Event::Clamp(k, _) => k,
     };
 
-    let mut acc = Accumulator::<L, BLOCK, F::Arith>::new(weighting);
+    let mut acc = Accumulator::<L, BLOCK>::new(weighting);
     let mut y = [Lanes::splat(0.0); 4];
     let mut road_a = sys.road.at(Lanes::splat(t0));
     let mut cursor = sys.road.cursor(steps);
@@ -115,7 +113,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
             ));
             r_b = Lanes::select(clamp, left, r_b);
         }
-        y = p.apply::<F::Arith>(&y, r_a, r_b);
+        y = p.apply(&y, r_a, r_b);
         if hit {
             for (i, e) in events.iter().enumerate() {
                 if let Event::Split(j, d) = *e {
