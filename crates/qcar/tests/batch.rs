@@ -606,3 +606,24 @@ fn weighted_kernels_agree_bit_for_bit_on_every_instruction_set() {
         }
     }
 }
+
+#[test]
+fn the_kernels_instruction_set_is_reported() {
+    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+        for tyre in [TyreContact::Bilateral, TyreContact::Unilateral] {
+            let batch = Batch::new(BatchSpec {
+                isa: Some(isa),
+                tyre,
+                ..BatchSpec::default()
+            })
+            .expect("spec");
+            assert_eq!(batch.isa(), isa);
+            let want = match (isa, tyre) {
+                // The unilateral kernels are built for AVX2 at most.
+                (Isa::Avx512, TyreContact::Unilateral) => Isa::Avx2,
+                _ => isa,
+            };
+            assert_eq!(batch.kernel_isa(), want, "{} {}", isa.name(), tyre.name());
+        }
+    }
+}

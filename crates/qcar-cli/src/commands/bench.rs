@@ -2,7 +2,7 @@
 //! `bench/compare.py`; prints one JSON object.
 
 use qcar::batch::{Batch, BatchMethod, BatchSpec, Case, Isa};
-use qcar::model::{preset, ModelKind, QuarterCar};
+use qcar::model::{preset, ModelKind, QuarterCar, TyreContact};
 use qcar::road::{BuiltRoad, Sine};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -22,6 +22,9 @@ pub struct Args {
     /// rk4 or exact.
     #[arg(long, default_value = "rk4")]
     method: String,
+    /// Tyre contact: bilateral or unilateral (RK4 only).
+    #[arg(long, default_value = "bilateral")]
+    tyre: String,
     /// Instruction set (default: the best available).
     #[arg(long)]
     isa: Option<String>,
@@ -49,6 +52,13 @@ pub fn main(a: Args) -> anyhow::Result<()> {
         "exact" => BatchMethod::Exact,
         other => return Err(qcar::error::invalid("--method", other, "rk4 or exact").into()),
     };
+    let tyre = match a.tyre.as_str() {
+        "bilateral" => TyreContact::Bilateral,
+        "unilateral" => TyreContact::Unilateral,
+        other => {
+            return Err(qcar::error::invalid("--tyre", other, "bilateral or unilateral").into())
+        }
+    };
     let isa =
         match &a.isa {
             Some(n) => Some(Isa::from_name(n).filter(|i| i.available()).ok_or_else(|| {
@@ -69,6 +79,7 @@ pub fn main(a: Args) -> anyhow::Result<()> {
         method,
         isa,
         weighted,
+        tyre,
         ..BatchSpec::default()
     })?;
     // The study's 5 s sine case at h = 0.005 s, stiffness and damping spread by +-20 %.
@@ -118,15 +129,16 @@ pub fn main(a: Args) -> anyhow::Result<()> {
     let best = times[0];
     let median = times[times.len() / 2];
     println!(
-        "{{\"cases\": {}, \"seconds\": {best}, \"cases_per_s\": {}, \"median_cases_per_s\": {}, \"repeat\": {}, \"isa\": \"{}\", \"threads\": {}, \"model\": \"{}\", \"method\": \"{}\", \"metrics\": \"{}\", \"peak_a1\": {peak}}}",
+        "{{\"cases\": {}, \"seconds\": {best}, \"cases_per_s\": {}, \"median_cases_per_s\": {}, \"repeat\": {}, \"isa\": \"{}\", \"threads\": {}, \"model\": \"{}\", \"method\": \"{}\", \"tyre\": \"{}\", \"metrics\": \"{}\", \"peak_a1\": {peak}}}",
         a.cases,
         a.cases as f64 / best,
         a.cases as f64 / median,
         times.len(),
-        batch.isa().name(),
+        batch.kernel_isa().name(),
         a.threads,
         a.model,
         a.method,
+        tyre.name(),
         a.metrics
     );
     Ok(())

@@ -2,10 +2,13 @@
 
 use super::exact;
 use super::forces::{LaneForces, LinearLanes, PolynomialLanes, UnilateralLanes};
-use super::lanes::{Fused, Lanes, MulAdd, Separate};
+#[cfg(target_arch = "x86_64")]
+use super::lanes::Fused;
+use super::lanes::{Lanes, MulAdd, Separate};
 use super::metrics::Metrics;
-use super::rk4::{self, System};
+use super::rk4::System;
 use super::road::{LaneRoad, RoadTable, ScalarLanes, SineLanes, StepLanes, TableLanes};
+use super::target::{self, Target};
 use super::{Batch, BatchMethod, Case};
 use crate::error::Error;
 use crate::model::Model;
@@ -98,7 +101,7 @@ struct Groups<'a> {
 }
 
 /// Work for one instruction set: everything below is generic over the lane count and
-/// inlined into the instruction-set-specific entry points.
+/// the [`Target`], and inlined into the instruction-set-specific entry points.
 struct Job<'a> {
     batch: &'a Batch,
     cases: &'a [Case],
@@ -163,7 +166,7 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
             super::Isa::Avx512 | super::Isa::Avx2 if super::Isa::Avx2.available() => unsafe {
                 run_avx2_unilateral(&job, out)
             },
-            _ => job.run::<4, false, true, Separate>(out),
+            _ => job.run::<4, false, true, Separate, _>(out, target::Baseline),
         }
         return;
     }
@@ -175,42 +178,60 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         // SAFETY: `Isa::Avx2` is only chosen when the CPU reports avx2 and fma.
         super::Isa::Avx2 => unsafe { run_avx2(&job, out) },
         _ => match batch.spec.method {
-            BatchMethod::Rk4 => job.run::<4, false, false, Separate>(out),
-            BatchMethod::Exact => job.run::<4, true, false, Separate>(out),
+            BatchMethod::Rk4 => job.run::<4, false, false, Separate, _>(out, target::Baseline),
+            BatchMethod::Exact => job.run::<4, true, false, Separate, _>(out, target::Baseline),
         },
     }
 }
 
+/// The bilateral kernels built for AVX-512F with FMA.
+///
+/// # Safety
+/// The CPU must have avx512f and fma.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,fma")]
 unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
+    let Some(t) = target::Avx512::detect() else {
+        // Unreachable under this function's precondition; the baseline is always right.
+        return job.run::<4, false, false, Separate, _>(out, target::Baseline);
+    };
     // Groups of one register for RK4 (its many live values spill beyond that), of two
     // for the exact propagator (measured, see docs/sweep.md).
     match (job.batch.spec.method, job.fused()) {
-        (BatchMethod::Rk4, false) => job.run::<8, false, false, Separate>(out),
-        (BatchMethod::Rk4, true) => job.run::<8, false, false, Fused>(out),
-        (BatchMethod::Exact, _) => job.run::<16, true, false, Separate>(out),
+        (BatchMethod::Rk4, false) => job.run::<8, false, false, Separate, _>(out, t),
+        (BatchMethod::Rk4, true) => job.run::<8, false, false, Fused, _>(out, t),
+        (BatchMethod::Exact, _) => job.run::<16, true, false, Separate, _>(out, t),
     }
 }
 
+/// The bilateral kernels built for AVX2 with FMA.
+///
+/// # Safety
+/// The CPU must have avx2 and fma.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
+    let t = target::Avx2;
     match (job.batch.spec.method, job.fused()) {
-        (BatchMethod::Rk4, false) => job.run::<4, false, false, Separate>(out),
-        (BatchMethod::Rk4, true) => job.run::<4, false, false, Fused>(out),
-        (BatchMethod::Exact, _) => job.run::<8, true, false, Separate>(out),
+        (BatchMethod::Rk4, false) => job.run::<4, false, false, Separate, _>(out, t),
+        (BatchMethod::Rk4, true) => job.run::<4, false, false, Fused, _>(out, t),
+        (BatchMethod::Exact, _) => job.run::<8, true, false, Separate, _>(out, t),
     }
 }
 
-/// The unilateral tyre's kernels (RK4 only: `Batch::new` refuses the exact propagator).
+/// The unilateral tyre's kernels (RK4 only: `Batch::new` refuses the exact propagator),
+/// built for AVX2 with FMA.
+///
+/// # Safety
+/// The CPU must have avx2 and fma.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2_unilateral(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
+    let t = target::Avx2;
     if job.fused() {
-        job.run::<4, false, true, Fused>(out)
+        job.run::<4, false, true, Fused, _>(out, t)
     } else {
-        job.run::<4, false, true, Separate>(out)
+        job.run::<4, false, true, Separate, _>(out, t)
     }
 }
 
@@ -230,17 +251,24 @@ impl Job<'_> {
     /// Every group through the kernel of one method and tyre contact, chosen at compile
     /// time (`EXACT`, `UNI`: the caller passes the spec's) so that each entry point
     /// compiles only the kernels it runs; `M` is how the entry point's instruction set
-    /// forms products-plus-sums.
+    /// forms products-plus-sums, `T` the instruction set the kernels are built for.
     #[inline(always)]
-    fn run<const L: usize, const EXACT: bool, const UNI: bool, M: MulAdd>(
+    fn run<const L: usize, const EXACT: bool, const UNI: bool, M: MulAdd, T: Target>(
         &self,
         out: &mut [Result<Metrics, SolveError>],
+        target: T,
     ) {
         let cases = self.cases;
         for (table, idx) in &self.groups.shared {
             for chunk in idx.chunks(L) {
                 let idx = pad::<L>(chunk);
-                self.forces::<L, EXACT, UNI, M, _>(&TableLanes::new(table), &idx, chunk.len(), out);
+                self.forces::<L, EXACT, UNI, M, T, _>(
+                    &TableLanes::new(table),
+                    &idx,
+                    chunk.len(),
+                    out,
+                    target,
+                );
             }
         }
         for chunk in self.groups.sine.chunks(L) {
@@ -254,7 +282,13 @@ impl Job<'_> {
                     omega: 1.0,
                 },
             });
-            self.forces::<L, EXACT, UNI, M, _>(&SineLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, M, T, _>(
+                &SineLanes::new(&roads),
+                &idx,
+                chunk.len(),
+                out,
+                target,
+            );
         }
         for chunk in self.groups.step.chunks(L) {
             let idx = pad::<L>(chunk);
@@ -266,41 +300,62 @@ impl Job<'_> {
                     time: 0.0,
                 },
             });
-            self.forces::<L, EXACT, UNI, M, _>(&StepLanes::new(&roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, M, T, _>(
+                &StepLanes::new(&roads),
+                &idx,
+                chunk.len(),
+                out,
+                target,
+            );
         }
         for chunk in self.groups.other.chunks(L) {
             let idx = pad::<L>(chunk);
             // Evaluated through `BuiltRoad`'s forwarding `Road` impl: a match per call, the
             // price of serving any road kind without a vector form of its own.
             let roads: [&BuiltRoad; L] = std::array::from_fn(|i| &cases[idx[i]].road);
-            self.forces::<L, EXACT, UNI, M, _>(&ScalarLanes::new(roads), &idx, chunk.len(), out);
+            self.forces::<L, EXACT, UNI, M, T, _>(
+                &ScalarLanes::new(roads),
+                &idx,
+                chunk.len(),
+                out,
+                target,
+            );
         }
     }
 
     #[inline(always)]
-    fn forces<const L: usize, const EXACT: bool, const UNI: bool, M: MulAdd, R: LaneRoad<L>>(
+    fn forces<
+        const L: usize,
+        const EXACT: bool,
+        const UNI: bool,
+        M: MulAdd,
+        T: Target,
+        R: LaneRoad<L>,
+    >(
         &self,
         road: &R,
         idx: &[usize; L],
         used: usize,
         out: &mut [Result<Metrics, SolveError>],
+        target: T,
     ) {
         let cars: [QuarterCar; L] = std::array::from_fn(|i| self.cases[idx[i]].car);
+        let idx = &idx[..used];
         let spec = &self.batch.spec;
         // The exact propagator is for the linear model only (checked by `Batch::new`), so
         // its kernels are compiled for the linear laws alone.
         if EXACT || spec.kind == ModelKind::Linear {
             return self
-                .contact::<L, EXACT, UNI, LinearLanes<L, M>, _>(road, &cars, idx, used, out);
+                .contact::<L, EXACT, UNI, LinearLanes<L, M>, T, _>(road, &cars, idx, out, target);
         }
         match spec.form {
             PolynomialForm::Literal => self
-                .contact::<L, EXACT, UNI, PolynomialLanes<L, Literal, M>, _>(
-                    road, &cars, idx, used, out,
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, Literal, M>, T, _>(
+                    road, &cars, idx, out, target,
                 ),
             PolynomialForm::SignPreserving => self
-                .contact::<L, EXACT, UNI, PolynomialLanes<L, SignPreserving, M>, _>(
-                    road, &cars, idx, used, out,
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, SignPreserving, M>, T, _>(
+                    road, &cars, idx, out, target,
                 ),
         }
     }
@@ -314,32 +369,33 @@ impl Job<'_> {
         const EXACT: bool,
         const UNI: bool,
         F: LaneForces<L>,
+        T: Target,
         R: LaneRoad<L>,
     >(
         &self,
         road: &R,
         cars: &[QuarterCar; L],
-        idx: &[usize; L],
-        used: usize,
+        idx: &[usize],
         out: &mut [Result<Metrics, SolveError>],
+        target: T,
     ) {
         if UNI && !EXACT {
             let forces = UnilateralLanes::<L, F>::new(cars);
-            self.lanes::<L, EXACT, _, _>(&forces, road, cars, idx, used, out)
+            self.lanes::<L, EXACT, T, _, _>(&forces, road, cars, idx, out, target)
         } else {
-            self.lanes::<L, EXACT, _, _>(&F::new(cars), road, cars, idx, used, out)
+            self.lanes::<L, EXACT, T, _, _>(&F::new(cars), road, cars, idx, out, target)
         }
     }
 
     #[inline(always)]
-    fn lanes<const L: usize, const EXACT: bool, F: LaneForces<L>, R: LaneRoad<L>>(
+    fn lanes<const L: usize, const EXACT: bool, T: Target, F: LaneForces<L>, R: LaneRoad<L>>(
         &self,
         forces: &F,
         road: &R,
         cars: &[QuarterCar; L],
-        idx: &[usize; L],
-        used: usize,
+        idx: &[usize],
         out: &mut [Result<Metrics, SolveError>],
+        target: T,
     ) {
         let sys = System {
             forces,
@@ -352,9 +408,9 @@ impl Job<'_> {
             exact::run(&sys, cars, &b.steps, b.weighting.as_ref())
         } else {
             let static_load = std::array::from_fn(|i| cars[i].static_wheel_load());
-            rk4::run(&sys, &b.steps, b.weighting.as_ref(), &static_load)
+            target.rk4(&sys, &b.steps, b.weighting.as_ref(), &static_load)
         };
-        for (lane, &case) in idx.iter().enumerate().take(used) {
+        for (lane, &case) in idx.iter().enumerate() {
             out[case] = match outcome.lanes[lane] {
                 Some(m) => Ok(m),
                 // Rare: let the scalar solver say where, exactly as a single run would.

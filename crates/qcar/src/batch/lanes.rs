@@ -42,9 +42,10 @@ pub trait MulAdd {
 pub struct Separate;
 
 /// A fused multiply-add, one rounding: one instruction where [`Separate`] takes two,
-/// inside code compiled with FMA. Only for kernels inlined into the entry points built
-/// with it (AVX2+FMA, AVX-512F+FMA): code of the kernel left out of line is compiled
-/// without the feature, and there `f64::mul_add` is a library call.
+/// inside code compiled with FMA. Only for kernels compiled with it (AVX2+FMA,
+/// AVX-512F+FMA: inlined into an entry point, or a kernel function, built with the
+/// features; see `target`): code of the kernel left out of line is compiled without the
+/// feature, and there `f64::mul_add` is a library call.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Fused;
 

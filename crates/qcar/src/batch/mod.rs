@@ -43,6 +43,7 @@ pub mod lanes;
 pub mod metrics;
 pub mod rk4;
 pub mod road;
+mod target;
 pub mod trig;
 
 pub use dispatch::Isa;
@@ -205,6 +206,22 @@ impl Batch {
     /// The instruction set in use.
     pub fn isa(&self) -> Isa {
         self.isa
+    }
+
+    /// The instruction set the lane kernels run with: [`Batch::isa`], except that the
+    /// unilateral tyre's kernels are built for AVX2 at most (an AVX-512 CPU runs them
+    /// with AVX2).
+    pub fn kernel_isa(&self) -> Isa {
+        match self.isa {
+            Isa::Avx512 if self.spec.tyre == TyreContact::Unilateral => {
+                if Isa::Avx2.available() {
+                    Isa::Avx2
+                } else {
+                    Isa::Portable
+                }
+            }
+            isa => isa,
+        }
     }
 
     /// The Wk filter at the batch's sample rate, when the weighted metrics are wanted.

@@ -265,21 +265,41 @@ pub(crate) fn locate(steps: &OutputGrid, d: f64, tol: f64) -> Event {
     Event::None
 }
 
+/// Where the RK4 kernel keeps the values it carries from one step to the next: in
+/// registers, or in memory.
+///
+/// In registers, a carried array of lanes saves a store and a reload at every step, but
+/// LLVM may split it into scalars and reassemble it at a cost of many shuffles, or
+/// schedule the step worse. Which way is faster depends on the kernel and the
+/// instruction set, so each [`super::target::Target`] chooses, by measurement
+/// (`qcar bench-batch` on each instruction set and model; see docs/sweep.md).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Carry {
+    /// The state under the linear laws, with either tyre.
+    pub linear_state: bool,
+    /// The linear model's wheel forcing at the step's start (for the folded step; the
+    /// bilateral tyre only).
+    pub forcing: bool,
+    /// The state under the polynomial laws, with either tyre.
+    pub polynomial_state: bool,
+}
+
 /// Run `L` cases from rest over `steps` (every step end is an output sample), given
-/// their static wheel loads.
+/// their static wheel loads; `carry` says where the carried values live.
 #[inline(always)]
 pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     sys: &System<'_, L, F, R>,
     steps: &OutputGrid,
     weighting: Option<&Weighting>,
     static_load: &[f64; L],
+    carry: Carry,
 ) -> Outcome<L> {
     // The linear lanes are bound by throughput, the polynomial ones by latency: see
     // `Accumulator` for the two ways to filter.
     if F::LINEAR {
-        run_with::<L, F, R, BLOCK>(sys, steps, weighting, static_load)
+        run_with::<L, F, R, BLOCK>(sys, steps, weighting, static_load, carry)
     } else {
-        run_with::<L, F, R, 0>(sys, steps, weighting, static_load)
+        run_with::<L, F, R, 0>(sys, steps, weighting, static_load, carry)
     }
 }
 
@@ -289,6 +309,7 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     steps: &OutputGrid,
     weighting: Option<&Weighting>,
     static_load: &[f64; L],
+    carry: Carry,
 ) -> Outcome<L> {
     let (t0, t_end) = (steps.start(), steps.end());
     let n = steps.len() - 1;
@@ -315,9 +336,9 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     // The road at the current step's start: the previous step's end value, as the scalar
     // solver reuses it.
     let mut road_a = sys.road.at(Lanes::splat(t0));
-    // Kept in memory: promoted to registers, an array of lanes carried from one step
-    // to the next is split into scalars and reassembled, at a cost of many shuffles.
-    std::hint::black_box(&mut road_a);
+    // Kept in memory in every kernel (see `Carry`): in registers it was split into
+    // scalars.
+    keep_in_memory(&mut road_a);
     let h_nominal = steps.step();
     // The linear model's folded step (compiled out for the others, the unilateral tyre
     // included, whose clamp makes the equations non-affine), used where the scalar
@@ -327,6 +348,20 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     } else {
         None
     };
+    // The folded step's wheel forcing at the current step's start: the previous step's
+    // end value, carried as the road is (dead, and compiled out, for the other models).
+    let mut g_a = sys.forcing(road_a);
+    let state_in_registers = if F::LINEAR {
+        carry.linear_state
+    } else {
+        carry.polynomial_state
+    };
+    if !state_in_registers {
+        keep_in_memory(&mut y);
+    }
+    if F::AFFINE && !carry.forcing {
+        keep_in_memory(&mut g_a);
+    }
     for k in 0..n {
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
@@ -338,14 +373,23 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
             let (mid, end) = sys.road.advance(&mut cursor, k, t_a, th, t_b);
             y = match &folded {
                 Some(f) if (h - h_nominal).abs() <= 1e-9 * h_nominal => {
-                    let g = (sys.forcing(road_a), sys.forcing(mid), sys.forcing(end));
-                    f.step::<F::Arith>(&y, g.0, g.1, g.2)
+                    let (g_h, g_b) = (sys.forcing(mid), sys.forcing(end));
+                    let y_b = f.step::<F::Arith>(&y, g_a, g_h, g_b);
+                    g_a = g_b;
+                    y_b
                 }
-                _ => sys.step_with(&y, &k1, Lanes::splat(h), mid, end),
+                _ => {
+                    if F::AFFINE {
+                        g_a = sys.forcing(end);
+                    }
+                    sys.step_with(&y, &k1, Lanes::splat(h), mid, end)
+                }
             };
             road_a = end;
         } else {
-            y = event_step_pair(sys, &events, k, t_a, t_b, &y, &k1);
+            // By value: a reference would keep the state and slopes in memory at every
+            // step, for this rare call.
+            y = event_step_pair(sys, &events, k, t_a, t_b, y, k1);
             // The right limit: at the step's end, or just after it for a jump that
             // rounding put there (as the scalar solver takes it).
             let t_right = Lanes::from_fn(|i| match events[i] {
@@ -353,6 +397,9 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
                 _ => t_b,
             });
             road_a = sys.road.at(t_right);
+            if F::AFFINE {
+                g_a = sys.forcing(road_a);
+            }
             sys.road.resync(&mut cursor, k + 1, t_b);
             next_event = events
                 .iter()
@@ -364,6 +411,13 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     }
     acc.push(&sys.sample_at(road_a.0, road_a.1, &y).1);
     acc.outcome(static_load, F::CAN_LEAVE_ROAD, ABSURD_STATE)
+}
+
+/// Keep a value carried from step to step in memory rather than in registers (see
+/// [`Carry`]).
+#[inline(always)]
+fn keep_in_memory<T>(v: &mut T) {
+    std::hint::black_box(v);
 }
 
 /// Step `k` for a set of lanes of which some meet their road's discontinuity in it.
@@ -378,8 +432,8 @@ fn event_step_pair<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     k: usize,
     t_a: f64,
     t_b: f64,
-    y: &State<L>,
-    k1: &State<L>,
+    y: State<L>,
+    k1: State<L>,
 ) -> State<L> {
     let forces = sys.forces.unfused();
     let sys = &System {
@@ -412,7 +466,7 @@ fn event_step_pair<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     let t_a = Lanes::splat(t_a);
     let th = (t_a + 0.5 * h1).min(max1);
     let tf = end1.min(max1);
-    let y1 = sys.step(y, k1, h1, th, tf);
+    let y1 = sys.step(&y, &k1, h1, th, tf);
     if !any_split {
         return y1;
     }
