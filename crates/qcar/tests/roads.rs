@@ -20,7 +20,8 @@ fn field_of(r: Result<BuiltRoad, Error>) -> String {
 
 /// A temporary file holding `text`, unique to this test.
 fn temp_file(name: &str, text: &str) -> PathBuf {
-    let p = std::env::temp_dir().join(format!("qcar-roads-{}-{name}.csv", std::process::id()));
+    let p = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("qcar-roads-{}-{name}.csv", std::process::id()));
     std::fs::write(&p, text).unwrap();
     p
 }

@@ -395,7 +395,8 @@ fn bad_designs_are_refused_before_any_work_with_the_field_named() {
 
 #[test]
 fn resume_point_drops_a_cut_row_and_checks_the_header() {
-    let dir = std::env::temp_dir().join(format!("qcar-resume-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("qcar-resume-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let p = dir.join("s.csv");
     let header = "case,c1,aw,status\n";
@@ -412,7 +413,8 @@ fn resume_point_drops_a_cut_row_and_checks_the_header() {
 
 #[test]
 fn a_measured_profile_is_read_once_and_its_speed_varies() {
-    let dir = std::env::temp_dir().join(format!("qcar-sweep-profile-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("qcar-sweep-profile-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let path = dir.join("road.csv");
     let mut text = String::from("distance,elevation\n");
