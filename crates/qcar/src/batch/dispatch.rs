@@ -158,25 +158,28 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
     if unilateral {
         // The unilateral kernels have entry points of their own, so the bilateral ones
         // compile as they would alone; they are built for AVX2 and the baseline only
-        // (an AVX-512 CPU runs them with AVX2), which keeps the build time down.
-        match batch.isa {
+        // (`Batch::kernel_isa` says which runs), which keeps the build time down.
+        match batch.kernel_isa() {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: AVX-512F CPUs chosen as `Isa::Avx512` have AVX2 and FMA too, and
-            // `Isa::Avx2` is only chosen when the CPU reports both.
-            super::Isa::Avx512 | super::Isa::Avx2 if super::Isa::Avx2.available() => unsafe {
-                run_avx2_unilateral(&job, out)
-            },
+            // SAFETY: `kernel_isa` gives `Isa::Avx2` only when the CPU reports avx2 and
+            // fma.
+            super::Isa::Avx2 => unsafe { run_avx2_unilateral(&job, out) },
             _ => job.run::<4, false, true, Separate, _>(out, target::Baseline),
         }
         return;
     }
+    #[cfg(target_arch = "x86_64")]
+    if batch.isa == super::Isa::Avx512 {
+        if let Some(t) = target::Avx512::detect() {
+            // SAFETY: `t` exists, so the CPU has avx512f and fma.
+            return unsafe { run_avx512(&job, out, t) };
+        }
+    }
     match batch.isa {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Isa::Avx512` is only chosen when the CPU reports avx512f and fma.
-        super::Isa::Avx512 => unsafe { run_avx512(&job, out) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Isa::Avx2` is only chosen when the CPU reports avx2 and fma.
         super::Isa::Avx2 => unsafe { run_avx2(&job, out) },
+        // The baseline, and AVX-512 should its detection ever fail.
         _ => match batch.spec.method {
             BatchMethod::Rk4 => job.run::<4, false, false, Separate, _>(out, target::Baseline),
             BatchMethod::Exact => job.run::<4, true, false, Separate, _>(out, target::Baseline),
@@ -187,14 +190,10 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
 /// The bilateral kernels built for AVX-512F with FMA.
 ///
 /// # Safety
-/// The CPU must have avx512f and fma.
+/// The CPU must have avx512f and fma (`t` is the proof).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,fma")]
-unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
-    let Some(t) = target::Avx512::detect() else {
-        // Unreachable under this function's precondition; the baseline is always right.
-        return job.run::<4, false, false, Separate, _>(out, target::Baseline);
-    };
+unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>], t: target::Avx512) {
     // Groups of one register for RK4 (its many live values spill beyond that), of two
     // for the exact propagator (measured, see docs/sweep.md).
     match (job.batch.spec.method, job.fused()) {
