@@ -711,3 +711,21 @@ fn unilateral_tyre_sweeps_give_the_rows_of_single_runs() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[cfg(unix)]
+#[test]
+fn rows_can_go_to_a_device() {
+    // A device is written to as it is, and not synced (it cannot be): the run succeeds.
+    let out = succeeds(qcar().args([
+        "sweep",
+        "--duration",
+        "0.2",
+        "--grid",
+        "c1=500,1000",
+        "-o",
+        "/dev/null",
+    ]));
+    let text = String::from_utf8_lossy(&out.stderr);
+    assert!(text.contains("2 of 2 cases"), "{text}");
+    assert!(text.contains("rows in /dev/null"), "{text}");
+}

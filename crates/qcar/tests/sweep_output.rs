@@ -50,7 +50,8 @@ const DIVERGING: &str = r#"
 "#;
 
 /// Write `plan`'s sweep to `path` in `format`, `chunk` cases per chunk; with `stop_after`
-/// chunks, cancel there as Ctrl-C would.
+/// chunks written, cancel there as Ctrl-C would. The chunk computed while that one was
+/// written is still written: `stop_after + 1` chunks in all.
 fn write(plan: &Plan, path: &Path, format: Format, chunk: usize, stop_after: Option<usize>) {
     let (mut w, start) = Writer::create(path, format, plan, true).expect("opens");
     let opts = RunOptions {
@@ -224,8 +225,9 @@ fn a_resumed_parquet_file_equals_the_uninterrupted_one() {
     let full = d.join("full.parquet");
     write(&plan, &full, Format::Parquet, 4, None);
     let part = d.join("part.parquet");
-    write(&plan, &part, Format::Parquet, 4, Some(2));
-    // Cancelled after two chunks: a valid file of the first 8 rows.
+    write(&plan, &part, Format::Parquet, 4, Some(1));
+    // Cancelled while the first chunk was written, so after the second: a valid file of
+    // the first 8 rows.
     let got = cells(&part, Format::Parquet);
     assert_eq!(got.len(), 1 + 8);
     assert_eq!(got[..], cells(&full, Format::Parquet)[..9]);
@@ -263,7 +265,7 @@ fn resume_refuses_a_file_of_another_sweep_saying_what_differs() {
     let d = dir("mismatch");
     let a = plan(ROUGH);
     let path = d.join("a.parquet");
-    write(&a, &path, Format::Parquet, 4, Some(1));
+    write(&a, &path, Format::Parquet, 2, Some(1));
 
     let other_metrics = plan(&ROUGH.replace("\"lift_off\"", "\"vdv\""));
     let why = resume_error(&path, &other_metrics);
@@ -401,7 +403,7 @@ fn refused(path: &Path, format: Format, plan: &Plan) -> String {
     why
 }
 
-/// Both formats, interrupted after the first chunk of 4 cases.
+/// Both formats, interrupted after two chunks of 2 cases: the first 4 cases.
 fn interrupted(d: &Path, plan: &Plan) -> [(PathBuf, Format); 2] {
     let files = [
         (d.join("s.csv"), Format::Csv),
@@ -409,7 +411,7 @@ fn interrupted(d: &Path, plan: &Plan) -> [(PathBuf, Format); 2] {
     ];
     for (p, f) in &files {
         let _ = std::fs::remove_file(p);
-        write(plan, p, *f, 4, Some(1));
+        write(plan, p, *f, 2, Some(1));
         assert_eq!(cells(p, *f).len(), 1 + 4);
     }
     files
@@ -598,5 +600,91 @@ fn a_measured_profile_is_known_by_its_points_not_its_file_name() {
         .expect_err("other points")
         .reason;
     assert!(why.contains("`road.points_fnv1a64`"), "{why}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `push_number`'s text for `v`.
+fn number(v: f64) -> String {
+    let mut s = String::new();
+    output::push_number(&mut s, v);
+    s
+}
+
+#[test]
+fn numbers_are_written_as_the_standard_library_lays_them_out() {
+    let cases = [
+        (1.0, "1"),
+        (-2.5, "-2.5"),
+        (0.1, "0.1"),
+        (1e-7, "0.0000001"),
+        (-1.25e-9, "-0.00000000125"),
+        (123456789.0, "123456789"),
+        (1e16, "10000000000000000"),
+        (1.5e22, "15000000000000000000000"),
+        (13709.245448369395, "13709.245448369395"),
+        (0.0, "0"),
+        (-0.0, "-0"),
+        (f64::NAN, "NaN"),
+        (f64::INFINITY, "inf"),
+        (f64::NEG_INFINITY, "-inf"),
+    ];
+    for (v, text) in cases {
+        assert_eq!(number(v), text, "{v:?}");
+        assert_eq!(number(v), format!("{v}"), "{v:?}");
+    }
+    // The extremes: all their digits, as `{}` writes them.
+    for v in [f64::MAX, f64::MIN_POSITIVE, 5e-324, -1.7e300] {
+        assert_eq!(number(v), format!("{v}"), "{v:?}");
+    }
+    // A tie in the seventeenth digit (the value is ...025.625 exactly): rounded to even,
+    // where `{}` rounds up; both read back as the same value.
+    let tie = 226985133835025.625;
+    assert_eq!(number(tie), "226985133835025.62");
+    assert_eq!(format!("{tie}"), "226985133835025.63");
+    assert_eq!("226985133835025.62".parse::<f64>(), Ok(tie));
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20_000))]
+
+    /// Any finite value: it reads back exactly, with as many characters as `{}` writes and
+    /// the same text but for, at a tie, its last digit.
+    #[test]
+    fn numbers_read_back_exactly_in_the_standard_librarys_layout(bits in proptest::prelude::any::<u64>()) {
+        let v = f64::from_bits(bits);
+        proptest::prop_assume!(v.is_finite());
+        let (ours, std) = (number(v), format!("{v}"));
+        proptest::prop_assert_eq!(ours.parse::<f64>().map(f64::to_bits), Ok(bits));
+        proptest::prop_assert_eq!(ours.len(), std.len());
+        proptest::prop_assert_eq!(&ours[..ours.len() - 1], &std[..std.len() - 1]);
+    }
+
+    /// Values of the size sweep metrics and parameters have: the same text as `{}` but
+    /// at a tie.
+    #[test]
+    fn ordinary_numbers_have_the_standard_text(m in 1.0f64..10.0, e in -6i32..8) {
+        let v = m * 10f64.powi(e);
+        let (ours, std) = (number(v), format!("{v}"));
+        if ours != std {
+            // Only a tie may differ: the two neighbours read back as the same value.
+            proptest::prop_assert_eq!(std.parse::<f64>(), Ok(v));
+            proptest::prop_assert_eq!(ours.len(), std.len());
+        }
+    }
+}
+
+#[test]
+fn resume_compares_numbers_by_value_not_by_their_digits() {
+    let d = dir("digits");
+    let a = plan(ROUGH);
+    let [(csv, _), _] = interrupted(&d, &a);
+    // The first row's c1 (800) written another way, as another program might.
+    let text = std::fs::read_to_string(&csv).expect("reads");
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    assert!(lines[1].starts_with("0,800,"), "{}", lines[1]);
+    lines[1] = lines[1].replacen("0,800,", "0,8e2,", 1);
+    std::fs::write(&csv, lines.join("\n") + "\n").expect("writes");
+    let (_, start) = Writer::create(&csv, Format::Csv, &a, true).expect("resumes");
+    assert_eq!(start, 4);
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -17,8 +17,9 @@ pub struct RunOptions {
     /// Cases per chunk: rows are handed over, and cancellation checked, once per chunk.
     /// Default (0): 4096 per worker thread.
     pub chunk: usize,
-    /// Set from another thread (a Ctrl-C handler) to stop after the current chunk.
-    /// Default: a fresh flag, never set.
+    /// Set from another thread (a Ctrl-C handler) to stop: the chunk being written and
+    /// the one being computed meanwhile are finished and handed to the sink, and no other
+    /// chunk is started. Default: a fresh flag, never set.
     pub cancel: Arc<AtomicBool>,
     /// Instruction set for the batch engine; `None` (default) picks the best.
     pub isa: Option<crate::batch::Isa>,
@@ -42,12 +43,16 @@ const SLICE: usize = 512;
 
 /// Run cases `start..` of `plan`, calling `sink(rows, progress)` after each chunk with
 /// that chunk's rows (in case order). Stops early, between chunks, when `opts.cancel` is
-/// set or `sink` fails.
+/// set (see [`RunOptions::cancel`]) or `sink` fails.
+///
+/// The sink of one chunk runs while the next chunk is computed, as one more task in the
+/// same worker pool: writing the rows (formatting them, for CSV) then keeps no core
+/// waiting, and the run uses no thread beyond the pool's.
 pub fn run_rows(
     plan: &Plan,
     start: usize,
     opts: &RunOptions,
-    mut sink: impl FnMut(&Rows, &Progress) -> Result<(), Error>,
+    mut sink: impl FnMut(&Rows, &Progress) -> Result<(), Error> + Send,
 ) -> Result<Progress, Error> {
     let batch = Batch::new(crate::batch::BatchSpec {
         isa: opts.isa,
@@ -65,30 +70,58 @@ pub fn run_rows(
         failed: 0,
         cancelled: false,
     };
-    let params = plan.design.params().len();
+    // The computed chunk not yet handed to the sink, with the progress it brings.
+    let mut pending: Option<(Rows, Progress)> = None;
     let mut lo = progress.done;
-    while lo < total {
-        if opts.cancel.load(Ordering::Relaxed) {
+    loop {
+        let next = if lo >= total {
+            None
+        } else if opts.cancel.load(Ordering::Relaxed) {
             progress.cancelled = true;
+            None
+        } else {
+            Some((lo, (lo + chunk).min(total)))
+        };
+        if pending.is_none() && next.is_none() {
             break;
         }
-        let hi = (lo + chunk).min(total);
-        let slices: Vec<Rows> = (lo..hi)
-            .step_by(SLICE)
-            .collect::<Vec<_>>()
-            .into_par_iter()
-            .map(|a| rows(plan, &batch, a, (a + SLICE).min(hi)))
-            .collect::<Result<_, Error>>()?;
-        let mut all = Rows::new(lo, params);
-        for s in &slices {
-            all.append(s);
-        }
-        progress.failed += all.failed();
-        progress.done = hi;
-        sink(&all, &progress)?;
-        lo = hi;
+        let (sunk, computed) = rayon::join(
+            || match &pending {
+                Some((rows, p)) => sink(rows, p),
+                None => Ok(()),
+            },
+            || {
+                next.map(|(a, b)| chunk_rows(plan, &batch, a, b))
+                    .transpose()
+            },
+        );
+        sunk?;
+        pending = match (computed?, next) {
+            (Some(rows), Some((_, hi))) => {
+                progress.failed += rows.failed();
+                progress.done = hi;
+                lo = hi;
+                Some((rows, progress))
+            }
+            _ => None,
+        };
     }
     Ok(progress)
+}
+
+/// The rows of cases `a..b`, computed in slices on every worker.
+fn chunk_rows(plan: &Plan, batch: &Batch, a: usize, b: usize) -> Result<Rows, Error> {
+    let slices: Vec<Rows> = (a..b)
+        .step_by(SLICE)
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|lo| rows(plan, batch, lo, (lo + SLICE).min(b)))
+        .collect::<Result<_, Error>>()?;
+    let mut all = Rows::new(a, plan.design.params().len());
+    for s in &slices {
+        all.append(s);
+    }
+    Ok(all)
 }
 
 /// [`run_rows`] with each chunk's rows as CSV text (newline-terminated lines, as
@@ -97,7 +130,7 @@ pub fn run(
     plan: &Plan,
     start: usize,
     opts: &RunOptions,
-    mut sink: impl FnMut(&str, &Progress) -> Result<(), Error>,
+    mut sink: impl FnMut(&str, &Progress) -> Result<(), Error> + Send,
 ) -> Result<Progress, Error> {
     let mut text = String::new();
     run_rows(plan, start, opts, |rows, p| {

@@ -8,6 +8,7 @@ use super::{Cell, Outcome, Rows};
 use crate::batch::Metric;
 use crate::error::Error;
 use crate::sweep::Plan;
+use crate::sweep::Value;
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufRead, Write};
@@ -17,6 +18,8 @@ use std::path::{Path, PathBuf};
 #[derive(Debug)]
 pub struct CsvWriter {
     file: File,
+    /// The target is a regular file (not a device or a pipe, which cannot be synced).
+    regular: bool,
     path: PathBuf,
     metrics: Vec<Metric>,
     text: String,
@@ -91,6 +94,7 @@ impl CsvWriter {
         }
         let w = Self {
             file,
+            regular,
             path: path.to_path_buf(),
             metrics: plan.metrics.clone(),
             text: String::new(),
@@ -111,8 +115,12 @@ impl CsvWriter {
             })
     }
 
-    /// Close the file (every row is on disk already).
+    /// Close the file, synced to the disk if it is a regular file (every row has been
+    /// written to it already).
     pub fn finish(self) -> Result<(), Error> {
+        if !self.regular {
+            return Ok(());
+        }
         self.file.sync_all().map_err(|source| Error::Io {
             path: self.path,
             source,
@@ -122,19 +130,21 @@ impl CsvWriter {
 
 /// Append the CSV lines of `rows` (newline-terminated) to `out`: the case number, the
 /// parameter values, the metrics in `metrics`' order (empty for a failed case), the
-/// status. Numbers are written in Rust's shortest round-trip form.
+/// status. Numbers are written as [`push_number`] writes them.
 pub fn format_rows(rows: &Rows, metrics: &[Metric], out: &mut String) {
     out.reserve(rows.len() * 24 * (1 + metrics.len()));
     for (case, values, outcome) in rows.iter() {
         // Writing to a String cannot fail.
         let _ = write!(out, "{case}");
         for v in values {
-            let _ = write!(out, ",{v}");
+            out.push(',');
+            push_value(out, v);
         }
         match outcome {
             Outcome::Done(m) => {
                 for &metric in metrics {
-                    let _ = write!(out, ",{}", m.get(metric));
+                    out.push(',');
+                    push_number(out, m.get(metric));
                 }
             }
             Outcome::Diverged { .. } => {
@@ -146,6 +156,64 @@ pub fn format_rows(rows: &Rows, metrics: &[Metric], out: &mut String) {
         out.push(',');
         out.push_str(&outcome.status());
         out.push('\n');
+    }
+}
+
+/// Append a parameter value: a number as [`push_number`] writes it, a whole number or a
+/// name as it is.
+fn push_value(out: &mut String, v: &Value) {
+    match v {
+        Value::Num(x) => push_number(out, *x),
+        // Writing to a String cannot fail.
+        Value::Int(_) | Value::Name(_) => {
+            let _ = write!(out, "{v}");
+        }
+    }
+}
+
+/// Append `v` in its shortest round-trip decimal form, laid out as Rust's `{}` lays it
+/// out: never an exponent, no trailing `.0` (`1`, `0.0000001`, `-0`, `NaN`, `inf`).
+///
+/// The digits come from `zmij` rather than `{}`: the standard library's formatter took
+/// about 110 ns a number, a third of a linear case's whole cost in the batch engine;
+/// `zmij` takes about a third of that. Both give the fewest digits that read back as
+/// `v`; where two such strings are equally near `v` (an exact tie in the seventeenth
+/// significant digit) `zmij` rounds to even and `{}` upwards, so the two texts can
+/// differ in that last digit, never in the value they read back as.
+pub fn push_number(out: &mut String, v: f64) {
+    let mut buffer = zmij::Buffer::new();
+    let text = buffer.format(v);
+    // A byte scan: `str::find` costs a call to memchr, which took a tenth of this
+    // function's time on strings this short.
+    let Some(e) = text.bytes().rposition(|b| b == b'e') else {
+        out.push_str(text.strip_suffix(".0").unwrap_or(text));
+        return;
+    };
+    // d.ddde±x (zmij's form below 1e-5 and from 1e16 on): the digits, then the point
+    // moved x places.
+    let (mantissa, exponent) = (&text[..e], &text[e + 1..]);
+    let (sign, mantissa) = match mantissa.strip_prefix('-') {
+        Some(m) => ("-", m),
+        None => ("", mantissa),
+    };
+    // A decimal exponent of an f64 is within ±400; zmij writes one, so this parses.
+    let exponent: i32 = exponent.parse().unwrap_or(0);
+    // The significant digits without the point (a rare path: allocating is fine).
+    let (whole, fraction) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    let digits = format!("{whole}{fraction}");
+    let point = whole.len() as i32 + exponent; // digits before the decimal point
+    out.push_str(sign);
+    if point <= 0 {
+        out.push_str("0.");
+        out.extend(std::iter::repeat_n('0', point.unsigned_abs() as usize));
+        out.push_str(&digits);
+    } else if point as usize >= digits.len() {
+        out.push_str(&digits);
+        out.extend(std::iter::repeat_n('0', point as usize - digits.len()));
+    } else {
+        out.push_str(&digits[..point as usize]);
+        out.push('.');
+        out.push_str(&digits[point as usize..]);
     }
 }
 
@@ -241,10 +309,20 @@ fn check_values(
     let n = expected.of(path, case)?.len();
     for j in 0..n {
         let found = fields.next().unwrap_or("");
-        text.clear();
-        // Writing to a String cannot fail.
-        let _ = write!(text, "{}", expected.values[j]);
-        if found != text {
+        // Numbers are compared as the values they read back as, so a file whose digits
+        // were written by another formatter (see `push_number`) still resumes.
+        let same = match expected.values[j] {
+            Value::Num(x) => found
+                .parse::<f64>()
+                .is_ok_and(|f| f.to_bits() == x.to_bits()),
+            ref other => {
+                text.clear();
+                // Writing to a String cannot fail.
+                let _ = write!(text, "{other}");
+                found == text
+            }
+        };
+        if !same {
             return Err(expected.differs(path, case, j, found));
         }
     }

@@ -8,7 +8,7 @@
 mod csv;
 mod parquet;
 
-pub use self::csv::{format_rows, plan_path, resume_point, CsvWriter};
+pub use self::csv::{format_rows, plan_path, push_number, resume_point, CsvWriter};
 pub use self::parquet::{ParquetWriter, PLAN_KEY, UNITS_KEY};
 
 use super::param::Value;
