@@ -50,8 +50,7 @@ const DIVERGING: &str = r#"
 "#;
 
 /// Write `plan`'s sweep to `path` in `format`, `chunk` cases per chunk; with `stop_after`
-/// chunks written, cancel there as Ctrl-C would. The chunk computed while that one was
-/// written is still written: `stop_after + 1` chunks in all.
+/// chunks, cancel there as Ctrl-C would (the chunk computed meanwhile is dropped).
 fn write(plan: &Plan, path: &Path, format: Format, chunk: usize, stop_after: Option<usize>) {
     let (mut w, start) = Writer::create(path, format, plan, true).expect("opens");
     let opts = RunOptions {
@@ -225,9 +224,8 @@ fn a_resumed_parquet_file_equals_the_uninterrupted_one() {
     let full = d.join("full.parquet");
     write(&plan, &full, Format::Parquet, 4, None);
     let part = d.join("part.parquet");
-    write(&plan, &part, Format::Parquet, 4, Some(1));
-    // Cancelled while the first chunk was written, so after the second: a valid file of
-    // the first 8 rows.
+    write(&plan, &part, Format::Parquet, 4, Some(2));
+    // Cancelled after two chunks: a valid file of the first 8 rows.
     let got = cells(&part, Format::Parquet);
     assert_eq!(got.len(), 1 + 8);
     assert_eq!(got[..], cells(&full, Format::Parquet)[..9]);
@@ -265,7 +263,7 @@ fn resume_refuses_a_file_of_another_sweep_saying_what_differs() {
     let d = dir("mismatch");
     let a = plan(ROUGH);
     let path = d.join("a.parquet");
-    write(&a, &path, Format::Parquet, 2, Some(1));
+    write(&a, &path, Format::Parquet, 4, Some(1));
 
     let other_metrics = plan(&ROUGH.replace("\"lift_off\"", "\"vdv\""));
     let why = resume_error(&path, &other_metrics);
@@ -403,7 +401,7 @@ fn refused(path: &Path, format: Format, plan: &Plan) -> String {
     why
 }
 
-/// Both formats, interrupted after two chunks of 2 cases: the first 4 cases.
+/// Both formats, interrupted after the first chunk of 4 cases.
 fn interrupted(d: &Path, plan: &Plan) -> [(PathBuf, Format); 2] {
     let files = [
         (d.join("s.csv"), Format::Csv),
@@ -411,7 +409,7 @@ fn interrupted(d: &Path, plan: &Plan) -> [(PathBuf, Format); 2] {
     ];
     for (p, f) in &files {
         let _ = std::fs::remove_file(p);
-        write(plan, p, *f, 2, Some(1));
+        write(plan, p, *f, 4, Some(1));
         assert_eq!(cells(p, *f).len(), 1 + 4);
     }
     files
@@ -659,17 +657,16 @@ proptest::proptest! {
         proptest::prop_assert_eq!(&ours[..ours.len() - 1], &std[..std.len() - 1]);
     }
 
-    /// Values of the size sweep metrics and parameters have: the same text as `{}` but
-    /// at a tie.
+    /// Values of the size sweep metrics and parameters have (the plain layout of zmij's
+    /// output, without an exponent): they read back exactly, and have `{}`'s text but, at
+    /// a tie, for the last digit.
     #[test]
     fn ordinary_numbers_have_the_standard_text(m in 1.0f64..10.0, e in -6i32..8) {
         let v = m * 10f64.powi(e);
         let (ours, std) = (number(v), format!("{v}"));
-        if ours != std {
-            // Only a tie may differ: the two neighbours read back as the same value.
-            proptest::prop_assert_eq!(std.parse::<f64>(), Ok(v));
-            proptest::prop_assert_eq!(ours.len(), std.len());
-        }
+        proptest::prop_assert_eq!(ours.parse::<f64>(), Ok(v));
+        proptest::prop_assert_eq!(ours.len(), std.len());
+        proptest::prop_assert_eq!(&ours[..ours.len() - 1], &std[..std.len() - 1]);
     }
 }
 
@@ -687,4 +684,60 @@ fn resume_compares_numbers_by_value_not_by_their_digits() {
     let (_, start) = Writer::create(&csv, Format::Csv, &a, true).expect("resumes");
     assert_eq!(start, 4);
     let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_failing_sink_stops_the_run_with_its_error_and_progress_counts_the_rows_handed_over() {
+    let a = plan(ROUGH);
+    let opts = RunOptions {
+        chunk: 4,
+        ..RunOptions::default()
+    };
+    let mut seen = Vec::new();
+    let err = sweep::run_rows(&a, 0, &opts, |rows, p| {
+        seen.push((rows.first(), rows.len(), p.done, p.total, p.cancelled));
+        if seen.len() == 2 {
+            return Err(qcar::error::invalid("sink", "full", "room"));
+        }
+        Ok(())
+    })
+    .expect_err("the sink's error");
+    assert!(err.to_string().contains("sink"), "{err}");
+    // Called for chunks 0 and 1 only, in order, each with the progress it brings.
+    assert_eq!(seen, [(0, 4, 4, 12, false), (4, 4, 8, 12, false)]);
+
+    // Run to the end on one worker thread: every row, in case order, as on many.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    let mut one = String::new();
+    let p = pool
+        .install(|| {
+            sweep::run(&a, 0, &opts, |text, _| {
+                one.push_str(text);
+                Ok(())
+            })
+        })
+        .expect("runs");
+    assert_eq!((p.done, p.total, p.cancelled), (12, 12, false));
+    let mut many = String::new();
+    sweep::run(&a, 0, &opts, |text, _| {
+        many.push_str(text);
+        Ok(())
+    })
+    .expect("runs");
+    assert_eq!(one, many);
+    let ids: Vec<&str> = one
+        .lines()
+        .map(|l| l.split(',').next().unwrap_or(""))
+        .collect();
+    let want: Vec<String> = (0..12).map(|i| i.to_string()).collect();
+    assert_eq!(ids, want);
+
+    // Cancelled before the start: nothing is handed over, and the run says so.
+    let cancelled = RunOptions::default();
+    cancelled.cancel.store(true, Ordering::Relaxed);
+    let p = sweep::run_rows(&a, 0, &cancelled, |_, _| panic!("no rows")).expect("runs");
+    assert_eq!((p.done, p.cancelled), (0, true));
 }

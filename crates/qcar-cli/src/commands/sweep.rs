@@ -448,7 +448,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         ..RunOptions::default()
     };
     let cancel = opts.cancel.clone();
-    // A second Ctrl-C while the chunk finishes is ignored; the handler can only be set
+    // A second Ctrl-C while the chunk being written finishes is ignored; the handler can only be set
     // once per process, which this is.
     let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::Relaxed));
 

@@ -15,11 +15,12 @@ use std::sync::Arc;
 #[derive(Debug, Default)]
 pub struct RunOptions {
     /// Cases per chunk: rows are handed over, and cancellation checked, once per chunk.
-    /// Default (0): 4096 per worker thread.
+    /// Default (0): [`CHUNK_PER_THREAD`] per worker thread.
     pub chunk: usize,
-    /// Set from another thread (a Ctrl-C handler) to stop: the chunk being written and
-    /// the one being computed meanwhile are finished and handed to the sink, and no other
-    /// chunk is started. Default: a fresh flag, never set.
+    /// Set from another thread (a Ctrl-C handler) to stop: the chunk being written is
+    /// finished, the one being computed meanwhile is dropped within a slice of 512 cases
+    /// (a resumed run computes it again), and no other is started. Default: a fresh
+    /// flag, never set.
     pub cancel: Arc<AtomicBool>,
     /// Instruction set for the batch engine; `None` (default) picks the best.
     pub isa: Option<crate::batch::Isa>,
@@ -41,13 +42,22 @@ pub struct Progress {
 /// Cases handed to one batch call inside a chunk.
 const SLICE: usize = 512;
 
+/// Default cases per chunk and worker thread (up to 16 threads). At the end of each
+/// chunk a worker may wait for another's last slice; with 32 slices a worker that wait is
+/// a few per cent of the chunk (a quarter as many gave two cores a tenth fewer cases/s).
+/// Rows take about 0.1 kB each in memory and 0.3 kB as CSV text; one chunk is written
+/// while the next is computed, so some 15 MB per worker are held.
+pub const CHUNK_PER_THREAD: usize = 16384;
+
 /// Run cases `start..` of `plan`, calling `sink(rows, progress)` after each chunk with
 /// that chunk's rows (in case order). Stops early, between chunks, when `opts.cancel` is
 /// set (see [`RunOptions::cancel`]) or `sink` fails.
 ///
 /// The sink of one chunk runs while the next chunk is computed, as one more task in the
 /// same worker pool: writing the rows (formatting them, for CSV) then keeps no core
-/// waiting, and the run uses no thread beyond the pool's.
+/// waiting, and the run uses no thread beyond the pool's. The sink therefore runs on a
+/// worker thread of the current pool (hence `Send`), and must not wait for other work
+/// on that pool.
 pub fn run_rows(
     plan: &Plan,
     start: usize,
@@ -60,7 +70,7 @@ pub fn run_rows(
     })?;
     let total = plan.design.len();
     let chunk = if opts.chunk == 0 {
-        4096 * rayon::current_num_threads().max(1)
+        CHUNK_PER_THREAD * rayon::current_num_threads().clamp(1, MAX_CHUNK_THREADS)
     } else {
         opts.chunk
     };
@@ -70,32 +80,35 @@ pub fn run_rows(
         failed: 0,
         cancelled: false,
     };
+    // Set when the sink fails, so that the chunk computed meanwhile stops early.
+    let failed = AtomicBool::new(false);
+    let stop = || opts.cancel.load(Ordering::Relaxed) || failed.load(Ordering::Relaxed);
     // The computed chunk not yet handed to the sink, with the progress it brings.
     let mut pending: Option<(Rows, Progress)> = None;
     let mut lo = progress.done;
     loop {
-        let next = if lo >= total {
-            None
-        } else if opts.cancel.load(Ordering::Relaxed) {
-            progress.cancelled = true;
-            None
-        } else {
-            Some((lo, (lo + chunk).min(total)))
-        };
+        let next = (lo < total && !stop()).then(|| (lo, (lo + chunk).min(total)));
         if pending.is_none() && next.is_none() {
             break;
         }
         let (sunk, computed) = rayon::join(
             || match &pending {
-                Some((rows, p)) => sink(rows, p),
+                Some((rows, p)) => {
+                    sink(rows, p).inspect_err(|_| failed.store(true, Ordering::Relaxed))
+                }
                 None => Ok(()),
             },
-            || {
-                next.map(|(a, b)| chunk_rows(plan, &batch, a, b))
-                    .transpose()
+            || match next {
+                Some((a, b)) => chunk_rows(plan, &batch, a, b, &stop),
+                None => Ok(None),
             },
         );
         sunk?;
+        // Cancelled meanwhile: the chunk just computed (perhaps in part) is dropped, for
+        // `--resume` to compute again, and nothing more is started.
+        if opts.cancel.load(Ordering::Relaxed) {
+            break;
+        }
         pending = match (computed?, next) {
             (Some(rows), Some((_, hi))) => {
                 progress.failed += rows.failed();
@@ -106,22 +119,39 @@ pub fn run_rows(
             _ => None,
         };
     }
+    progress.cancelled = progress.done < total && opts.cancel.load(Ordering::Relaxed);
     Ok(progress)
 }
 
-/// The rows of cases `a..b`, computed in slices on every worker.
-fn chunk_rows(plan: &Plan, batch: &Batch, a: usize, b: usize) -> Result<Rows, Error> {
-    let slices: Vec<Rows> = (a..b)
+/// Most worker threads the default chunk grows with (its rows stay within some 200 MB).
+const MAX_CHUNK_THREADS: usize = 16;
+
+/// The rows of cases `a..b`, computed in slices on every worker; `None` if `stop()`
+/// turned true before the last slice started.
+fn chunk_rows(
+    plan: &Plan,
+    batch: &Batch,
+    a: usize,
+    b: usize,
+    stop: &(impl Fn() -> bool + Sync),
+) -> Result<Option<Rows>, Error> {
+    let slices: Vec<Option<Rows>> = (a..b)
         .step_by(SLICE)
         .collect::<Vec<_>>()
         .into_par_iter()
-        .map(|lo| rows(plan, batch, lo, (lo + SLICE).min(b)))
+        .map(|lo| match stop() {
+            true => Ok(None),
+            false => rows(plan, batch, lo, (lo + SLICE).min(b)).map(Some),
+        })
         .collect::<Result<_, Error>>()?;
     let mut all = Rows::new(a, plan.design.params().len());
-    for s in &slices {
-        all.append(s);
+    for s in slices {
+        match s {
+            Some(s) => all.append(&s),
+            None => return Ok(None),
+        }
     }
-    Ok(all)
+    Ok(Some(all))
 }
 
 /// [`run_rows`] with each chunk's rows as CSV text (newline-terminated lines, as

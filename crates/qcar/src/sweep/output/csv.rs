@@ -196,24 +196,33 @@ pub fn push_number(out: &mut String, v: f64) {
         Some(m) => ("-", m),
         None => ("", mantissa),
     };
-    // A decimal exponent of an f64 is within ±400; zmij writes one, so this parses.
-    let exponent: i32 = exponent.parse().unwrap_or(0);
-    // The significant digits without the point (a rare path: allocating is fine).
+    // zmij writes a decimal exponent within ±400; were it ever otherwise, its own text
+    // (the same value, with an exponent) is written.
+    let Ok(exponent) = exponent.parse::<i32>() else {
+        out.push_str(text);
+        return;
+    };
     let (whole, fraction) = mantissa.split_once('.').unwrap_or((mantissa, ""));
-    let digits = format!("{whole}{fraction}");
+    let digits = whole.len() + fraction.len();
     let point = whole.len() as i32 + exponent; // digits before the decimal point
     out.push_str(sign);
     if point <= 0 {
         out.push_str("0.");
         out.extend(std::iter::repeat_n('0', point.unsigned_abs() as usize));
-        out.push_str(&digits);
-    } else if point as usize >= digits.len() {
-        out.push_str(&digits);
-        out.extend(std::iter::repeat_n('0', point as usize - digits.len()));
+        out.push_str(whole);
+        out.push_str(fraction);
+    } else if point as usize >= digits {
+        out.push_str(whole);
+        out.push_str(fraction);
+        out.extend(std::iter::repeat_n('0', point as usize - digits));
     } else {
-        out.push_str(&digits[..point as usize]);
+        // Not reached (zmij's exponent form has one digit before its point, so a positive
+        // exponent puts every digit before the decimal point), but correct.
+        let split = point as usize - whole.len();
+        out.push_str(whole);
+        out.push_str(&fraction[..split]);
         out.push('.');
-        out.push_str(&digits[point as usize..]);
+        out.push_str(&fraction[split..]);
     }
 }
 

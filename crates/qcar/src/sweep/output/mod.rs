@@ -248,7 +248,11 @@ impl fmt::Display for Cell<'_> {
         match self {
             Cell::Null => Ok(()),
             Cell::Int(i) => write!(f, "{i}"),
-            Cell::Num(x) => write!(f, "{x}"),
+            Cell::Num(x) => {
+                let mut text = String::new();
+                push_number(&mut text, *x);
+                f.write_str(&text)
+            }
             Cell::Text(s) => f.write_str(s),
         }
     }

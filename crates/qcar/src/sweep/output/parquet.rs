@@ -8,7 +8,7 @@
 //! ([`Fingerprint::record`](crate::sweep::Fingerprint::record)) under [`PLAN_KEY`]. Pages are Snappy-compressed
 //! (a pure-Rust codec).
 //!
-//! Every chunk of cases becomes one row group, so memory is bounded by a chunk. The rows
+//! Every chunk of cases becomes one row group, so memory is bounded by a few chunks. The rows
 //! go to a temporary file beside the target, `.NAME.PID.tmp`; [`ParquetWriter::finish`]
 //! writes the footer and renames it onto the target, which therefore always holds a
 //! whole file: the previous one until the rename, then the new one. Resuming copies the
