@@ -636,7 +636,8 @@ fn numbers_are_written_as_the_standard_library_lays_them_out() {
     }
     // A tie in the seventeenth digit (the value is ...025.625 exactly): rounded to even,
     // where `{}` rounds up; both read back as the same value.
-    let tie = 226985133835025.625;
+    let tie = 226_985_133_835_025.62;
+    assert_eq!(tie, 226_985_133_835_025.0 + 0.625, "exactly halfway");
     assert_eq!(number(tie), "226985133835025.62");
     assert_eq!(format!("{tie}"), "226985133835025.63");
     assert_eq!("226985133835025.62".parse::<f64>(), Ok(tie));
