@@ -14,7 +14,8 @@ use std::sync::Arc;
 /// Options of [`run`].
 #[derive(Debug, Default)]
 pub struct RunOptions {
-    /// Cases per chunk: rows are handed over, and cancellation checked, once per chunk.
+    /// Cases per chunk: rows are handed over once per chunk (cancellation is checked
+    /// before each slice of a chunk).
     /// Default (0): [`CHUNK_PER_THREAD`] per worker thread.
     pub chunk: usize,
     /// Set from another thread (a Ctrl-C handler) to stop: the chunk being written is
