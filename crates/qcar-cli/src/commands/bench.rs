@@ -108,7 +108,11 @@ pub fn main(a: Args) -> anyhow::Result<()> {
         let t0 = Instant::now();
         let p = pool.install(|| {
             cases
-                .par_chunks(1024)
+                // In batch calls of the size a sweep makes.
+                .par_chunks(qcar::sweep::SLICE)
+                // Every call a task of its own, so that no worker waits at the end for
+                // another's run of calls (rayon otherwise splits the range only a few times).
+                .with_max_len(1)
                 .map(|c| {
                     batch
                         .run(c)

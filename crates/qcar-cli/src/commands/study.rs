@@ -76,6 +76,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         .collect();
     let refinements = flagged
         .par_iter()
+        .with_max_len(1)
         .filter(|&&i| {
             study
                 .cases
@@ -386,6 +387,8 @@ fn render_figures(r: &StudyResults, flagged: &[usize]) -> anyhow::Result<Vec<Ren
         jobs.push((format!("accuracy-{}", c.id()), title, fig));
     }
     jobs.into_par_iter()
+        // A task per figure (a few, of uneven cost), not rayon's few splits.
+        .with_max_len(1)
         .map(|(name, title, fig)| {
             Ok(RenderedFigure {
                 svg: fig.to_svg()?,

@@ -125,6 +125,8 @@ impl Study {
         let runs: Vec<(crate::Response, crate::Response)> = self
             .cases
             .par_iter()
+            // A task per case (a few, of uneven cost), not rayon's few splits.
+            .with_max_len(1)
             .map(|c| {
                 let (fixed, reference) = rayon::join(|| c.fixed.run(), || c.reference.run());
                 let fail = |method: &str, source| CaseError {

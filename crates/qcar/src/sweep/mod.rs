@@ -44,7 +44,7 @@ pub use file::{linspace, SweepFile};
 pub use fingerprint::Fingerprint;
 pub use output::{resume_point, Format, Outcome, Rows, Writer};
 pub use param::{Param, Value};
-pub use runner::{check, run, run_rows, Check, Progress, RunOptions, CHUNK_PER_THREAD};
+pub use runner::{check, run, run_rows, Check, Progress, RunOptions, CHUNK_PER_THREAD, SLICE};
 
 use crate::batch::{Batch, BatchMethod, BatchSpec, Case, Metric};
 use crate::error::{invalid, Error};

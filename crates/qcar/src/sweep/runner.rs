@@ -1,7 +1,7 @@
 //! Running a plan: chunks of cases on every core, rows in case order, resumable.
 
 use super::output::{format_rows, Outcome, Rows};
-use super::Plan;
+use super::{Plan, Value};
 use crate::batch::{Batch, Metric, Metrics};
 use crate::error::Error;
 use crate::model::Model;
@@ -40,8 +40,9 @@ pub struct Progress {
     pub cancelled: bool,
 }
 
-/// Cases handed to one batch call inside a chunk.
-const SLICE: usize = 512;
+/// Cases handed to one batch call inside a chunk: the unit of work a worker takes, and
+/// of the wait at a chunk's end (a slice of the linear car takes about 2 ms).
+pub const SLICE: usize = 512;
 
 /// Default cases per chunk and worker thread (up to 16 threads). At the end of each
 /// chunk a worker may wait for another's last slice; with 32 slices a worker that wait is
@@ -127,8 +128,9 @@ pub fn run_rows(
 /// Most worker threads the default chunk grows with (its rows stay within some 200 MB).
 const MAX_CHUNK_THREADS: usize = 16;
 
-/// The rows of cases `a..b`, computed in slices on every worker; `None` if `stop()`
-/// turned true before the last slice started.
+/// The rows of cases `a..b`, computed in slices on every worker, each slice filling its
+/// part of the chunk's rows in place; `None` if `stop()` turned true before the last
+/// slice started.
 fn chunk_rows(
     plan: &Plan,
     batch: &Batch,
@@ -136,23 +138,19 @@ fn chunk_rows(
     b: usize,
     stop: &(impl Fn() -> bool + Sync),
 ) -> Result<Option<Rows>, Error> {
-    let slices: Vec<Option<Rows>> = (a..b)
-        .step_by(SLICE)
-        .collect::<Vec<_>>()
+    let mut all = Rows::placeholders(a, plan.design.params().len(), b - a);
+    let done = all
+        .slices_mut(SLICE)
         .into_par_iter()
-        .map(|lo| match stop() {
-            true => Ok(None),
-            false => rows(plan, batch, lo, (lo + SLICE).min(b)).map(Some),
+        // Every slice a task of its own: rayon otherwise splits the list only a few
+        // times, and a worker could wait at the chunk's end for another's run of slices.
+        .with_max_len(1)
+        .map(|(lo, values, outcomes)| match stop() {
+            true => Ok(false),
+            false => fill(plan, batch, lo, values, outcomes).map(|()| true),
         })
-        .collect::<Result<_, Error>>()?;
-    let mut all = Rows::new(a, plan.design.params().len());
-    for s in slices {
-        match s {
-            Some(s) => all.append(&s),
-            None => return Ok(None),
-        }
-    }
-    Ok(Some(all))
+        .collect::<Result<Vec<bool>, Error>>()?;
+    Ok(done.iter().all(|&d| d).then_some(all))
 }
 
 /// [`run_rows`] with each chunk's rows as CSV text (newline-terminated lines, as
@@ -171,26 +169,30 @@ pub fn run(
     })
 }
 
-/// The rows of cases `a..b`.
-fn rows(plan: &Plan, batch: &Batch, a: usize, b: usize) -> Result<Rows, Error> {
-    let mut values = Vec::new();
-    let mut cases = Vec::with_capacity(b - a);
-    let mut out = Rows::new(a, plan.design.params().len());
-    let mut params = Vec::with_capacity((b - a) * plan.design.params().len());
-    for i in a..b {
-        cases.push(plan.case(i, &mut values)?);
-        params.extend_from_slice(&values);
-    }
+/// Cases `a..a + outcomes.len()`: their parameter values (`values`, as many per case as
+/// the design has parameters) and outcomes.
+fn fill(
+    plan: &Plan,
+    batch: &Batch,
+    a: usize,
+    values: &mut [Value],
+    outcomes: &mut [Outcome],
+) -> Result<(), Error> {
     let n = plan.design.params().len();
-    for (k, r) in batch.run(&cases).into_iter().enumerate() {
-        let outcome = match r {
+    let mut case_values = Vec::with_capacity(n);
+    let mut cases = Vec::with_capacity(outcomes.len());
+    for (k, i) in (a..a + outcomes.len()).enumerate() {
+        cases.push(plan.case(i, &mut case_values)?);
+        values[k * n..(k + 1) * n].copy_from_slice(&case_values);
+    }
+    for (slot, r) in outcomes.iter_mut().zip(batch.run(&cases)) {
+        *slot = match r {
             Ok(m) => Outcome::Done(m),
             Err(crate::solver::SolveError::Diverged { t, .. }) => Outcome::Diverged { t },
             Err(_) => Outcome::Diverged { t: f64::NAN },
         };
-        out.push(&params[k * n..(k + 1) * n], outcome);
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The result of an accuracy check.
@@ -223,6 +225,8 @@ pub fn check(plan: &Plan, sample: usize, isa: Option<crate::batch::Isa>) -> Resu
     let fast = batch.run(&cases);
     let reference: Vec<Option<Metrics>> = cases
         .par_iter()
+        // A task per case: DOPRI5's cost differs from case to case.
+        .with_max_len(1)
         .map(|c| {
             let sim = Simulation {
                 model: Model {

@@ -134,8 +134,9 @@ impl CsvWriter {
 pub fn format_rows(rows: &Rows, metrics: &[Metric], out: &mut String) {
     out.reserve(rows.len() * 24 * (1 + metrics.len()));
     for (case, values, outcome) in rows.iter() {
-        // Writing to a String cannot fail.
-        let _ = write!(out, "{case}");
+        // itoa, as serde_json uses it: `{}` on an integer goes through the formatting
+        // machinery, a few per cent of a linear case's cost here.
+        out.push_str(itoa::Buffer::new().format(case));
         for v in values {
             out.push(',');
             push_value(out, v);
@@ -154,7 +155,11 @@ pub fn format_rows(rows: &Rows, metrics: &[Metric], out: &mut String) {
             }
         }
         out.push(',');
-        out.push_str(&outcome.status());
+        match outcome {
+            // The common case without building the status string.
+            Outcome::Done(_) => out.push_str("ok"),
+            Outcome::Diverged { .. } => out.push_str(&outcome.status()),
+        }
         out.push('\n');
     }
 }
@@ -183,9 +188,15 @@ fn push_value(out: &mut String, v: &Value) {
 pub fn push_number(out: &mut String, v: f64) {
     let mut buffer = zmij::Buffer::new();
     let text = buffer.format(v);
-    // A byte scan: `str::find` costs a call to memchr, which took a tenth of this
-    // function's time on strings this short.
-    let Some(e) = text.bytes().rposition(|b| b == b'e') else {
+    // zmij's exponent, when it writes one, is `e` and at most four more bytes (`e-324`):
+    // only those are scanned (`str::find` would cost a call to memchr).
+    let bytes = text.as_bytes();
+    let tail = bytes.len().saturating_sub(5);
+    let Some(e) = bytes[tail..]
+        .iter()
+        .rposition(|&b| b == b'e')
+        .map(|k| tail + k)
+    else {
         out.push_str(text.strip_suffix(".0").unwrap_or(text));
         return;
     };

@@ -102,6 +102,38 @@ impl Rows {
         }
     }
 
+    /// `len` rows, the first case `first`, each with `params` parameter values, all to
+    /// be filled in through [`Rows::slices_mut`] (until then each row is a case diverged
+    /// at an unknown time, with zero parameter values).
+    pub(crate) fn placeholders(first: usize, params: usize, len: usize) -> Self {
+        Self {
+            first,
+            params,
+            values: vec![Value::Num(0.0); len * params],
+            outcomes: vec![Outcome::Diverged { t: f64::NAN }; len],
+        }
+    }
+
+    /// The rows in runs of `slice` (the last may be shorter): for each, its first case and
+    /// its parameter values and outcomes to fill in.
+    pub(crate) fn slices_mut(
+        &mut self,
+        slice: usize,
+    ) -> Vec<(usize, &mut [Value], &mut [Outcome])> {
+        let slice = slice.max(1);
+        let mut out = Vec::with_capacity(self.len().div_ceil(slice));
+        let (mut values, mut outcomes) = (&mut self.values[..], &mut self.outcomes[..]);
+        let mut first = self.first;
+        while !outcomes.is_empty() {
+            let k = slice.min(outcomes.len());
+            let (v, v_rest) = values.split_at_mut(k * self.params);
+            let (o, o_rest) = outcomes.split_at_mut(k);
+            out.push((first, v, o));
+            (values, outcomes, first) = (v_rest, o_rest, first + k);
+        }
+        out
+    }
+
     /// Add the next case.
     ///
     /// # Panics
@@ -358,4 +390,53 @@ fn not_resumable(path: &Path, why: impl fmt::Display) -> Error {
         path.display(),
         format!("a file written by the same sweep ({why})"),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Fill the placeholders slice by slice: parameter value = case number, outcome =
+    /// diverged at the case number.
+    fn filled(first: usize, params: usize, len: usize, slice: usize) -> (Rows, Vec<usize>) {
+        let mut rows = Rows::placeholders(first, params, len);
+        let mut starts = Vec::new();
+        for (lo, values, outcomes) in rows.slices_mut(slice) {
+            starts.push(lo);
+            assert_eq!(values.len(), outcomes.len() * params);
+            for (k, o) in outcomes.iter_mut().enumerate() {
+                let case = lo + k;
+                values[k * params..(k + 1) * params].fill(Value::Num(case as f64));
+                *o = Outcome::Diverged { t: case as f64 };
+            }
+        }
+        (rows, starts)
+    }
+
+    #[test]
+    fn slices_cover_every_row_once_in_order() {
+        let (rows, starts) = filled(100, 2, 1030, 512);
+        assert_eq!(starts, [100, 612, 1124]);
+        assert_eq!(rows.len(), 1030);
+        for (case, values, outcome) in rows.iter() {
+            assert_eq!(values, [Value::Num(case as f64); 2]);
+            assert_eq!(*outcome, Outcome::Diverged { t: case as f64 });
+        }
+        // Exactly divisible, and fewer rows than a slice.
+        assert_eq!(filled(0, 1, 1024, 512).1, [0, 512]);
+        assert_eq!(filled(7, 3, 5, 512).1, [7]);
+    }
+
+    #[test]
+    fn slices_work_without_parameters_and_without_rows() {
+        let (rows, starts) = filled(3, 0, 10, 4);
+        assert_eq!(starts, [3, 7, 11]);
+        assert_eq!(
+            rows.iter().map(|(c, v, _)| (c, v.len())).last(),
+            Some((12, 0))
+        );
+        assert!(filled(0, 2, 0, 512).1.is_empty());
+        // A zero slice is taken as one row per slice rather than looping forever.
+        assert_eq!(filled(0, 1, 3, 0).1, [0, 1, 2]);
+    }
 }
