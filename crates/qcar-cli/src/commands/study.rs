@@ -76,6 +76,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         .collect();
     let refinements = flagged
         .par_iter()
+        // A task per flagged case (a few, of uneven cost).
         .with_max_len(1)
         .filter(|&&i| {
             study

@@ -45,8 +45,8 @@ pub struct Progress {
 pub const SLICE: usize = 512;
 
 /// Default cases per chunk and worker thread (up to 16 threads). At the end of each
-/// chunk a worker may wait for another's last slice; with 32 slices a worker that wait is
-/// a few per cent of the chunk (a quarter as many gave two cores a tenth fewer cases/s).
+/// chunk a worker may wait for another's last slice; with 32 slices a worker, that wait
+/// is a few per cent of the chunk (a quarter as many gave two cores a tenth fewer cases/s).
 /// Rows take about 0.1 kB each in memory and 0.3 kB as CSV text; one chunk is written
 /// while the next is computed, so some 15 MB per worker are held.
 pub const CHUNK_PER_THREAD: usize = 16384;

@@ -155,11 +155,7 @@ pub fn format_rows(rows: &Rows, metrics: &[Metric], out: &mut String) {
             }
         }
         out.push(',');
-        match outcome {
-            // The common case without building the status string.
-            Outcome::Done(_) => out.push_str("ok"),
-            Outcome::Diverged { .. } => out.push_str(&outcome.status()),
-        }
+        out.push_str(&outcome.status());
         out.push('\n');
     }
 }

@@ -15,6 +15,7 @@ use super::param::Value;
 use super::Plan;
 use crate::batch::Metrics;
 use crate::error::{invalid, Error};
+use std::borrow::Cow;
 use std::fmt;
 use std::path::Path;
 
@@ -73,11 +74,12 @@ pub enum Outcome {
 }
 
 impl Outcome {
-    /// The `status` column: `ok`, or `diverged at t = T s`.
-    pub fn status(&self) -> String {
+    /// The `status` column: `ok` (borrowed: no allocation for the common row), or
+    /// `diverged at t = T s`.
+    pub fn status(&self) -> Cow<'static, str> {
         match self {
-            Outcome::Done(_) => "ok".into(),
-            Outcome::Diverged { t } => format!("diverged at t = {t} s"),
+            Outcome::Done(_) => Cow::Borrowed("ok"),
+            Outcome::Diverged { t } => Cow::Owned(format!("diverged at t = {t} s")),
         }
     }
 }
@@ -142,19 +144,6 @@ impl Rows {
         assert_eq!(values.len(), self.params, "one value per parameter");
         self.values.extend_from_slice(values);
         self.outcomes.push(outcome);
-    }
-
-    /// Append `other`, whose first case must follow this one's last.
-    ///
-    /// # Panics
-    /// If `other` does not continue these rows (a programming error).
-    pub fn append(&mut self, other: &Rows) {
-        assert!(
-            other.first == self.first + self.len() && other.params == self.params,
-            "rows appended in case order"
-        );
-        self.values.extend_from_slice(&other.values);
-        self.outcomes.extend_from_slice(&other.outcomes);
     }
 
     /// Number of rows.

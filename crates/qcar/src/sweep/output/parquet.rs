@@ -354,7 +354,7 @@ impl ParquetWriter {
         }
         data.push(Data::Text(
             rows.iter()
-                .map(|(_, _, o)| ByteArray::from(o.status().into_bytes()))
+                .map(|(_, _, o)| ByteArray::from(o.status().into_owned().into_bytes()))
                 .collect(),
         ));
         Ok(data)
