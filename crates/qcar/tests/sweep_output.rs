@@ -195,6 +195,71 @@ fn parquet_holds_the_csv_rows_with_typed_columns_one_row_group_per_chunk() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// Which columns of the first row group have a dictionary page.
+fn dictionary_columns(path: &Path) -> Vec<(String, bool)> {
+    let reader =
+        SerializedFileReader::new(std::fs::File::open(path).expect("open")).expect("parquet");
+    let group = reader.metadata().row_group(0).clone();
+    group
+        .columns()
+        .iter()
+        .map(|c| {
+            (
+                c.column_path().string(),
+                c.dictionary_page_offset().is_some(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn parquet_dictionaries_only_for_columns_whose_values_repeat() {
+    let d = dir("dictionary");
+    // A grid: names, seeds and the grid's numbers repeat; case numbers and metrics do not.
+    let pq = d.join("grid.parquet");
+    write(&plan(ROUGH), &pq, Format::Parquet, 12, None);
+    let expect = |names: &[(&str, bool)]| -> Vec<(String, bool)> {
+        names.iter().map(|(n, b)| (n.to_string(), *b)).collect()
+    };
+    assert_eq!(
+        dictionary_columns(&pq),
+        expect(&[
+            ("case", false),
+            ("c1", true),
+            ("road.class", true),
+            ("road.seed", true),
+            ("aw", false),
+            ("rms_tyre_load", false),
+            ("lift_off", false),
+            ("status", true),
+        ])
+    );
+    // A sample: its numbers are all distinct.
+    let sampled = plan(
+        r#"
+        metrics = ["peak_x1"]
+        [base]
+        duration = 0.5
+        [sample]
+        method = "lhs"
+        n = 40
+        ranges = { c1 = [500.0, 3000.0] }
+    "#,
+    );
+    let pq = d.join("sample.parquet");
+    write(&sampled, &pq, Format::Parquet, 40, None);
+    assert_eq!(
+        dictionary_columns(&pq),
+        expect(&[
+            ("case", false),
+            ("c1", false),
+            ("peak_x1", false),
+            ("status", true),
+        ])
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 #[test]
 fn a_diverged_case_has_null_metrics_in_parquet_and_empty_fields_in_csv() {
     let d = dir("null");

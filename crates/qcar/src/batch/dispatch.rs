@@ -145,7 +145,7 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
     groups.shared = shared
         .into_iter()
         .zip(shared_cases)
-        .map(|(road, idx)| (RoadTable::new(road, &batch.steps), idx))
+        .map(|(road, idx)| (batch.tables.get(road, &batch.steps), idx))
         .collect();
     for &i in &groups.scalar {
         out[i] = scalar_case(batch, &cases[i]);

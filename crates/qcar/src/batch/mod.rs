@@ -53,6 +53,7 @@ use crate::error::{invalid, Error};
 use crate::model::{ModelKind, PolynomialForm, QuarterCar, TyreContact};
 use crate::road::BuiltRoad;
 use crate::solver::{OutputGrid, SolveError};
+use std::sync::Arc;
 
 /// Integration method of a batch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -132,6 +133,8 @@ pub struct Batch {
     isa: Isa,
     steps: OutputGrid,
     weighting: Option<Weighting>,
+    /// Road tables of earlier runs, shared by clones (same step grid).
+    tables: Arc<road::TableCache>,
 }
 
 impl Batch {
@@ -195,6 +198,7 @@ impl Batch {
             isa,
             steps,
             weighting,
+            tables: Arc::default(),
         })
     }
 
@@ -231,6 +235,11 @@ impl Batch {
 
     /// Run every case; results are in the order of `cases`. A case whose state grows
     /// absurd gets [`SolveError::Diverged`], as the scalar solver reports it.
+    ///
+    /// A road that many cases share is tabulated at every stage time once and kept
+    /// (bounded, see [`road::TableCache`]) for later runs of this batch and its clones,
+    /// so running a large set of cases in many small calls costs no more road
+    /// evaluations than one call.
     pub fn run(&self, cases: &[Case]) -> Vec<Result<Metrics, SolveError>> {
         let mut out = vec![Ok(Metrics::default()); cases.len()];
         dispatch::run(self, cases, &mut out);

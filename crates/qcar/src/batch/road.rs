@@ -11,6 +11,7 @@ use super::lanes::Lanes;
 use super::trig;
 use crate::road::{BuiltRoad, Road, Sine, Step};
 use crate::solver::OutputGrid;
+use std::sync::{Arc, Mutex};
 
 /// Elevation and rate of `L` roads, as a pair of lanes.
 pub type RoadLanes<const L: usize> = (Lanes<L>, Lanes<L>);
@@ -204,10 +205,13 @@ impl<R: Road, const L: usize> LaneRoad<L> for ScalarLanes<'_, R, L> {
 pub struct RoadTable<'a> {
     road: &'a BuiltRoad,
     /// `(r, r')` at the mid stage of step `k`.
-    mid: Vec<(f64, f64)>,
+    mid: Values,
     /// `(r, r')` at the end of step `k`.
-    end: Vec<(f64, f64)>,
+    end: Values,
 }
+
+/// A table's values, shared with [`TableCache`].
+type Values = Arc<[(f64, f64)]>;
 
 impl<'a> RoadTable<'a> {
     /// Tabulate `road` over `steps`.
@@ -224,12 +228,95 @@ impl<'a> RoadTable<'a> {
             mid.push(m);
             end.push(e);
         }
-        Self { road, mid, end }
+        Self {
+            road,
+            mid: mid.into(),
+            end: end.into(),
+        }
     }
 
     /// The road tabulated.
     pub fn road(&self) -> &'a BuiltRoad {
         self.road
+    }
+
+    /// Bytes of the tabulated values.
+    fn bytes(&self) -> usize {
+        table_bytes(&self.mid, &self.end)
+    }
+}
+
+/// Bytes of the values of a table.
+fn table_bytes(mid: &[(f64, f64)], end: &[(f64, f64)]) -> usize {
+    std::mem::size_of_val(mid) + std::mem::size_of_val(end)
+}
+
+/// The [`RoadTable`]s of recent batch runs on one step grid, kept so that the many runs
+/// of a sweep (one per slice of cases, most on the same road) tabulate a road once
+/// rather than once a run: a table of the default 1000 steps costs about as much as
+/// twenty linear cases.
+///
+/// Bounded: at most [`TableCache::MAX_TABLES`] tables and [`TableCache::MAX_BYTES`] of
+/// values; a table that would go past either empties the cache first (as the sweep's
+/// road store does), and one larger than the whole budget is never kept. A kept road
+/// holds its profile, if it has one, by reference (shared with the cases, not copied).
+#[derive(Default)]
+pub struct TableCache {
+    tables: Mutex<Vec<(BuiltRoad, Values, Values)>>,
+}
+
+impl std::fmt::Debug for TableCache {
+    // The roads and their values would be thousands of numbers.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TableCache")
+            .field("tables", &self.len())
+            .finish()
+    }
+}
+
+impl TableCache {
+    /// Most tables kept.
+    pub const MAX_TABLES: usize = 64;
+    /// Most bytes of tabulated values kept.
+    pub const MAX_BYTES: usize = 64 << 20;
+
+    /// The table of `road` over `steps` (which must be the grid of every call on this
+    /// cache): the one kept, else tabulated now and kept.
+    pub fn get<'a>(&self, road: &'a BuiltRoad, steps: &OutputGrid) -> RoadTable<'a> {
+        // A poisoned lock (a panic elsewhere while holding it) only loses the cache.
+        if let Ok(tables) = self.tables.lock() {
+            if let Some((_, mid, end)) = tables.iter().find(|(r, _, _)| r == road) {
+                return RoadTable {
+                    road,
+                    mid: Arc::clone(mid),
+                    end: Arc::clone(end),
+                };
+            }
+        }
+        // Tabulated outside the lock: another thread may tabulate the same road
+        // meanwhile, and both tables are the same values.
+        let table = RoadTable::new(road, steps);
+        let bytes = table.bytes();
+        if let Ok(mut tables) = self.tables.lock() {
+            let kept: usize = tables.iter().map(|(_, m, e)| table_bytes(m, e)).sum();
+            if bytes <= Self::MAX_BYTES && !tables.iter().any(|(r, _, _)| r == road) {
+                if tables.len() >= Self::MAX_TABLES || kept + bytes > Self::MAX_BYTES {
+                    tables.clear();
+                }
+                tables.push((road.clone(), Arc::clone(&table.mid), Arc::clone(&table.end)));
+            }
+        }
+        table
+    }
+
+    /// Number of tables kept.
+    pub fn len(&self) -> usize {
+        self.tables.lock().map_or(0, |t| t.len())
+    }
+
+    /// `true` when no table is kept.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
     }
 }
 
@@ -271,5 +358,58 @@ impl<const L: usize> LaneRoad<L> for TableLanes<'_, '_, L> {
     }
     fn discontinuity(&self, _lane: usize, t0: f64, t1: f64) -> Option<f64> {
         self.table.road.discontinuities(t0, t1).first().copied()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sine(omega: f64) -> BuiltRoad {
+        BuiltRoad::Sine(Sine {
+            amplitude: 0.05,
+            omega,
+        })
+    }
+
+    #[test]
+    fn a_kept_table_is_the_one_tabulated_first_and_has_its_values() {
+        let steps = OutputGrid::new(0.0, 1.0, 0.01);
+        let cache = TableCache::default();
+        let road = sine(20.0);
+        let first = cache.get(&road, &steps);
+        let same = road.clone();
+        let again = cache.get(&same, &steps);
+        assert!(Arc::ptr_eq(&first.mid, &again.mid) && Arc::ptr_eq(&first.end, &again.end));
+        assert_eq!(cache.len(), 1);
+        let fresh = RoadTable::new(&road, &steps);
+        assert_eq!(again.mid, fresh.mid);
+        assert_eq!(again.end, fresh.end);
+        // Another road gets a table of its own.
+        let road_b = sine(21.0);
+        let other = cache.get(&road_b, &steps);
+        assert_ne!(other.mid, first.mid);
+        assert_eq!(cache.len(), 2);
+    }
+
+    #[test]
+    fn the_cache_keeps_to_its_bounds() {
+        let steps = OutputGrid::new(0.0, 1.0, 0.01);
+        let cache = TableCache::default();
+        for i in 0..TableCache::MAX_TABLES {
+            cache.get(&sine(1.0 + i as f64), &steps);
+        }
+        assert_eq!(cache.len(), TableCache::MAX_TABLES);
+        // One more empties it first.
+        cache.get(&sine(1000.0), &steps);
+        assert_eq!(cache.len(), 1);
+        // A table larger than the whole budget is tabulated but not kept.
+        let steps_over = TableCache::MAX_BYTES / 32 + 1;
+        let fine = OutputGrid::new(0.0, 1.0, 1.0 / steps_over as f64);
+        let road_big = sine(3.0);
+        let big = cache.get(&road_big, &fine);
+        assert!(big.bytes() > TableCache::MAX_BYTES);
+        assert_eq!(cache.len(), 1);
+        assert!(!cache.is_empty());
     }
 }

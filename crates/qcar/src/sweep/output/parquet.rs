@@ -18,7 +18,7 @@ use super::{not_resumable, Cell, Outcome, Rows};
 use crate::batch::Metric;
 use crate::error::Error;
 use crate::sweep::road::Domain;
-use crate::sweep::{Plan, Value};
+use crate::sweep::{Design, Plan, Value};
 use parquet::basic::{Compression, ConvertedType, LogicalType, Repetition, Type as Physical};
 use parquet::column::reader::ColumnReader;
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
@@ -116,6 +116,20 @@ fn schema_of(plan: &Plan) -> Vec<(String, Kind)> {
     );
     cols.push(("status".into(), Kind::Text));
     cols
+}
+
+/// Whether a column's values repeat enough for dictionary encoding to pay: names, whole
+/// numbers (seeds) and a grid's or list's parameter values do. The case numbers, a
+/// sample's parameter values and the metrics hardly ever repeat, so a dictionary would
+/// only cost (hashing every value: about a tenth of a one-core linear sweep's time) and
+/// grow the file.
+fn dictionary_pays(kind: Kind, name: &str, design: &Design) -> bool {
+    match kind {
+        Kind::Text => true,
+        Kind::Int => name != "case",
+        Kind::Num => !matches!(design, Design::Sample { .. }),
+        Kind::OptNum => false,
+    }
 }
 
 fn parquet_type(columns: &[(String, Kind)]) -> Result<Type, ParquetError> {
@@ -224,13 +238,18 @@ impl ParquetWriter {
             }
             false => None,
         };
-        let props = WriterProperties::builder()
+        let mut props = WriterProperties::builder()
             .set_compression(Compression::SNAPPY)
             .set_key_value_metadata(Some(vec![
                 KeyValue::new(UNITS_KEY.into(), units(plan)),
                 KeyValue::new(PLAN_KEY.into(), plan.fingerprint().record()),
-            ]))
-            .build();
+            ]));
+        for (name, kind) in &columns {
+            if !dictionary_pays(*kind, name, &plan.design) {
+                props = props.set_column_dictionary_enabled(name.as_str().into(), false);
+            }
+        }
+        let props = props.build();
         // The file is written beside the target and renamed onto it, which must not
         // replace a device or a pipe (-o /dev/null).
         if path.exists() && !path.is_file() {
