@@ -8,7 +8,7 @@
 use super::forces::LaneForces;
 use super::lanes::{Lanes, Mask};
 use super::metrics::{Accumulator, Outcome, Weighting, BLOCK};
-use super::rk4::{locate, Event, System};
+use super::rk4::{locate, CacheAligned, Event, System};
 use super::road::LaneRoad;
 use crate::model::QuarterCar;
 use crate::problem::ABSURD_STATE;
@@ -82,7 +82,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         Event::Split(k, _) | Event::Clamp(k, _) => k,
     };
 
-    let mut acc = Accumulator::<L, BLOCK>::new(weighting);
+    let mut acc = CacheAligned(Accumulator::<L, BLOCK>::new(weighting));
     let mut y = [Lanes::splat(0.0); 4];
     let mut road_a = sys.road.at(Lanes::splat(t0));
     let mut cursor = sys.road.cursor(steps);
@@ -90,7 +90,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
         let (r_a, rate_a) = road_a;
-        acc.push(&sys.sample_at(r_a, rate_a, &y).1);
+        acc.0.push(&sys.sample_at(r_a, rate_a, &y).1);
         let hit = events.iter().any(|e| event_k(e) == k);
         let road_b = if hit {
             let r = sys.road.at(Lanes::splat(t_b));
@@ -125,9 +125,9 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         }
         road_a = road_b;
     }
-    acc.push(&sys.sample_at(road_a.0, road_a.1, &y).1);
+    acc.0.push(&sys.sample_at(road_a.0, road_a.1, &y).1);
     let static_load: [f64; L] = std::array::from_fn(|i| cars[i].static_wheel_load());
-    acc.outcome(&static_load, false, ABSURD_STATE)
+    acc.0.outcome(&static_load, false, ABSURD_STATE)
 }
 
 /// Lane `i` over `[t_a, t_b]` in two parts split at its road's jump `d`, as

@@ -330,12 +330,12 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     };
     let mut next_event = events.iter().map(event_step).min().unwrap_or(usize::MAX);
 
-    let mut acc = Accumulator::<L, HOLD, F::Arith>::new(weighting);
-    let mut y: State<L> = [Lanes::splat(0.0); 4];
+    let mut acc = CacheAligned(Accumulator::<L, HOLD, F::Arith>::new(weighting));
+    let mut y = CacheAligned::<State<L>>([Lanes::splat(0.0); 4]);
     let mut cursor = sys.road.cursor(steps);
     // The road at the current step's start: the previous step's end value, as the scalar
     // solver reuses it.
-    let mut road_a = sys.road.at(Lanes::splat(t0));
+    let mut road_a = CacheAligned(sys.road.at(Lanes::splat(t0)));
     // Kept in memory in every kernel (see `Carry`): in registers it was split into
     // scalars.
     keep_in_memory(&mut road_a);
@@ -344,13 +344,13 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     // included, whose clamp makes the equations non-affine), used where the scalar
     // solver uses it: full steps clear of any jump.
     let folded = if F::AFFINE {
-        Some(FoldedLanes::new(sys, road_a, h_nominal))
+        Some(FoldedLanes::new(sys, road_a.0, h_nominal))
     } else {
         None
     };
     // The folded step's wheel forcing at the current step's start: the previous step's
     // end value, carried as the road is (dead, and compiled out, for the other models).
-    let mut g_a = sys.forcing(road_a);
+    let mut g_a = CacheAligned(sys.forcing(road_a.0));
     let state_in_registers = if F::LINEAR {
         carry.linear_state
     } else {
@@ -365,40 +365,40 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     for k in 0..n {
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
-        let (k1, sample) = sys.sample_at(road_a.0, road_a.1, &y);
-        acc.push(&sample);
+        let (k1, sample) = sys.sample_at(road_a.0 .0, road_a.0 .1, &y.0);
+        acc.0.push(&sample);
         if k != next_event {
             let h = t_b - t_a;
             let th = (t_a + 0.5 * h).min(t_b);
             let (mid, end) = sys.road.advance(&mut cursor, k, t_a, th, t_b);
-            y = match &folded {
+            y.0 = match &folded {
                 Some(f) if (h - h_nominal).abs() <= 1e-9 * h_nominal => {
                     let (g_h, g_b) = (sys.forcing(mid), sys.forcing(end));
-                    let y_b = f.step::<F::Arith>(&y, g_a, g_h, g_b);
-                    g_a = g_b;
+                    let y_b = f.step::<F::Arith>(&y.0, g_a.0, g_h, g_b);
+                    g_a.0 = g_b;
                     y_b
                 }
                 _ => {
                     if F::AFFINE {
-                        g_a = sys.forcing(end);
+                        g_a.0 = sys.forcing(end);
                     }
-                    sys.step_with(&y, &k1, Lanes::splat(h), mid, end)
+                    sys.step_with(&y.0, &k1, Lanes::splat(h), mid, end)
                 }
             };
-            road_a = end;
+            road_a.0 = end;
         } else {
             // By value: a reference would keep the state and slopes in memory at every
             // step, for this rare call.
-            y = event_step_pair(sys, &events, k, t_a, t_b, y, k1);
+            y.0 = event_step_pair(sys, &events, k, t_a, t_b, y.0, k1);
             // The right limit: at the step's end, or just after it for a jump that
             // rounding put there (as the scalar solver takes it).
             let t_right = Lanes::from_fn(|i| match events[i] {
                 Event::Clamp(j, d) if j == k => t_b.max(d),
                 _ => t_b,
             });
-            road_a = sys.road.at(t_right);
+            road_a.0 = sys.road.at(t_right);
             if F::AFFINE {
-                g_a = sys.forcing(road_a);
+                g_a.0 = sys.forcing(road_a.0);
             }
             sys.road.resync(&mut cursor, k + 1, t_b);
             next_event = events
@@ -409,9 +409,22 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
                 .unwrap_or(usize::MAX);
         }
     }
-    acc.push(&sys.sample_at(road_a.0, road_a.1, &y).1);
-    acc.outcome(static_load, F::CAN_LEAVE_ROAD, ABSURD_STATE)
+    acc.0.push(&sys.sample_at(road_a.0 .0, road_a.0 .1, &y.0).1);
+    acc.0.outcome(static_load, F::CAN_LEAVE_ROAD, ABSURD_STATE)
 }
+
+/// A value starting on a cache line (64 bytes), for what a kernel keeps in its stack
+/// frame from step to step (the state, the road at a step's start, the forcing, the
+/// metrics' running values).
+///
+/// A lane vector is an array of `f64`, aligned to 8 bytes only, so without this its
+/// place in the frame decides whether each of its loads and stores spans two cache lines,
+/// and the frame lies wherever the calling thread's stack put it. Before this wrapper a
+/// sweep took a tenth to a third more CPU time per case on two cores than on one, all of
+/// it in the kernel (by a profile of both); aligned, one and two cores take about the
+/// same (measured, see docs/sweep.md).
+#[repr(C, align(64))]
+pub(super) struct CacheAligned<T>(pub T);
 
 /// Keep a value carried from step to step in memory rather than in registers (see
 /// [`Carry`]).
