@@ -94,16 +94,6 @@ pub struct Rows {
 }
 
 impl Rows {
-    /// No rows yet, the first to be case `first`, each with `params` parameter values.
-    pub fn new(first: usize, params: usize) -> Self {
-        Self {
-            first,
-            params,
-            values: Vec::new(),
-            outcomes: Vec::new(),
-        }
-    }
-
     /// `len` rows, the first case `first`, each with `params` parameter values, all to
     /// be filled in through [`Rows::slices_mut`] (until then each row is a case diverged
     /// at an unknown time, with zero parameter values).
@@ -134,16 +124,6 @@ impl Rows {
             (values, outcomes, first) = (v_rest, o_rest, first + k);
         }
         out
-    }
-
-    /// Add the next case.
-    ///
-    /// # Panics
-    /// If `values` does not hold one value per parameter (a programming error).
-    pub fn push(&mut self, values: &[Value], outcome: Outcome) {
-        assert_eq!(values.len(), self.params, "one value per parameter");
-        self.values.extend_from_slice(values);
-        self.outcomes.push(outcome);
     }
 
     /// Number of rows.
