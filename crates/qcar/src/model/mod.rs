@@ -129,20 +129,33 @@ impl QuarterCar {
                 format!("{prefix}.{n}")
             }
         };
-        for name in ["ms", "mus", "k1", "kt1"] {
-            let v = self.get(name).unwrap_or(f64::NAN);
+        // The fields themselves, not `get` by name: a sweep validates every case, and
+        // matching the names took a tenth of building one.
+        let positive = [
+            ("ms", self.ms),
+            ("mus", self.mus),
+            ("k1", self.k1),
+            ("kt1", self.kt1),
+        ];
+        for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
                 return Err(invalid(field(name), v, "a finite number > 0"));
             }
         }
-        for name in ["c1", "ct"] {
-            let v = self.get(name).unwrap_or(f64::NAN);
+        for (name, v) in [("c1", self.c1), ("ct", self.ct)] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(invalid(field(name), v, "a finite number >= 0"));
             }
         }
-        for name in ["k2", "k3", "k4", "c2", "c3", "kt2"] {
-            let v = self.get(name).unwrap_or(f64::NAN);
+        let coefficients = [
+            ("k2", self.k2),
+            ("k3", self.k3),
+            ("k4", self.k4),
+            ("c2", self.c2),
+            ("c3", self.c3),
+            ("kt2", self.kt2),
+        ];
+        for (name, v) in coefficients {
             if !v.is_finite() {
                 return Err(invalid(field(name), v, "a finite number"));
             }
@@ -309,4 +322,43 @@ pub trait ForcesVisitor {
     type Output;
     /// Run with force law `f`.
     fn visit<F: ForceLaw>(self, f: F) -> Self::Output;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validate_checks_every_parameter_by_its_rule() {
+        let car = presets::preset("car-nl").expect("preset").car;
+        assert!(car.validate("vehicle").is_ok());
+        let positive = ["ms", "mus", "k1", "kt1"];
+        let non_negative = ["c1", "ct"];
+        for p in PARAMETERS {
+            let rejects = |v: f64| {
+                let mut c = car;
+                c.set(p.name, v).expect("known");
+                match c.validate("vehicle") {
+                    Err(Error::Invalid { field, .. }) => {
+                        assert_eq!(field, format!("vehicle.{}", p.name));
+                        true
+                    }
+                    Err(other) => panic!("{other:?}"),
+                    Ok(()) => false,
+                }
+            };
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                assert!(rejects(bad), "{} = {bad}", p.name);
+            }
+            let (zero, negative) = if positive.contains(&p.name) {
+                (true, true)
+            } else if non_negative.contains(&p.name) {
+                (false, true)
+            } else {
+                (false, false)
+            };
+            assert_eq!(rejects(0.0), zero, "{} = 0", p.name);
+            assert_eq!(rejects(-1.0), negative, "{} = -1", p.name);
+        }
+    }
 }

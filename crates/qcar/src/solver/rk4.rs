@@ -133,35 +133,48 @@ pub struct FoldedStep<const N: usize> {
     pub h6: f64,
 }
 
+/// `x y`, each entry summed from its first product on (as `Iterator::sum` sums it).
+#[inline(always)]
+fn mat_mul<const N: usize>(x: &[[f64; N]; N], y: &[[f64; N]; N]) -> [[f64; N]; N] {
+    let mut o = [[0.0; N]; N];
+    for (o_row, x_row) in o.iter_mut().zip(x) {
+        for (j, o) in o_row.iter_mut().enumerate() {
+            let mut s = x_row[0] * y[0][j];
+            for k in 1..N {
+                s += x_row[k] * y[k][j];
+            }
+            *o = s;
+        }
+    }
+    o
+}
+
 impl<const N: usize> FoldedStep<N> {
     /// The folded step for state matrix `a` (row-major) and step `h`.
     pub fn new(a: &[[f64; N]; N], h: f64) -> Self {
-        let mul = |x: &[[f64; N]; N], y: &[[f64; N]; N]| {
-            let mut o = [[0.0; N]; N];
-            for (i, row) in o.iter_mut().enumerate() {
-                for (j, v) in row.iter_mut().enumerate() {
-                    *v = (0..N).map(|k| x[i][k] * y[k][j]).sum();
-                }
-            }
-            o
-        };
         let h1 = a.map(|row| row.map(|v| h * v));
-        let h2 = mul(&h1, &h1);
-        let h3 = mul(&h2, &h1);
-        let h4 = mul(&h3, &h1);
+        let h2 = mat_mul(&h1, &h1);
+        let h3 = mat_mul(&h2, &h1);
+        let h4 = mat_mul(&h3, &h1);
         let h6 = h / 6.0;
-        let eye = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
-        let p = std::array::from_fn(|i| {
-            std::array::from_fn(|j| {
-                eye(i, j) + h1[i][j] + h2[i][j] / 2.0 + h3[i][j] / 6.0 + h4[i][j] / 24.0
-            })
-        });
-        let q0 = std::array::from_fn(|i| {
-            std::array::from_fn(|j| h6 * (eye(i, j) + h1[i][j] + h2[i][j] / 2.0 + h3[i][j] / 4.0))
-        });
-        let qh = std::array::from_fn(|i| {
-            std::array::from_fn(|j| h6 * (4.0 * eye(i, j) + 2.0 * h1[i][j] + h2[i][j] / 2.0))
-        });
+        // The quotients first, each as a loop of its own over every entry (so that it
+        // runs two entries per division instruction), then plain loops: as
+        // `array::from_fn` closures they stayed calls, and the batch engine forms one
+        // of these per case.
+        let x3_6 = h3.map(|row| row.map(|v| v / 6.0));
+        let x4_24 = h4.map(|row| row.map(|v| v / 24.0));
+        let mut p = [[0.0; N]; N];
+        let mut q0 = [[0.0; N]; N];
+        let mut qh = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..N {
+                let eye = if i == j { 1.0 } else { 0.0 };
+                let (x1, x2, x3) = (h1[i][j], h2[i][j], h3[i][j]);
+                p[i][j] = eye + x1 + x2 / 2.0 + x3_6[i][j] + x4_24[i][j];
+                q0[i][j] = h6 * (eye + x1 + x2 / 2.0 + x3 / 4.0);
+                qh[i][j] = h6 * (4.0 * eye + 2.0 * x1 + x2 / 2.0);
+            }
+        }
         Self { p, q0, qh, h6 }
     }
 

@@ -1,11 +1,10 @@
 //! Designs: which cases a sweep runs. Every design gives the values of case `i` directly
 //! from `i`, so no list of cases is ever held in memory and a sweep can resume anywhere.
 
+use super::chacha::CaseStream;
 use super::param::{Param, Value};
 use super::road::{Domain, RoadField};
 use crate::error::{invalid, Error};
-use rand_chacha::rand_core::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 /// How sampled designs place their points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -187,10 +186,9 @@ impl Design {
                 method,
                 seed,
             } => {
-                // Each case draws from its own ChaCha stream: case i's values depend on
+                // Each case draws from its own ChaCha8 stream: case i's values depend on
                 // the seed and i alone.
-                let mut rng = ChaCha8Rng::seed_from_u64(*seed);
-                rng.set_stream(i as u64);
+                let mut rng = CaseStream::new(*seed, i as u64);
                 for (d, (r, p)) in ranges.iter().zip(params).enumerate() {
                     let u = unit(rng.next_u64());
                     let x = match method {

@@ -28,6 +28,7 @@
 //! ```
 
 mod cache;
+mod chacha;
 mod check;
 pub mod design;
 mod file;
