@@ -695,6 +695,20 @@ fn numbers_are_written_as_the_standard_library_lays_them_out() {
         assert_eq!(number(v), text, "{v:?}");
         assert_eq!(number(v), format!("{v}"), "{v:?}");
     }
+    // Either side of where zmij starts and stops writing an exponent, and of where
+    // `push_number` stops looking for one.
+    for v in [
+        1e-5f64,
+        1e-4,
+        1e15,
+        1e16,
+        9_999_999_999_999_998.0,
+        0.000_099_999_999_999_999_99,
+    ] {
+        for v in [v.next_down(), v, v.next_up(), -v] {
+            assert_eq!(number(v), format!("{v}"), "{v:?}");
+        }
+    }
     // The extremes: all their digits, as `{}` writes them.
     for v in [f64::MAX, f64::MIN_POSITIVE, 5e-324, -1.7e300] {
         assert_eq!(number(v), format!("{v}"), "{v:?}");
@@ -727,7 +741,7 @@ proptest::proptest! {
     /// output, without an exponent): they read back exactly, and have `{}`'s text but, at
     /// a tie, for the last digit.
     #[test]
-    fn ordinary_numbers_have_the_standard_text(m in 1.0f64..10.0, e in -6i32..8) {
+    fn ordinary_numbers_have_the_standard_text(m in 1.0f64..10.0, e in -7i32..18) {
         let v = m * 10f64.powi(e);
         let (ours, std) = (number(v), format!("{v}"));
         proptest::prop_assert_eq!(ours.parse::<f64>(), Ok(v));

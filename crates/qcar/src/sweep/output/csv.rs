@@ -184,6 +184,12 @@ fn push_value(out: &mut String, v: &Value) {
 pub fn push_number(out: &mut String, v: f64) {
     let mut buffer = zmij::Buffer::new();
     let text = buffer.format(v);
+    // zmij writes no exponent from 1e-5 up to 1e16: well inside that, the text needs no
+    // scan for one (a tenth of writing a number).
+    if (1e-4..1e15).contains(&v.abs()) {
+        out.push_str(text.strip_suffix(".0").unwrap_or(text));
+        return;
+    }
     // zmij's exponent, when it writes one, is `e` and at most four more bytes (`e-324`):
     // only those are scanned (`str::find` would cost a call to memchr).
     let bytes = text.as_bytes();
