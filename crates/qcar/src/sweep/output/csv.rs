@@ -185,20 +185,19 @@ pub fn push_number(out: &mut String, v: f64) {
     let mut buffer = zmij::Buffer::new();
     let text = buffer.format(v);
     // zmij writes no exponent from 1e-5 up to 1e16: well inside that, the text needs no
-    // scan for one (a tenth of writing a number).
-    if (1e-4..1e15).contains(&v.abs()) {
-        out.push_str(text.strip_suffix(".0").unwrap_or(text));
-        return;
-    }
-    // zmij's exponent, when it writes one, is `e` and at most four more bytes (`e-324`):
-    // only those are scanned (`str::find` would cost a call to memchr).
+    // scan for one (a tenth of writing a number). Elsewhere its exponent, when it writes
+    // one, is `e` and at most four more bytes (`e-324`): only those are scanned
+    // (`str::find` would cost a call to memchr).
     let bytes = text.as_bytes();
     let tail = bytes.len().saturating_sub(5);
-    let Some(e) = bytes[tail..]
-        .iter()
-        .rposition(|&b| b == b'e')
-        .map(|k| tail + k)
-    else {
+    let exponent_at = match (1e-4..1e15).contains(&v.abs()) {
+        true => None,
+        false => bytes[tail..]
+            .iter()
+            .rposition(|&b| b == b'e')
+            .map(|k| tail + k),
+    };
+    let Some(e) = exponent_at else {
         out.push_str(text.strip_suffix(".0").unwrap_or(text));
         return;
     };
