@@ -519,8 +519,8 @@ fn unilateral_damped_tyres_and_partial_groups_match_single_runs() {
 /// fused multiply-adds: the Wk filter would amplify their rounding past 1e-12 of the
 /// single run's a_w at fine steps), so all instruction sets agree bit for bit, here at
 /// a step of 0.5 ms. (On roads without jumps: a lane whose group holds a jump takes that
-/// step unfolded, which agrees with the folded step to rounding, and groups are as wide
-/// as the instruction set.)
+/// step unfolded, which agrees with the folded step to rounding, and each instruction set
+/// groups cases by its own width.)
 #[test]
 fn weighted_kernels_agree_bit_for_bit_on_every_instruction_set() {
     let car = preset("car").unwrap().car;

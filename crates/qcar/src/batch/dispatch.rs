@@ -21,8 +21,8 @@ use crate::solver::{Rk4, SolveError};
 /// An instruction set the batch kernel is compiled for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Isa {
-    /// AVX-512F with FMA: 8 lanes of `f64` per register; 8 cases per group for RK4, 16
-    /// for the exact propagator. Without a_w and VDV, RK4's products-plus-sums are fused
+    /// AVX-512F with FMA: 8 lanes of `f64` per register; 16 cases per group (two
+    /// registers) for RK4 and the exact propagator alike. Without a_w and VDV, RK4's products-plus-sums are fused
     /// ([`super::lanes::Fused`]).
     Avx512,
     /// AVX2 with FMA: 4 lanes per register, 4 cases per group for RK4, 8 for the exact
@@ -194,11 +194,14 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,fma")]
 unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>], t: target::Avx512) {
-    // Groups of one register for RK4 (its many live values spill beyond that), of two
-    // for the exact propagator (measured, see docs/sweep.md).
+    // Groups of two registers for both methods: two independent chains of dependent
+    // operations in flight hide each other's latency, which outweighs the spills of the
+    // larger set of live values (measured, see docs/sweep.md; four registers gained
+    // nothing more). The AVX2 kernels, inlined into their entry point, stay at one
+    // register for RK4: at two, the linear one ran at half the speed.
     match (job.batch.spec.method, job.fused()) {
-        (BatchMethod::Rk4, false) => job.run::<8, false, false, Separate, _>(out, t),
-        (BatchMethod::Rk4, true) => job.run::<8, false, false, Fused, _>(out, t),
+        (BatchMethod::Rk4, false) => job.run::<16, false, false, Separate, _>(out, t),
+        (BatchMethod::Rk4, true) => job.run::<16, false, false, Fused, _>(out, t),
         (BatchMethod::Exact, _) => job.run::<16, true, false, Separate, _>(out, t),
     }
 }

@@ -493,7 +493,11 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
     /// the smallest wheel load is the clamped force's, lift-off the unclamped law's, as
     /// [`crate::metrics::road_holding`] judges them); a lane whose state left
     /// `[-bound, bound]` or stopped being finite gets `None`.
-    pub fn outcome(mut self, static_load: &[f64; L], unilateral: bool, bound: f64) -> Outcome<L> {
+    ///
+    /// The last call on an accumulator. It takes the accumulator by reference: by value,
+    /// it (some 11 kB with sixteen lanes and a block of held samples) was copied to
+    /// pass it, inlined or not.
+    pub fn outcome(&mut self, static_load: &[f64; L], unilateral: bool, bound: f64) -> Outcome<L> {
         self.close();
         let mut lanes = [None; L];
         for (i, lane) in lanes.iter_mut().enumerate() {

@@ -170,18 +170,30 @@ impl<const L: usize> FoldedLanes<L> {
             let c = sys.forces_at(u0.0, u0.1, &e).0;
             std::array::from_fn(|i| c[i] - g[i])
         });
-        let steps: [FoldedStep<4>; L] = std::array::from_fn(|l| {
-            let a = std::array::from_fn(|i| std::array::from_fn(|j| cols[j][i].0[l]));
-            FoldedStep::new(&a, h)
-        });
-        Self {
-            p: std::array::from_fn(|i| {
-                std::array::from_fn(|j| Lanes::from_fn(|l| steps[l].p[i][j]))
-            }),
-            q0: std::array::from_fn(|i| Lanes::from_fn(|l| steps[l].q0[i][3])),
-            qh: std::array::from_fn(|i| Lanes::from_fn(|l| steps[l].qh[i][3])),
-            h6: Lanes::from_fn(|l| steps[l].h6),
+        // Each lane's step written straight into its place: an array of the lanes'
+        // steps, transposed afterwards, cost some 1 kB of copies per case (a tenth of a
+        // microsecond).
+        let unset = Lanes::splat(0.0);
+        let mut out = Self {
+            p: [[unset; 4]; 4],
+            q0: [unset; 4],
+            qh: [unset; 4],
+            h6: unset,
+        };
+        for l in 0..L {
+            let a: [[f64; 4]; 4] =
+                std::array::from_fn(|i| std::array::from_fn(|j| cols[j][i].0[l]));
+            let s = FoldedStep::new(&a, h);
+            for i in 0..4 {
+                for j in 0..4 {
+                    out.p[i][j].0[l] = s.p[i][j];
+                }
+                out.q0[i].0[l] = s.q0[i][3];
+                out.qh[i].0[l] = s.qh[i][3];
+            }
+            out.h6.0[l] = s.h6;
         }
+        out
     }
 
     /// One full step from `y` with the wheel's forcing at the start, middle and end,
