@@ -250,7 +250,11 @@ fn invalid_roads_are_rejected() {
     );
     rejects(
         &["run", "--road", "sine:speed=3"],
-        &["road.speed", "wavelength"],
+        &["invalid road.speed = 3: expected a wavelength with it (w = 2 pi speed / wavelength)"],
+    );
+    rejects(
+        &["run", "--road", "sine:wavelength=4"],
+        &["invalid road.wavelength = 4: expected a speed with it (w = 2 pi speed / wavelength)"],
     );
     rejects(
         &["run", "--road", "sine:amplitud=3"],

@@ -87,14 +87,14 @@ impl SineSpec {
                 return Err(invalid(
                     join(prefix, "speed"),
                     v,
-                    "speed needs a wavelength too (w = 2 pi speed / wavelength)",
+                    "a wavelength with it (w = 2 pi speed / wavelength)",
                 ))
             }
             (None, None, Some(l)) => {
                 return Err(invalid(
                     join(prefix, "wavelength"),
                     l,
-                    "wavelength needs a speed too (w = 2 pi speed / wavelength)",
+                    "a speed with it (w = 2 pi speed / wavelength)",
                 ))
             }
         };
