@@ -22,8 +22,8 @@ use crate::solver::{Rk4, SolveError};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Isa {
     /// AVX-512F with FMA: 8 lanes of `f64` per register; 16 cases per group (two
-    /// registers) for RK4 and the exact propagator alike. Without a_w and VDV, RK4's products-plus-sums are fused
-    /// ([`super::lanes::Fused`]).
+    /// registers) for RK4 and the exact propagator alike. Without a_w and VDV, RK4's
+    /// products-plus-sums are fused ([`super::lanes::Fused`]).
     Avx512,
     /// AVX2 with FMA: 4 lanes per register, 4 cases per group for RK4, 8 for the exact
     /// propagator. Without a_w and VDV, RK4's products-plus-sums are fused.
