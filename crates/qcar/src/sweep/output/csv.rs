@@ -188,14 +188,15 @@ pub fn push_number(out: &mut String, v: f64) {
     // scan for one (a tenth of writing a number). Elsewhere its exponent, when it writes
     // one, is `e` and at most four more bytes (`e-324`): only those are scanned
     // (`str::find` would cost a call to memchr).
-    let bytes = text.as_bytes();
-    let tail = bytes.len().saturating_sub(5);
-    let exponent_at = match (1e-4..1e15).contains(&v.abs()) {
-        true => None,
-        false => bytes[tail..]
+    let exponent_at = if (1e-4..1e15).contains(&v.abs()) {
+        None
+    } else {
+        let bytes = text.as_bytes();
+        let tail = bytes.len().saturating_sub(5);
+        bytes[tail..]
             .iter()
             .rposition(|&b| b == b'e')
-            .map(|k| tail + k),
+            .map(|k| tail + k)
     };
     let Some(e) = exponent_at else {
         out.push_str(text.strip_suffix(".0").unwrap_or(text));
