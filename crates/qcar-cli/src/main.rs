@@ -2,9 +2,7 @@
 //! presents; it holds no physics.
 
 mod commands;
-mod plot;
-mod report;
-mod table;
+mod output;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -2,7 +2,7 @@
 //! output (the CSV's rows, the same map, resume after Ctrl-C, refusal of another
 //! sweep's file).
 
-use qcar::sweep::output::{self, Format};
+use qcar_sweep::output::{self, Format};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};

@@ -71,6 +71,24 @@ pub fn invalid(field: impl Into<String>, value: impl Display, allowed: impl Into
     }
 }
 
+/// `v` when it is finite and > 0, else an [`Error::Invalid`] naming `field`.
+pub fn positive(field: impl Into<String>, v: f64) -> Result<f64, Error> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(field, v, "a finite number > 0"))
+    }
+}
+
+/// `v` when it is finite, else an [`Error::Invalid`] naming `field`.
+pub fn finite(field: impl Into<String>, v: f64) -> Result<f64, Error> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(invalid(field, v, "a finite number"))
+    }
+}
+
 /// `text` with every number that is printed in full and long ([`shorten`]) in its
 /// shortest form, so messages built with `{}` from any value stay readable.
 fn compact_numbers(text: &str) -> String {

@@ -42,7 +42,6 @@
 
 #![warn(missing_docs)]
 
-pub mod batch;
 pub mod error;
 pub mod frf;
 pub mod io;
@@ -55,11 +54,10 @@ pub mod propagator;
 pub mod response;
 pub mod road;
 pub mod scenario;
+pub mod simd;
 pub mod simulation;
 pub mod solver;
 pub mod spectrum;
-pub mod study;
-pub mod sweep;
 
 pub use error::Error;
 pub use response::{Response, Signal};

@@ -23,7 +23,7 @@
 //! (the interval then sees the value after the jump at its start and the left limit at
 //! its end); for a smooth road it converges at second order in `h`.
 
-use crate::batch::lanes::Lanes;
+use crate::simd::lanes::Lanes;
 use crate::linear::StateSpace;
 use crate::model::QuarterCar;
 use crate::problem::{State, ABSURD_STATE};
@@ -166,11 +166,12 @@ impl Exact {
     }
 }
 
-/// A 6 x 6 matrix per lane.
-pub(crate) type Mat6<const L: usize> = [[Lanes<L>; 6]; 6];
+/// A 6 x 6 matrix per lane: the augmented system of one car in each lane.
+pub type Mat6<const L: usize> = [[Lanes<L>; 6]; 6];
 
-/// The augmented matrix `M h` (see the module docs) of each car, one per lane.
-pub(crate) fn augmented<const L: usize>(cars: &[QuarterCar], h: f64) -> Mat6<L> {
+/// The augmented matrix `M h` (see the module docs) of each car, one per lane; lanes
+/// beyond `cars` repeat the last car.
+pub fn augmented<const L: usize>(cars: &[QuarterCar], h: f64) -> Mat6<L> {
     let ss: Vec<StateSpace> = (0..L)
         .map(|i| StateSpace::of(&cars[i.min(cars.len() - 1)]))
         .collect();
@@ -204,7 +205,7 @@ const TERMS: usize = 10;
 /// Written out rather than calling nalgebra's `exp` so that it runs across lanes, which
 /// makes the per-case set-up of the batch propagator a small part of its cost.
 #[inline(always)]
-pub(crate) fn exp_lanes<const L: usize>(x: &Mat6<L>) -> Mat6<L> {
+pub fn exp_lanes<const L: usize>(x: &Mat6<L>) -> Mat6<L> {
     let mut shifts = [0u32; L];
     let mut scale = [1.0f64; L];
     for i in 0..L {
@@ -231,7 +232,7 @@ pub(crate) fn exp_lanes<const L: usize>(x: &Mat6<L>) -> Mat6<L> {
     let rounds = shifts.iter().copied().max().unwrap_or(0);
     for j in 0..rounds {
         let sq = matmul(&e, &e);
-        let take = crate::batch::lanes::Mask(std::array::from_fn(|i| j < shifts[i]));
+        let take = crate::simd::lanes::Mask(std::array::from_fn(|i| j < shifts[i]));
         e = std::array::from_fn(|r| {
             std::array::from_fn(|c| Lanes::select(take, sq[r][c], e[r][c]))
         });

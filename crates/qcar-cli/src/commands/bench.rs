@@ -1,7 +1,7 @@
 //! `qcar bench-batch` (hidden): batch engine throughput for the comparison script
 //! `bench/compare.py`; prints one JSON object.
 
-use qcar::batch::{Batch, BatchMethod, BatchSpec, Case, Isa};
+use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Isa};
 use qcar::model::{preset, ModelKind, QuarterCar, TyreContact};
 use qcar::road::{BuiltRoad, Sine};
 use rayon::prelude::*;
@@ -109,7 +109,7 @@ pub fn main(a: Args) -> anyhow::Result<()> {
         let p = pool.install(|| {
             cases
                 // In batch calls of the size a sweep makes.
-                .par_chunks(qcar::sweep::SLICE)
+                .par_chunks(qcar_sweep::SLICE)
                 // Every call a task of its own, so that no worker waits at the end for
                 // another's run of calls (rayon otherwise splits the range only a few times).
                 .with_max_len(1)

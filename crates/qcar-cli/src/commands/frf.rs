@@ -1,11 +1,10 @@
 //! `qcar frf`: transmissibility curves of the quarter car, linear from its transfer
 //! functions or non-linear by stepped-sine simulation.
 
-use super::run::{figure_format, write_figure};
 use super::vehicle::VehicleArgs;
-use super::{output_file, writing};
-use crate::plot::{Figure, Panel, Series, Style};
-use crate::table::{num, Table};
+use crate::output::{figure_format, output_file, write_figure, writing};
+use qcar_present::figure::{Figure, Panel, Series, Style};
+use qcar_present::table::{num, Table};
 use anyhow::Context;
 use qcar::frf::{self, FrfOptions, FrfPoint, SteppedSineOptions};
 use qcar::model::{Model, ModelKind};

@@ -1,8 +1,8 @@
 //! `qcar modes`: natural frequencies, damping ratios and mode shapes of the linear model.
 
 use super::vehicle::VehicleArgs;
-use super::{output_file, writing};
-use crate::table::{num, Table};
+use crate::output::{output_file, writing};
+use qcar_present::table::{num, Table};
 use anyhow::Context;
 use qcar::io;
 use qcar::modal::{modes, Mode};

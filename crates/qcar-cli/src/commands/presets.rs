@@ -1,6 +1,6 @@
 //! `qcar presets`: the built-in vehicles.
 
-use crate::table::{num, Table};
+use qcar_present::table::{num, Table};
 use qcar::model::{PARAMETERS, PRESETS};
 
 /// Arguments of `qcar presets`.

@@ -1,10 +1,10 @@
 //! `qcar road`: generate a road and write it; for an ISO 8608 road, check the estimated
 //! PSD of the generated profile against its class line.
 
-use super::run::{figure_format, write_figure};
-use super::{output_file, parse_road, writing};
-use crate::plot::{Figure, Panel, Series, Style};
-use crate::table::{num, Table};
+use super::parse_road;
+use crate::output::{figure_format, output_file, write_figure, writing};
+use qcar_present::figure::{Figure, Panel, Series, Style};
+use qcar_present::table::{num, Table};
 use anyhow::Context;
 use qcar::road::iso8608::PsdCheck;
 use qcar::road::{BuiltRoad, Road, RoadSpec};

@@ -1,8 +1,9 @@
 //! `qcar run`: one quarter car over one road.
 
-use super::{output_file, parse_assignment, parse_road, read_input, writing, InputError};
-use crate::plot::{Figure, Panel, Series, Style};
-use crate::table::{num, Table};
+use super::{parse_assignment, parse_road, read_input};
+use crate::output::{figure_format, output_file, write_figure, writing};
+use qcar_present::figure::{Figure, Panel, Series, Style};
+use qcar_present::table::{num, Table};
 use anyhow::Context;
 use clap::ValueEnum;
 use qcar::metrics::iso2631::Weighting;
@@ -337,36 +338,6 @@ pub fn time_histories(title: &str, responses: &[(&str, &Response)]) -> Figure {
         columns: 2,
         panel_size: (560, 320),
     }
-}
-
-/// Whether a figure file (given with `flag`) is SVG (`true`) or PNG (`false`), from its
-/// extension; any other is an input error naming the flag.
-pub fn figure_format(flag: &str, path: &std::path::Path) -> anyhow::Result<bool> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("svg") => Ok(true),
-        Some("png") => Ok(false),
-        other => Err(InputError(format!(
-            "invalid {flag} = {}: extension {:?}, expected .svg or .png",
-            path.display(),
-            other.unwrap_or("")
-        ))
-        .into()),
-    }
-}
-
-/// Write a figure as SVG or PNG, chosen by the file's extension (callers check it with
-/// [`figure_format`] before any work, under their flag's name).
-pub fn write_figure(fig: &Figure, path: &std::path::Path) -> anyhow::Result<()> {
-    if figure_format("figure", path)? {
-        fig.write_svg(path)
-    } else {
-        fig.write_png(path)
-    }
-    .with_context(writing("the figure"))
 }
 
 /// The terminal summary of a run.

@@ -1,17 +1,18 @@
 //! `qcar sweep`: many cases through the batch engine, one CSV or Parquet row per case.
 
-use super::{output_file, parse_assignment, parse_road, read_input, InputError};
-use crate::plot::{Figure, Panel, Series, Style};
-use crate::table::{num, Table};
+use super::{parse_assignment, parse_road, read_input, InputError};
+use crate::output::{figure_format, output_file, write_figure};
+use qcar_present::figure::{Figure, Panel, Series, Style};
+use qcar_present::table::{num, Table};
 use clap::ValueEnum;
-use qcar::batch::{Isa, Metric};
+use qcar_batch::{Isa, Metric};
 use qcar::model::{ModelKind, PolynomialForm, TyreContact};
 use qcar::scenario::{MethodKind, Scenario};
-use qcar::sweep::output::{self, Cell};
-use qcar::sweep::pareto::StreamingFront;
-use qcar::sweep::road::Domain;
-use qcar::sweep::{
-    self, Design, Format, Param, Plan, RunOptions, Sampling, SweepFile, Value, Writer,
+use qcar_sweep::output::{self, Cell};
+use qcar_sweep::pareto::StreamingFront;
+use qcar_sweep::road::Domain;
+use qcar_sweep::{
+    Design, Format, Param, Plan, RunOptions, Sampling, SweepFile, Value, Writer,
 };
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -356,7 +357,7 @@ fn grid_values(p: Param, text: &str, field: &str) -> anyhow::Result<Vec<Value>> 
     if parts.len() == 3 {
         let nums: Option<Vec<f64>> = parts.iter().map(|s| s.trim().parse().ok()).collect();
         return match nums.as_deref() {
-            Some([a, b, n]) => sweep::linspace(*a, *b, *n, field)?
+            Some([a, b, n]) => qcar_sweep::linspace(*a, *b, *n, field)?
                 .into_iter()
                 .map(|v| match v {
                     Value::Num(x) => p.number(x, field).map_err(Into::into),
@@ -414,7 +415,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
     };
     if let Some(p) = &args.map {
         output_file("--map", p)?;
-        super::run::figure_format("--map", p)?;
+        figure_format("--map", p)?;
     }
     if let Some(t) = args.threads {
         if !(1..=MAX_THREADS).contains(&t) {
@@ -467,7 +468,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         None
     };
     let t0 = Instant::now();
-    let run = sweep::run_rows(&plan, start, &opts, |rows, p| {
+    let run = qcar_sweep::run_rows(&plan, start, &opts, |rows, p| {
         out.write(rows)?;
         if let Some(b) = &bar {
             b.set_position(p.done as u64);
@@ -517,7 +518,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         return Ok(EXIT_INTERRUPTED);
     }
     if let Some(n) = args.check {
-        let c = sweep::check(&plan, n, isa)?;
+        let c = qcar_sweep::check(&plan, n, isa)?;
         report_check(&plan, &c);
     }
     if let (Some(path), Some((x, y))) = (&args.map, map_metrics) {
@@ -529,7 +530,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
     Ok(0)
 }
 
-fn report_check(plan: &Plan, c: &sweep::Check) {
+fn report_check(plan: &Plan, c: &qcar_sweep::Check) {
     match c.at {
         Some((case, m, a, b)) => {
             println!(
@@ -563,7 +564,7 @@ fn report_check(plan: &Plan, c: &sweep::Check) {
 
 fn map_axes(plan: &Plan, x: &str, y: &str) -> anyhow::Result<(Metric, Metric)> {
     let axis = |name: &str, flag: &str| -> anyhow::Result<Metric> {
-        let m = sweep::parse_metrics(&[name], flag)?
+        let m = qcar_sweep::parse_metrics(&[name], flag)?
             .into_iter()
             .next()
             .ok_or_else(|| qcar::error::invalid(flag, name, "a metric"))?;
@@ -655,7 +656,7 @@ fn trade_off_map(
         columns: 1,
         ..Figure::default()
     };
-    super::run::write_figure(&fig, out)?;
+    write_figure(&fig, out)?;
     let mut headers = vec!["case".to_string()];
     headers.extend(plan.design.params().iter().map(|p| p.name()));
     headers.push(label(x));

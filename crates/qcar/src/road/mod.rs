@@ -138,6 +138,20 @@ impl<'de> Deserialize<'de> for RoadSpec {
     }
 }
 
+/// A value of the one-line road form as a TOML value: integer, float, boolean, else
+/// string.
+fn text_value(v: &str) -> toml::Value {
+    if let Ok(i) = v.parse::<i64>() {
+        toml::Value::Integer(i)
+    } else if let Ok(f) = v.parse::<f64>() {
+        toml::Value::Float(f)
+    } else if let Ok(b) = v.parse::<bool>() {
+        toml::Value::Boolean(b)
+    } else {
+        toml::Value::String(v.trim_matches('"').to_string())
+    }
+}
+
 impl Default for RoadSpec {
     /// The study's sine road.
     fn default() -> Self {
@@ -146,6 +160,41 @@ impl Default for RoadSpec {
 }
 
 impl RoadSpec {
+    /// Parse the one-line form `KIND[:key=value,key=value...]` (as in
+    /// `step:height=0.1,time=0.5`), through the same deserialiser and validation as a
+    /// scenario file's `[road]` table. Values read as integers, numbers, booleans or
+    /// else names.
+    pub fn parse(text: &str) -> Result<Self, Error> {
+        let (kind, rest) = text.split_once(':').unwrap_or((text, ""));
+        let mut table = toml::Table::new();
+        table.insert("type".into(), toml::Value::String(kind.trim().to_string()));
+        for pair in rest.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            let (k, v) = pair.split_once('=').ok_or_else(|| {
+                invalid(
+                    "road parameter",
+                    format!("{pair:?}"),
+                    "key=value, as in step:height=0.1,time=0.5",
+                )
+            })?;
+            if table
+                .insert(k.trim().to_string(), text_value(v.trim()))
+                .is_some()
+            {
+                return Err(invalid(
+                    "road",
+                    format!("{text:?}"),
+                    format!("each parameter once ({} is given twice)", k.trim()),
+                ));
+            }
+        }
+        toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| Error::Parse {
+                origin: format!("road {text:?}"),
+                message: e.message().to_string(),
+            })
+    }
+
     /// The kind's name as used in flags and files.
     pub fn kind(&self) -> &'static str {
         match self {
@@ -297,23 +346,7 @@ macro_rules! forward_road {
 // For convenience outside hot loops (plots, tables); simulations use `with_road`.
 forward_road!(Sine, Step, Bump, Pothole, Ramp, Chirp, Iso8608, Profile);
 
-/// Check that `v` is finite and > 0.
-pub(crate) fn positive(field: String, v: f64) -> Result<f64, Error> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(invalid(field, v, "a finite number > 0"))
-    }
-}
-
-/// Check that `v` is finite.
-pub(crate) fn finite(field: String, v: f64) -> Result<f64, Error> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(invalid(field, v, "a finite number"))
-    }
-}
+pub(crate) use crate::error::{finite, positive};
 
 /// `prefix.name`, or `name` when the prefix is empty.
 pub(crate) fn join(prefix: &str, name: &str) -> String {

@@ -1,8 +1,8 @@
 //! The sine road `A sin(w t)`.
 
 use super::{finite, join, positive, Road};
-use crate::batch::lanes::Lanes;
-use crate::batch::trig;
+use crate::simd::lanes::Lanes;
+use crate::simd::trig;
 use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
 

@@ -1,0 +1,560 @@
+//! Choosing the instruction set at run time and packing cases into lane groups.
+
+use crate::exact;
+use crate::forces::{LaneForces, LinearLanes, PolynomialLanes, UnilateralLanes};
+#[cfg(target_arch = "x86_64")]
+use qcar::simd::lanes::Fused;
+use qcar::simd::lanes::{Lanes, MulAdd, Separate};
+use crate::metrics::Metrics;
+use crate::rk4::System;
+use crate::road::{LaneRoad, RoadTable, ScalarLanes, SineLanes, StepLanes, TableLanes};
+use crate::target::{self, Target};
+use crate::{Batch, BatchMethod, Case};
+use qcar::error::Error;
+use qcar::model::Model;
+use qcar::model::{Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving, TyreContact};
+use qcar::propagator::Exact;
+use qcar::road::{BuiltRoad, Road, Sine, Step};
+use qcar::simulation::{Method, Simulation};
+use qcar::solver::{Rk4, SolveError};
+
+/// An instruction set the batch kernel is compiled for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Isa {
+    /// AVX-512F with FMA: 8 lanes of `f64` per register; 16 cases per group (two
+    /// registers) for RK4 and the exact propagator alike. Without a_w and VDV, RK4's
+    /// products-plus-sums are fused ([`qcar::simd::lanes::Fused`]).
+    Avx512,
+    /// AVX2 with FMA: 4 lanes per register, 4 cases per group for RK4, 8 for the exact
+    /// propagator. Without a_w and VDV, RK4's products-plus-sums are fused.
+    Avx2,
+    /// The target's baseline (SSE2 on x86-64): 4 cases per group, always the scalar
+    /// solver's operations bit for bit ([`qcar::simd::lanes::Separate`]).
+    Portable,
+}
+
+impl Isa {
+    /// Every instruction set, widest first.
+    pub const ALL: [Isa; 3] = [Isa::Avx512, Isa::Avx2, Isa::Portable];
+
+    /// Name used in flags and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Avx512 => "avx512",
+            Self::Avx2 => "avx2",
+            Self::Portable => "portable",
+        }
+    }
+
+    /// Look an instruction set up by name.
+    pub fn from_name(s: &str) -> Option<Isa> {
+        Self::ALL.into_iter().find(|i| i.name() == s)
+    }
+
+    /// `true` when this CPU can run it.
+    pub fn available(self) -> bool {
+        match self {
+            Self::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx2 => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The widest instruction set this CPU has.
+    pub fn detect() -> Isa {
+        Self::ALL
+            .into_iter()
+            .find(|i| i.available())
+            .unwrap_or(Isa::Portable)
+    }
+
+    /// Names of the instruction sets this CPU has.
+    pub fn supported_names() -> Vec<&'static str> {
+        Self::ALL
+            .into_iter()
+            .filter(|i| i.available())
+            .map(Isa::name)
+            .collect()
+    }
+}
+
+/// A group of lanes of one road kind: indices into the batch's cases.
+struct Groups<'a> {
+    /// Roads shared by enough cases to be tabulated once, each with its cases.
+    shared: Vec<(RoadTable<'a>, Vec<usize>)>,
+    sine: Vec<usize>,
+    step: Vec<usize>,
+    /// Roads without a vector form (or beyond its range), served lane by lane.
+    other: Vec<usize>,
+    /// Roads with several jumps: one case at a time through the scalar solver.
+    scalar: Vec<usize>,
+}
+
+/// Work for one instruction set: everything below is generic over the lane count and
+/// the [`Target`], and inlined into the instruction-set-specific entry points.
+struct Job<'a> {
+    batch: &'a Batch,
+    cases: &'a [Case],
+    groups: &'a Groups<'a>,
+}
+
+pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveError>]) {
+    let t_end = batch.spec.duration;
+    let mut groups = Groups {
+        shared: Vec::new(),
+        sine: Vec::new(),
+        step: Vec::new(),
+        other: Vec::new(),
+        scalar: Vec::new(),
+    };
+    let shared = shared_roads(cases, t_end, batch.steps.len());
+    let mut shared_cases = vec![Vec::new(); shared.len()];
+    let mut last = 0;
+    let unilateral = batch.spec.tyre == TyreContact::Unilateral;
+    for (i, c) in cases.iter().enumerate() {
+        // Under a unilateral tyre with damping, the single-run analysis judges lift-off
+        // with the road's rate estimated from its samples, which the lanes do not
+        // reproduce: such cases run through the scalar solver and its metrics.
+        if unilateral && c.car.ct != 0.0 {
+            groups.scalar.push(i);
+            continue;
+        }
+        if let Some(j) = find(&shared, &c.road, &mut last) {
+            shared_cases[j].push(i);
+            continue;
+        }
+        match &c.road {
+            BuiltRoad::Sine(s) if SineLanes::<1>::fits(s, t_end) => groups.sine.push(i),
+            BuiltRoad::Step(_) => groups.step.push(i),
+            // The lane kernels follow one jump per case; roads with more (bumps, ramps,
+            // measured profiles) run through the scalar solver.
+            r if r.discontinuities(0.0, t_end).len() > 1 => groups.scalar.push(i),
+            _ => groups.other.push(i),
+        }
+    }
+    groups.shared = shared
+        .into_iter()
+        .zip(shared_cases)
+        .map(|(road, idx)| (batch.tables.get(road, &batch.steps), idx))
+        .collect();
+    for &i in &groups.scalar {
+        out[i] = scalar_case(batch, &cases[i]);
+    }
+    let job = Job {
+        batch,
+        cases,
+        groups: &groups,
+    };
+    if unilateral {
+        // The unilateral kernels have entry points of their own, so the bilateral ones
+        // compile as they would alone; they are built for AVX2 and the baseline only
+        // (`Batch::kernel_isa` says which runs), which keeps the build time down.
+        match batch.kernel_isa() {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `kernel_isa` gives `Isa::Avx2` only when the CPU reports avx2 and
+            // fma.
+            crate::Isa::Avx2 => unsafe { run_avx2_unilateral(&job, out) },
+            _ => job.run::<4, false, true, Separate, _>(out, target::Baseline),
+        }
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if batch.isa == crate::Isa::Avx512 {
+        if let Some(t) = target::Avx512::detect() {
+            // SAFETY: `t` exists, so the CPU has avx512f and fma.
+            return unsafe { run_avx512(&job, out, t) };
+        }
+    }
+    match batch.isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `Isa::Avx2` is only chosen when the CPU reports avx2 and fma.
+        crate::Isa::Avx2 => unsafe { run_avx2(&job, out) },
+        // The baseline, and AVX-512 should its detection ever fail.
+        _ => match batch.spec.method {
+            BatchMethod::Rk4 => job.run::<4, false, false, Separate, _>(out, target::Baseline),
+            BatchMethod::Exact => job.run::<4, true, false, Separate, _>(out, target::Baseline),
+        },
+    }
+}
+
+/// The bilateral kernels built for AVX-512F with FMA.
+///
+/// # Safety
+/// The CPU must have avx512f and fma (`t` is the proof).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,fma")]
+unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>], t: target::Avx512) {
+    // Groups of two registers for both methods: two independent chains of dependent
+    // operations in flight hide each other's latency, which outweighs the spills of the
+    // larger set of live values (measured, see docs/sweep.md; four registers gained
+    // nothing more). The AVX2 kernels, inlined into their entry point, stay at one
+    // register for RK4: at two, the linear one ran at half the speed.
+    match (job.batch.spec.method, job.fused()) {
+        (BatchMethod::Rk4, false) => job.run::<16, false, false, Separate, _>(out, t),
+        (BatchMethod::Rk4, true) => job.run::<16, false, false, Fused, _>(out, t),
+        (BatchMethod::Exact, _) => job.run::<16, true, false, Separate, _>(out, t),
+    }
+}
+
+/// The bilateral kernels built for AVX2 with FMA.
+///
+/// # Safety
+/// The CPU must have avx2 and fma.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
+    let t = target::Avx2;
+    match (job.batch.spec.method, job.fused()) {
+        (BatchMethod::Rk4, false) => job.run::<4, false, false, Separate, _>(out, t),
+        (BatchMethod::Rk4, true) => job.run::<4, false, false, Fused, _>(out, t),
+        (BatchMethod::Exact, _) => job.run::<8, true, false, Separate, _>(out, t),
+    }
+}
+
+/// The unilateral tyre's kernels (RK4 only: `Batch::new` refuses the exact propagator),
+/// built for AVX2 with FMA.
+///
+/// # Safety
+/// The CPU must have avx2 and fma.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_avx2_unilateral(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
+    let t = target::Avx2;
+    if job.fused() {
+        job.run::<4, false, true, Fused, _>(out, t)
+    } else {
+        job.run::<4, false, true, Separate, _>(out, t)
+    }
+}
+
+impl Job<'_> {
+    /// Whether a kernel built with FMA fuses its products-plus-sums: RK4 only, and only
+    /// when a_w and VDV are not wanted. (The exact propagator never fuses: measured, it
+    /// gained nothing.) Fused lanes differ from the scalar solver by rounding, and the
+    /// Wk filter's recursion amplifies rounding (by about the square of the samples per
+    /// filter time constant: measured, fused a_w strayed past 1e-12 of the scalar value
+    /// at steps of 0.5 ms), while the other metrics stayed within 3e-14 of it at steps
+    /// from 5 ms to 0.05 ms. So with the weighted metrics the kernels compute the scalar
+    /// solver's operations bit for bit ([`Separate`]).
+    fn fused(&self) -> bool {
+        self.batch.spec.method == BatchMethod::Rk4 && !self.batch.spec.weighted
+    }
+
+    /// Every group through the kernel of one method and tyre contact, chosen at compile
+    /// time (`EXACT`, `UNI`: the caller passes the spec's) so that each entry point
+    /// compiles only the kernels it runs; `M` is how the entry point's instruction set
+    /// forms products-plus-sums, `T` the instruction set the kernels are built for.
+    #[inline(always)]
+    fn run<const L: usize, const EXACT: bool, const UNI: bool, M: MulAdd, T: Target>(
+        &self,
+        out: &mut [Result<Metrics, SolveError>],
+        target: T,
+    ) {
+        let cases = self.cases;
+        for (table, idx) in &self.groups.shared {
+            for chunk in idx.chunks(L) {
+                let idx = pad::<L>(chunk);
+                self.forces::<L, EXACT, UNI, M, T, _>(
+                    &TableLanes::new(table),
+                    &idx,
+                    chunk.len(),
+                    out,
+                    target,
+                );
+            }
+        }
+        for chunk in self.groups.sine.chunks(L) {
+            let idx = pad::<L>(chunk);
+            let roads: [Sine; L] = std::array::from_fn(|i| match &cases[idx[i]].road {
+                BuiltRoad::Sine(s) => *s,
+                // Unreachable: the group holds sine roads only; a neutral road keeps the
+                // lane harmless.
+                _ => Sine {
+                    amplitude: 0.0,
+                    omega: 1.0,
+                },
+            });
+            self.forces::<L, EXACT, UNI, M, T, _>(
+                &SineLanes::new(&roads),
+                &idx,
+                chunk.len(),
+                out,
+                target,
+            );
+        }
+        for chunk in self.groups.step.chunks(L) {
+            let idx = pad::<L>(chunk);
+            let roads: [Step; L] = std::array::from_fn(|i| match &cases[idx[i]].road {
+                BuiltRoad::Step(s) => *s,
+                // Unreachable, as above.
+                _ => Step {
+                    height: 0.0,
+                    time: 0.0,
+                },
+            });
+            self.forces::<L, EXACT, UNI, M, T, _>(
+                &StepLanes::new(&roads),
+                &idx,
+                chunk.len(),
+                out,
+                target,
+            );
+        }
+        for chunk in self.groups.other.chunks(L) {
+            let idx = pad::<L>(chunk);
+            // Evaluated through `BuiltRoad`'s forwarding `Road` impl: a match per call, the
+            // price of serving any road kind without a vector form of its own.
+            let roads: [&BuiltRoad; L] = std::array::from_fn(|i| &cases[idx[i]].road);
+            self.forces::<L, EXACT, UNI, M, T, _>(
+                &ScalarLanes::new(roads),
+                &idx,
+                chunk.len(),
+                out,
+                target,
+            );
+        }
+    }
+
+    #[inline(always)]
+    fn forces<
+        const L: usize,
+        const EXACT: bool,
+        const UNI: bool,
+        M: MulAdd,
+        T: Target,
+        R: LaneRoad<L>,
+    >(
+        &self,
+        road: &R,
+        idx: &[usize; L],
+        used: usize,
+        out: &mut [Result<Metrics, SolveError>],
+        target: T,
+    ) {
+        let cars: [QuarterCar; L] = std::array::from_fn(|i| self.cases[idx[i]].car);
+        let idx = &idx[..used];
+        let spec = &self.batch.spec;
+        // The exact propagator is for the linear model only (checked by `Batch::new`), so
+        // its kernels are compiled for the linear laws alone.
+        if EXACT || spec.kind == ModelKind::Linear {
+            return self
+                .contact::<L, EXACT, UNI, LinearLanes<L, M>, T, _>(road, &cars, idx, out, target);
+        }
+        match spec.form {
+            PolynomialForm::Literal => self
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, Literal, M>, T, _>(
+                    road, &cars, idx, out, target,
+                ),
+            PolynomialForm::SignPreserving => self
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, SignPreserving, M>, T, _>(
+                    road, &cars, idx, out, target,
+                ),
+        }
+    }
+
+    /// The lanes with the bilateral law `F`, or (`UNI`) with `F` clamped by a unilateral
+    /// tyre, chosen at compile time. The exact propagator is for the bilateral tyre only
+    /// (checked by `Batch::new`), so it compiles no unilateral kernel.
+    #[inline(always)]
+    fn contact<
+        const L: usize,
+        const EXACT: bool,
+        const UNI: bool,
+        F: LaneForces<L>,
+        T: Target,
+        R: LaneRoad<L>,
+    >(
+        &self,
+        road: &R,
+        cars: &[QuarterCar; L],
+        idx: &[usize],
+        out: &mut [Result<Metrics, SolveError>],
+        target: T,
+    ) {
+        if UNI && !EXACT {
+            let forces = UnilateralLanes::<L, F>::new(cars);
+            self.lanes::<L, EXACT, T, _, _>(&forces, road, cars, idx, out, target)
+        } else {
+            self.lanes::<L, EXACT, T, _, _>(&F::new(cars), road, cars, idx, out, target)
+        }
+    }
+
+    #[inline(always)]
+    fn lanes<const L: usize, const EXACT: bool, T: Target, F: LaneForces<L>, R: LaneRoad<L>>(
+        &self,
+        forces: &F,
+        road: &R,
+        cars: &[QuarterCar; L],
+        idx: &[usize],
+        out: &mut [Result<Metrics, SolveError>],
+        target: T,
+    ) {
+        let sys = System {
+            forces,
+            road,
+            inv_ms: Lanes::from_fn(|i| 1.0 / cars[i].ms),
+            inv_mus: Lanes::from_fn(|i| 1.0 / cars[i].mus),
+        };
+        let b = self.batch;
+        let outcome = if EXACT {
+            exact::run(&sys, cars, &b.steps, b.weighting.as_ref())
+        } else {
+            let static_load = std::array::from_fn(|i| cars[i].static_wheel_load());
+            target.rk4(&sys, &b.steps, b.weighting.as_ref(), &static_load)
+        };
+        for (lane, &case) in idx.iter().enumerate() {
+            out[case] = match outcome.lanes[lane] {
+                Some(m) => Ok(m),
+                // Rare: let the scalar solver say where, exactly as a single run would.
+                None => Err(self.scalar_failure(case)),
+            };
+        }
+    }
+
+    /// The divergence of case `i`, from the scalar solver.
+    #[inline(never)]
+    fn scalar_failure(&self, i: usize) -> SolveError {
+        match scalar_case(self.batch, &self.cases[i]) {
+            Err(e) => e,
+            // The batch saw an excursion the scalar run did not (possible only at the
+            // bound itself); report it at the end.
+            Ok(_) => SolveError::Diverged {
+                t: self.batch.spec.duration,
+                state: Vec::new(),
+            },
+        }
+    }
+}
+
+/// One case through the scalar solver and the single-run metrics.
+fn scalar_case(batch: &Batch, c: &Case) -> Result<Metrics, SolveError> {
+    let spec = &batch.spec;
+    let sim = Simulation {
+        model: Model {
+            car: c.car,
+            kind: spec.kind,
+            form: spec.form,
+            tyre: spec.tyre,
+        },
+        road: c.road.clone(),
+        road_description: String::new(),
+        method: match spec.method {
+            BatchMethod::Rk4 => Method::Rk4(Rk4::with_step(spec.step)),
+            BatchMethod::Exact => Method::Exact(Exact { step: spec.step }),
+        },
+        duration: spec.duration,
+        output_step: spec.step,
+    };
+    let failed = |t: f64| SolveError::Diverged {
+        t,
+        state: Vec::new(),
+    };
+    match sim.run() {
+        Ok(r) => {
+            Metrics::of_response_weighted(&r, spec.weighted).map_err(|_| failed(spec.duration))
+        }
+        Err(Error::Diverged { t, state, .. }) => Err(SolveError::Diverged {
+            t,
+            state: state.to_vec(),
+        }),
+        Err(Error::Solve(e)) => Err(e),
+        Err(_) => Err(failed(f64::NAN)),
+    }
+}
+
+/// Fewest cases sharing a sine road for it to be tabulated: a table costs about one
+/// group's worth of vector sine evaluations, so sharing must span a few groups.
+const MIN_SHARED_SINE: usize = 16;
+/// Fewest cases sharing a road without a vector form for it to be tabulated: the lanes
+/// would otherwise evaluate it once per case.
+const MIN_SHARED_OTHER: usize = 2;
+/// Most distinct roads considered for sharing in one batch run (bounds the search).
+const MAX_CANDIDATES: usize = 64;
+/// Most memory the tables of one batch run may take, bytes (each holds the elevation and
+/// rate at the mid and end time of every step: 32 bytes a step). Roads beyond it are
+/// evaluated in the lanes, as unshared ones are.
+const TABLE_BUDGET: usize = 256 << 20;
+
+/// The roads of `cases` that enough cases share to be worth a [`RoadTable`]: any kind
+/// but the step (cheaper in registers than in a table) and roads with several jumps
+/// (which go through the scalar solver).
+fn shared_roads(cases: &[Case], t_end: f64, steps: usize) -> Vec<&BuiltRoad> {
+    let mut candidates: Vec<(&BuiltRoad, usize)> = Vec::new();
+    let mut last = 0;
+    for c in cases {
+        let r = &c.road;
+        if matches!(r, BuiltRoad::Step(_)) {
+            continue;
+        }
+        if let Some((_, n)) = candidates.get_mut(last).filter(|(x, _)| *x == r) {
+            *n += 1;
+        } else if let Some(j) = candidates.iter().position(|(x, _)| *x == r) {
+            candidates[j].1 += 1;
+            last = j;
+        } else if candidates.len() < MAX_CANDIDATES {
+            candidates.push((r, 1));
+            last = candidates.len() - 1;
+        }
+    }
+    candidates
+        .into_iter()
+        .filter(|(r, n)| {
+            let min = match r {
+                BuiltRoad::Sine(s) if SineLanes::<1>::fits(s, t_end) => MIN_SHARED_SINE,
+                _ => MIN_SHARED_OTHER,
+            };
+            *n >= min && r.discontinuities(0.0, t_end).len() <= 1
+        })
+        .map(|(r, _)| r)
+        .take(TABLE_BUDGET / steps.saturating_mul(32).max(1))
+        .collect()
+}
+
+/// Index of `road` in `shared`, trying the previous match first.
+fn find(shared: &[&BuiltRoad], road: &BuiltRoad, last: &mut usize) -> Option<usize> {
+    if shared.get(*last).is_some_and(|r| *r == road) {
+        return Some(*last);
+    }
+    let j = shared.iter().position(|r| *r == road)?;
+    *last = j;
+    Some(j)
+}
+
+/// `chunk` padded to `L` entries by repeating its first (the extra lanes are computed
+/// and discarded).
+fn pad<const L: usize>(chunk: &[usize]) -> [usize; L] {
+    std::array::from_fn(|i| chunk.get(i).copied().unwrap_or(chunk[0]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shared_road_tables_keep_to_their_memory_budget() {
+        let car = qcar::model::preset("car").expect("preset").car;
+        let road = BuiltRoad::Sine(Sine {
+            amplitude: 0.1,
+            omega: 10.0,
+        });
+        let cases: Vec<Case> = (0..2 * MIN_SHARED_SINE)
+            .map(|_| Case {
+                car,
+                road: road.clone(),
+            })
+            .collect();
+        assert_eq!(shared_roads(&cases, 5.0, 1001).len(), 1);
+        // A table of this many steps alone would exceed the budget.
+        assert!(shared_roads(&cases, 5.0, TABLE_BUDGET / 32 + 1).is_empty());
+    }
+}

@@ -1,0 +1,159 @@
+//! The exact discrete-time propagator of the linear model ([`qcar::propagator`]), for
+//! `L` cases at once: each lane carries its own transition matrix and road weights.
+//!
+//! Per step the road is read once, at the step's end (the value is reused as the next
+//! step's start); metrics are sampled exactly as in the RK4 kernel. A lane whose road
+//! jumps strictly inside a step propagates that one step in two parts, on its own.
+
+use crate::forces::LaneForces;
+use qcar::simd::lanes::{Lanes, Mask};
+use crate::metrics::{Accumulator, Outcome, Weighting, BLOCK};
+use crate::rk4::{locate, CacheAligned, Event, System};
+use crate::road::LaneRoad;
+use qcar::model::QuarterCar;
+use qcar::problem::ABSURD_STATE;
+use qcar::propagator::{augmented, exp_lanes, Propagator};
+use qcar::solver::OutputGrid;
+
+/// One propagator per lane in structure-of-arrays form.
+struct Packed<const L: usize> {
+    phi: [[Lanes<L>; 4]; 4],
+    g0: [Lanes<L>; 4],
+    g1: [Lanes<L>; 4],
+}
+
+impl<const L: usize> Packed<L> {
+    /// The propagators of `cars` over `h`, computed across lanes with the same
+    /// operations as [`Propagator::new`].
+    fn new(cars: &[QuarterCar; L], h: f64) -> Self {
+        let e = exp_lanes(&augmented::<L>(cars, h));
+        Self {
+            phi: std::array::from_fn(|r| std::array::from_fn(|c| e[r][c])),
+            g0: std::array::from_fn(|r| e[r][4] - e[r][5] / h),
+            g1: std::array::from_fn(|r| e[r][5] / h),
+        }
+    }
+
+    /// [`Propagator::apply`], lane by lane, in the same order of operations.
+    #[inline(always)]
+    fn apply(&self, y: &[Lanes<L>; 4], r0: Lanes<L>, r1: Lanes<L>) -> [Lanes<L>; 4] {
+        let p = &self.phi;
+        // A plain loop, not `array::from_fn`: that may stay an out-of-line call, compiled
+        // without the instruction set of the kernel that calls it.
+        let mut o = *y;
+        for (i, o) in o.iter_mut().enumerate() {
+            *o = p[i][0] * y[0]
+                + p[i][1] * y[1]
+                + p[i][2] * y[2]
+                + p[i][3] * y[3]
+                + self.g0[i] * r0
+                + self.g1[i] * r1;
+        }
+        o
+    }
+}
+
+/// Run `L` linear cases from rest over `steps`.
+#[inline(always)]
+pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
+    sys: &System<'_, L, F, R>,
+    cars: &[QuarterCar; L],
+    steps: &OutputGrid,
+    weighting: Option<&Weighting>,
+) -> Outcome<L> {
+    let (t0, t_end) = (steps.start(), steps.end());
+    let n = steps.len() - 1;
+    let h = steps.step();
+    let main = Packed::new(cars, h);
+    let h_last = t_end - steps.time(n.saturating_sub(1));
+    let last = ((h_last - h).abs() > 1e-12 * h).then(|| Packed::new(cars, h_last));
+    let seg_tol = 1e-12 * t_end.abs().max(t0.abs()).max(1.0);
+    let step_tol = 1e-12 * t_end.abs().max(1.0);
+    let mut events = [Event::None; L];
+    for (i, e) in events.iter_mut().enumerate() {
+        if let Some(d) = sys.road.discontinuity(i, t0, t_end) {
+            if d > t0 + seg_tol && d < t_end - seg_tol {
+                *e = locate(steps, d, step_tol);
+            }
+        }
+    }
+    let event_k = |e: &Event| match *e {
+        Event::None => usize::MAX,
+        Event::Split(k, _) | Event::Clamp(k, _) => k,
+    };
+
+    let mut acc = CacheAligned(Accumulator::<L, BLOCK>::new(weighting));
+    let mut y = [Lanes::splat(0.0); 4];
+    let mut road_a = sys.road.at(Lanes::splat(t0));
+    let mut cursor = sys.road.cursor(steps);
+    for k in 0..n {
+        let t_a = steps.time(k);
+        let t_b = steps.time(k + 1);
+        let (r_a, rate_a) = road_a;
+        acc.0.push(&sys.sample_at(r_a, rate_a, &y).1);
+        let hit = events.iter().any(|e| event_k(e) == k);
+        let road_b = if hit {
+            let r = sys.road.at(Lanes::splat(t_b));
+            sys.road.resync(&mut cursor, k + 1, t_b);
+            r
+        } else {
+            let th = (t_a + 0.5 * (t_b - t_a)).min(t_b);
+            sys.road.advance(&mut cursor, k, t_a, th, t_b).1
+        };
+        let p = match &last {
+            Some(p) if k + 1 == n => p,
+            _ => &main,
+        };
+        let y_before = y;
+        let mut r_b = road_b.0;
+        if hit {
+            let left = sys.road.at(Lanes::splat(t_b.next_down())).0;
+            let clamp = Mask(std::array::from_fn(
+                |i| matches!(events[i], Event::Clamp(j, _) if j == k),
+            ));
+            r_b = Lanes::select(clamp, left, r_b);
+        }
+        y = p.apply(&y, r_a, r_b);
+        if hit {
+            for (i, e) in events.iter().enumerate() {
+                if let Event::Split(j, d) = *e {
+                    if j == k {
+                        split_lane(sys, &cars[i], i, t_a, d, t_b, &y_before, &mut y);
+                    }
+                }
+            }
+        }
+        road_a = road_b;
+    }
+    acc.0.push(&sys.sample_at(road_a.0, road_a.1, &y).1);
+    let static_load: [f64; L] = std::array::from_fn(|i| cars[i].static_wheel_load());
+    acc.0.outcome(&static_load, false, ABSURD_STATE)
+}
+
+/// Lane `i` over `[t_a, t_b]` in two parts split at its road's jump `d`, as
+/// [`qcar::propagator::Exact::solve`] does.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn split_lane<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
+    sys: &System<'_, L, F, R>,
+    car: &QuarterCar,
+    i: usize,
+    t_a: f64,
+    d: f64,
+    t_b: f64,
+    before: &[Lanes<L>; 4],
+    y: &mut [Lanes<L>; 4],
+) {
+    let r = |t: f64| sys.road.at(Lanes::splat(t)).0 .0[i];
+    let y0 = [
+        before[0].0[i],
+        before[1].0[i],
+        before[2].0[i],
+        before[3].0[i],
+    ];
+    let y1 = Propagator::new(car, d - t_a).apply(&y0, r(t_a), r(d.next_down()));
+    let y2 = Propagator::new(car, t_b - d).apply(&y1, r(d), r(t_b));
+    for c in 0..4 {
+        y[c].0[i] = y2[c];
+    }
+}

@@ -1,0 +1,199 @@
+//! The force laws of [`qcar::model`] with one set of coefficients per lane.
+//!
+//! Each law performs the operations of its scalar counterpart, in the same order, with
+//! its products-plus-sums formed by the law's [`MulAdd`]: under [`Separate`] lane `i`
+//! reproduces the scalar force for case `i` bit for bit, under
+//! [`qcar::simd::lanes::Fused`] to rounding.
+
+use qcar::simd::lanes::{Lanes, MulAdd, Separate};
+use qcar::model::{EvenPower, QuarterCar};
+use std::marker::PhantomData;
+
+/// Suspension and tyre forces for `L` cases at once; see [`qcar::model::ForceLaw`].
+pub trait LaneForces<const L: usize>: Sized {
+    /// How the kernel running these laws forms `a * b + c`.
+    type Arith: MulAdd;
+    /// Whether the laws are linear, so the equations of motion are affine in the state
+    /// (see [`qcar::model::ForceLaw::LINEAR`]).
+    const LINEAR: bool = false;
+    /// Whether the tyre can leave the road (see [`UnilateralLanes`] and
+    /// [`qcar::model::ForceLaw::CAN_LEAVE_ROAD`]).
+    const CAN_LEAVE_ROAD: bool = false;
+    /// Whether the equations of motion are affine in the state, so the RK4 stages fold
+    /// into one linear map: linear laws whose tyre cannot leave the road (as
+    /// [`qcar::solver::OdeProblem::AFFINE`] for the scalar problem).
+    const AFFINE: bool = Self::LINEAR && !Self::CAN_LEAVE_ROAD;
+    /// The same laws with products-plus-sums never fused: for kernel code left out of
+    /// line, which is compiled without the entry point's FMA.
+    type Unfused: LaneForces<L, Arith = Separate>;
+    /// The laws of `cars` (one per lane).
+    fn new(cars: &[QuarterCar; L]) -> Self;
+    /// These laws as [`LaneForces::Unfused`].
+    fn unfused(&self) -> Self::Unfused;
+    /// Spring and damper forces for deflection `d` and relative velocity `w`, N.
+    fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>);
+    /// Dynamic tyre force for tyre deflection `e` and its rate, N.
+    fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L>;
+    /// The tyre force and the force of the unclamped law (the same value unless the tyre
+    /// can leave the road), N: the second judges lift-off, as
+    /// [`qcar::metrics::road_holding`] does under a unilateral tyre.
+    #[inline(always)]
+    fn tyre_parts(&self, e: Lanes<L>, e_rate: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        let ft = self.tyre(e, e_rate);
+        (ft, ft)
+    }
+}
+
+fn lanes<const L: usize>(cars: &[QuarterCar; L], f: impl Fn(&QuarterCar) -> f64) -> Lanes<L> {
+    Lanes::from_fn(|i| f(&cars[i]))
+}
+
+/// [`qcar::model::LinearForces`] per lane, with products-plus-sums formed by `M`.
+#[derive(Debug, Clone, Copy)]
+pub struct LinearLanes<const L: usize, M = Separate> {
+    k1: Lanes<L>,
+    c1: Lanes<L>,
+    kt1: Lanes<L>,
+    ct: Lanes<L>,
+    arith: PhantomData<M>,
+}
+
+impl<const L: usize, M: MulAdd> LaneForces<L> for LinearLanes<L, M> {
+    type Arith = M;
+    type Unfused = LinearLanes<L, Separate>;
+    const LINEAR: bool = true;
+    fn unfused(&self) -> Self::Unfused {
+        LinearLanes {
+            k1: self.k1,
+            c1: self.c1,
+            kt1: self.kt1,
+            ct: self.ct,
+            arith: PhantomData,
+        }
+    }
+    fn new(cars: &[QuarterCar; L]) -> Self {
+        Self {
+            k1: lanes(cars, |c| c.k1),
+            c1: lanes(cars, |c| c.c1),
+            kt1: lanes(cars, |c| c.kt1),
+            ct: lanes(cars, |c| c.ct),
+            arith: PhantomData,
+        }
+    }
+    #[inline(always)]
+    fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        (self.k1 * d, self.c1 * w)
+    }
+    #[inline(always)]
+    fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
+        M::mul_add(self.kt1, e, self.ct * e_rate)
+    }
+}
+
+/// [`qcar::model::PolynomialForces`] per lane, with even powers formed by `E` and
+/// products-plus-sums by `M`.
+#[derive(Debug, Clone, Copy)]
+pub struct PolynomialLanes<const L: usize, E: EvenPower, M = Separate> {
+    k: [Lanes<L>; 4],
+    c: [Lanes<L>; 3],
+    kt: [Lanes<L>; 2],
+    ct: Lanes<L>,
+    form: PhantomData<(E, M)>,
+}
+
+impl<const L: usize, E: EvenPower, M> PolynomialLanes<L, E, M> {
+    #[inline(always)]
+    fn s(x: Lanes<L>) -> Lanes<L> {
+        x.map(E::s)
+    }
+}
+
+impl<const L: usize, E: EvenPower, M: MulAdd> LaneForces<L> for PolynomialLanes<L, E, M> {
+    type Arith = M;
+    type Unfused = PolynomialLanes<L, E, Separate>;
+    fn unfused(&self) -> Self::Unfused {
+        PolynomialLanes {
+            k: self.k,
+            c: self.c,
+            kt: self.kt,
+            ct: self.ct,
+            form: PhantomData,
+        }
+    }
+    fn new(cars: &[QuarterCar; L]) -> Self {
+        Self {
+            k: [
+                lanes(cars, |c| c.k1),
+                lanes(cars, |c| c.k2),
+                lanes(cars, |c| c.k3),
+                lanes(cars, |c| c.k4),
+            ],
+            c: [
+                lanes(cars, |c| c.c1),
+                lanes(cars, |c| c.c2),
+                lanes(cars, |c| c.c3),
+            ],
+            kt: [lanes(cars, |c| c.kt1), lanes(cars, |c| c.kt2)],
+            ct: lanes(cars, |c| c.ct),
+            form: PhantomData,
+        }
+    }
+    #[inline(always)]
+    fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        let (k, c) = (&self.k, &self.c);
+        let s = Self::s(d);
+        // (k0 + s k1) + s^2 (k2 + s k3), and the damper's and tyre's likewise.
+        let low = M::mul_add(s, k[1], k[0]);
+        let spring = d * M::mul_add(s * s, M::mul_add(s, k[3], k[2]), low);
+        let s = Self::s(w);
+        let damper = w * M::mul_add(s * s, c[2], M::mul_add(s, c[1], c[0]));
+        (spring, damper)
+    }
+    #[inline(always)]
+    fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
+        let stiffness = M::mul_add(Self::s(e), self.kt[1], self.kt[0]);
+        M::mul_add(e, stiffness, self.ct * e_rate)
+    }
+}
+
+/// [`qcar::model::Unilateral`] per lane: the tyre force of `F` clamped at each lane's
+/// static wheel load, `Ft = min(F::tyre, static)`, so the tyre never pulls the wheel
+/// down. The clamp is one lane-wise `min`, applied at every RK4 stage as the scalar
+/// solver applies it.
+#[derive(Debug, Clone, Copy)]
+pub struct UnilateralLanes<const L: usize, F> {
+    inner: F,
+    static_load: Lanes<L>,
+}
+
+impl<const L: usize, F: LaneForces<L>> LaneForces<L> for UnilateralLanes<L, F> {
+    type Arith = F::Arith;
+    type Unfused = UnilateralLanes<L, F::Unfused>;
+    fn unfused(&self) -> Self::Unfused {
+        UnilateralLanes {
+            inner: self.inner.unfused(),
+            static_load: self.static_load,
+        }
+    }
+    const LINEAR: bool = F::LINEAR;
+    const CAN_LEAVE_ROAD: bool = true;
+    fn new(cars: &[QuarterCar; L]) -> Self {
+        Self {
+            inner: F::new(cars),
+            static_load: lanes(cars, QuarterCar::static_wheel_load),
+        }
+    }
+    #[inline(always)]
+    fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        self.inner.suspension_parts(d, w)
+    }
+    #[inline(always)]
+    fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
+        self.inner.tyre(e, e_rate).min(self.static_load)
+    }
+    #[inline(always)]
+    fn tyre_parts(&self, e: Lanes<L>, e_rate: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        let free = self.inner.tyre(e, e_rate);
+        (free.min(self.static_load), free)
+    }
+}

@@ -1,0 +1,511 @@
+//! The lock-step RK4 kernel: `L` cases advance together through the same steps.
+//!
+//! The kernel repeats [`qcar::solver::Rk4`] operation for operation on every lane (its
+//! products-plus-sums formed by the force laws' [`qcar::simd::lanes::MulAdd`]): the
+//! same step grid, the same stage times (clamped to the left limit before a
+//! discontinuity, the last stage at the step's end time itself), the same sums in the
+//! same order. A lane whose road jumps strictly
+//! inside a step splits that step in two, as the scalar solver does; the other lanes take
+//! their whole step in the first half and a step of length zero (which leaves a state
+//! unchanged exactly) in the second, so the lanes stay in lock-step.
+
+use crate::forces::LaneForces;
+use qcar::simd::lanes::{Lanes, Mask, MulAdd};
+use crate::metrics::{Accumulator, Outcome, Sample, Weighting, BLOCK};
+use crate::road::{LaneRoad, RoadLanes};
+use qcar::problem::ABSURD_STATE;
+use qcar::solver::FoldedStep;
+use qcar::solver::OutputGrid;
+
+type State<const L: usize> = [Lanes<L>; 4];
+
+/// The equations of motion of `L` cases.
+pub(crate) struct System<'a, const L: usize, F, R> {
+    pub forces: &'a F,
+    pub road: &'a R,
+    pub inv_ms: Lanes<L>,
+    pub inv_mus: Lanes<L>,
+}
+
+impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
+    /// Derivative and tyre force at times `t`.
+    #[inline(always)]
+    pub fn eval(&self, t: Lanes<L>, y: &State<L>) -> (State<L>, Lanes<L>) {
+        let (r, rate) = self.road.at(t);
+        let (d, ft, _) = self.forces_at(r, rate, y);
+        (d, ft)
+    }
+
+    /// Derivative, tyre force and sprung acceleration for road `r` with rate `rate`:
+    /// the operations of [`qcar::problem::QuarterCarProblem::point`].
+    #[inline(always)]
+    pub fn forces_at(
+        &self,
+        r: Lanes<L>,
+        rate: Lanes<L>,
+        y: &State<L>,
+    ) -> (State<L>, Lanes<L>, Lanes<L>) {
+        let (d, ft, _, a1) = self.point(r, rate, y);
+        (d, ft, a1)
+    }
+
+    /// Derivative and output sample (with the unclamped tyre force, for lift-off) for
+    /// road `r` with rate `rate`.
+    #[inline(always)]
+    pub fn sample_at(&self, r: Lanes<L>, rate: Lanes<L>, y: &State<L>) -> (State<L>, Sample<L>) {
+        let (d, ft, ft_free, a1) = self.point(r, rate, y);
+        (
+            d,
+            Sample {
+                y: *y,
+                a1,
+                ft,
+                ft_free,
+            },
+        )
+    }
+
+    /// Derivative, tyre force, unclamped tyre force and sprung acceleration.
+    #[inline(always)]
+    fn point(
+        &self,
+        r: Lanes<L>,
+        rate: Lanes<L>,
+        y: &State<L>,
+    ) -> (State<L>, Lanes<L>, Lanes<L>, Lanes<L>) {
+        let [x1, v1, x2, v2] = *y;
+        let (spring, damper) = self.forces.suspension_parts(x1 - x2, v1 - v2);
+        let (ft, ft_free) = self.forces.tyre_parts(x2 - r, v2 - rate);
+        let fs = spring + damper;
+        let a1 = -fs * self.inv_ms;
+        let a2 = (damper + (spring - ft)) * self.inv_mus;
+        ([v1, a1, v2, a2], ft, ft_free, a1)
+    }
+
+    /// One RK4 step from `t` over `h` with `k1` already known; `th`, `tf` are the
+    /// (clamped) mid and end stage times.
+    #[inline(always)]
+    fn step(
+        &self,
+        y: &State<L>,
+        k1: &State<L>,
+        h: Lanes<L>,
+        th: Lanes<L>,
+        tf: Lanes<L>,
+    ) -> State<L> {
+        self.step_with(y, k1, h, self.road.at(th), self.road.at(tf))
+    }
+
+    /// One RK4 step over `h` with `k1` known and the road at the mid and end stages.
+    #[inline(always)]
+    fn step_with(
+        &self,
+        y: &State<L>,
+        k1: &State<L>,
+        h: Lanes<L>,
+        mid: RoadLanes<L>,
+        end: RoadLanes<L>,
+    ) -> State<L> {
+        let half = 0.5 * h;
+        let k2 = self
+            .forces_at(mid.0, mid.1, &axpy::<L, F::Arith>(y, half, k1))
+            .0;
+        let k3 = self
+            .forces_at(mid.0, mid.1, &axpy::<L, F::Arith>(y, half, &k2))
+            .0;
+        let k4 = self
+            .forces_at(end.0, end.1, &axpy::<L, F::Arith>(y, h, &k3))
+            .0;
+        let h6 = h / 6.0;
+        let two = Lanes::splat(2.0);
+        let mut o = *y;
+        for i in 0..4 {
+            // y + h/6 ((k1 + 2 (k2 + k3)) + k4)
+            let slope = F::Arith::mul_add(two, k2[i] + k3[i], k1[i]) + k4[i];
+            o[i] = F::Arith::mul_add(h6, slope, o[i]);
+        }
+        o
+    }
+
+    /// A step from per-lane times `t` to `end`, stage times clamped to `t_max`.
+    #[inline(always)]
+    fn step_from(&self, t: Lanes<L>, end: Lanes<L>, y: &State<L>, t_max: Lanes<L>) -> State<L> {
+        let h = end - t;
+        let th = (t + 0.5 * h).min(t_max);
+        let tf = end.min(t_max);
+        let k1 = self.eval(t, y).0;
+        self.step(y, &k1, h, th, tf)
+    }
+}
+
+/// [`qcar::solver::rk4::FoldedStep`] of every lane, for the linear model: RK4's step as
+/// `P y + Q0 g0 + Qh gh + (h/6) g1`, formed lane by lane by the scalar code from the
+/// same state matrix, so lanes repeat the scalar solver's full steps exactly (to
+/// rounding when products-plus-sums are fused).
+///
+/// The quarter car's forcing `g(t) = f(t, u, 0)` has one non-zero component, the
+/// wheel's (the others are the zero state's velocities and the sprung mass's zero
+/// force), so only the last column of `Q0` and `Qh` is kept: the terms dropped are
+/// exact zeros in the scalar sums too.
+pub(crate) struct FoldedLanes<const L: usize> {
+    p: [[Lanes<L>; 4]; 4],
+    q0: [Lanes<L>; 4],
+    qh: [Lanes<L>; 4],
+    h6: Lanes<L>,
+}
+
+impl<const L: usize> FoldedLanes<L> {
+    /// The folded step over `h` for the lanes of `sys`, with the state matrix taken as
+    /// the scalar solver takes it: `A e_j = f(u0, e_j) - f(u0, 0)` at the first input.
+    fn new<F: LaneForces<L>, R: LaneRoad<L>>(
+        sys: &System<'_, L, F, R>,
+        u0: RoadLanes<L>,
+        h: f64,
+    ) -> Self {
+        let zero = [Lanes::splat(0.0); 4];
+        let g = sys.forces_at(u0.0, u0.1, &zero).0;
+        let cols: [State<L>; 4] = std::array::from_fn(|j| {
+            let mut e = zero;
+            e[j] = Lanes::splat(1.0);
+            let c = sys.forces_at(u0.0, u0.1, &e).0;
+            std::array::from_fn(|i| c[i] - g[i])
+        });
+        // Each lane's step written straight into its place: an array of the lanes'
+        // steps, transposed afterwards, cost some 1 kB of copies per case (a tenth of a
+        // microsecond).
+        let unset = Lanes::splat(0.0);
+        let mut out = Self {
+            p: [[unset; 4]; 4],
+            q0: [unset; 4],
+            qh: [unset; 4],
+            h6: unset,
+        };
+        for l in 0..L {
+            let a: [[f64; 4]; 4] =
+                std::array::from_fn(|i| std::array::from_fn(|j| cols[j][i].0[l]));
+            let s = FoldedStep::new(&a, h);
+            for i in 0..4 {
+                for j in 0..4 {
+                    out.p[i][j].0[l] = s.p[i][j];
+                }
+                out.q0[i].0[l] = s.q0[i][3];
+                out.qh[i].0[l] = s.qh[i][3];
+            }
+            out.h6.0[l] = s.h6;
+        }
+        out
+    }
+
+    /// One full step from `y` with the wheel's forcing at the start, middle and end,
+    /// products-plus-sums formed by `M`.
+    #[inline(always)]
+    fn step<M: MulAdd>(&self, y: &State<L>, g0: Lanes<L>, gh: Lanes<L>, g1: Lanes<L>) -> State<L> {
+        // Plain loops, not `array::from_fn`: that may stay an out-of-line call, compiled
+        // without the instruction set of the kernel that calls it.
+        let mut o = *y;
+        for (i, o) in o.iter_mut().enumerate() {
+            // (P y)_i + Q0_i g0 + Qh_i gh (+ h/6 g1 for the wheel), summed as the scalar
+            // `FoldedStep::apply` sums.
+            let mut w = M::mul_add(self.q0[i], g0, self.qh[i] * gh);
+            if i == 3 {
+                w = M::mul_add(self.h6, g1, w);
+            }
+            let row = &self.p[i];
+            let even = M::mul_add(row[0], y[0], row[2] * y[2]);
+            let odd = M::mul_add(row[1], y[1], row[3] * y[3]);
+            *o = (even + odd) + w;
+        }
+        o
+    }
+}
+
+impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
+    /// The wheel's component of the forcing `f(u, 0)` for road `u`.
+    #[inline(always)]
+    fn forcing(&self, u: RoadLanes<L>) -> Lanes<L> {
+        self.forces_at(u.0, u.1, &[Lanes::splat(0.0); 4]).0[3]
+    }
+}
+
+/// `y + h k`.
+#[inline(always)]
+fn axpy<const L: usize, M: MulAdd>(y: &State<L>, h: Lanes<L>, k: &State<L>) -> State<L> {
+    let mut o = *y;
+    for i in 0..4 {
+        o[i] = M::mul_add(h, k[i], o[i]);
+    }
+    o
+}
+
+/// Where a lane's road jumps relative to the step grid, found as the scalar solver finds
+/// it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Event {
+    /// No jump in the run.
+    None,
+    /// Strictly inside step `k`, at time `t`: the step is split there.
+    Split(usize, f64),
+    /// At time `t` on the end of step `k` (to within rounding): that step's last stage
+    /// sees the left limit, the next step starts from the right limit.
+    Clamp(usize, f64),
+}
+
+/// Locate discontinuity `d` (already known to lie in `(t0 + tol, t_end - tol)`) on
+/// `steps`, with the tests of [`qcar::solver::Rk4`].
+pub(crate) fn locate(steps: &OutputGrid, d: f64, tol: f64) -> Event {
+    let n = steps.len() - 1;
+    let guess = ((d - steps.start()) / steps.step()).floor();
+    let mut k = if guess.is_finite() && guess > 2.0 {
+        (guess as usize - 2).min(n.saturating_sub(1))
+    } else {
+        0
+    };
+    // The guess may be one or two late after rounding; step back to be safe.
+    while k > 0 && steps.time(k) >= d - tol {
+        k -= 1;
+    }
+    while k < n {
+        let t_b = steps.time(k + 1);
+        if d < t_b - tol {
+            return Event::Split(k, d);
+        }
+        if (d - t_b).abs() <= tol {
+            return Event::Clamp(k, d);
+        }
+        k += 1;
+    }
+    Event::None
+}
+
+/// Where the RK4 kernel keeps the values it carries from one step to the next: in
+/// registers, or in memory.
+///
+/// In registers, a carried array of lanes saves a store and a reload at every step, but
+/// LLVM may split it into scalars and reassemble it at a cost of many shuffles, or
+/// schedule the step worse. Which way is faster depends on the kernel and the
+/// instruction set, so each [`crate::target::Target`] chooses, by measurement
+/// (`qcar bench-batch` on each instruction set and model; see docs/sweep.md).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Carry {
+    /// The state under the linear laws, with either tyre.
+    pub linear_state: bool,
+    /// The linear model's wheel forcing at the step's start (for the folded step; the
+    /// bilateral tyre only).
+    pub forcing: bool,
+    /// The state under the polynomial laws, with either tyre.
+    pub polynomial_state: bool,
+}
+
+/// Run `L` cases from rest over `steps` (every step end is an output sample), given
+/// their static wheel loads; `carry` says where the carried values live.
+#[inline(always)]
+pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
+    sys: &System<'_, L, F, R>,
+    steps: &OutputGrid,
+    weighting: Option<&Weighting>,
+    static_load: &[f64; L],
+    carry: Carry,
+) -> Outcome<L> {
+    // The linear lanes are bound by throughput, the polynomial ones by latency: see
+    // `Accumulator` for the two ways to filter.
+    if F::LINEAR {
+        run_with::<L, F, R, BLOCK>(sys, steps, weighting, static_load, carry)
+    } else {
+        run_with::<L, F, R, 0>(sys, steps, weighting, static_load, carry)
+    }
+}
+
+#[inline(always)]
+fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>(
+    sys: &System<'_, L, F, R>,
+    steps: &OutputGrid,
+    weighting: Option<&Weighting>,
+    static_load: &[f64; L],
+    carry: Carry,
+) -> Outcome<L> {
+    let (t0, t_end) = (steps.start(), steps.end());
+    let n = steps.len() - 1;
+    // The scalar solver's tolerances (see `solver::segments` and `Rk4::solve_with`).
+    let seg_tol = 1e-12 * t_end.abs().max(t0.abs()).max(1.0);
+    let step_tol = 1e-12 * t_end.abs().max(1.0);
+    let mut events = [Event::None; L];
+    for (i, e) in events.iter_mut().enumerate() {
+        if let Some(d) = sys.road.discontinuity(i, t0, t_end) {
+            if d > t0 + seg_tol && d < t_end - seg_tol {
+                *e = locate(steps, d, step_tol);
+            }
+        }
+    }
+    let event_step = |e: &Event| match *e {
+        Event::None => usize::MAX,
+        Event::Split(k, _) | Event::Clamp(k, _) => k,
+    };
+    let mut next_event = events.iter().map(event_step).min().unwrap_or(usize::MAX);
+
+    let mut acc = CacheAligned(Accumulator::<L, HOLD, F::Arith>::new(weighting));
+    let mut y = CacheAligned::<State<L>>([Lanes::splat(0.0); 4]);
+    let mut cursor = sys.road.cursor(steps);
+    // The road at the current step's start: the previous step's end value, as the scalar
+    // solver reuses it.
+    let mut road_a = CacheAligned(sys.road.at(Lanes::splat(t0)));
+    // Kept in memory in every kernel (see `Carry`): in registers it was split into
+    // scalars.
+    keep_in_memory(&mut road_a);
+    let h_nominal = steps.step();
+    // The linear model's folded step (compiled out for the others, the unilateral tyre
+    // included, whose clamp makes the equations non-affine), used where the scalar
+    // solver uses it: full steps clear of any jump.
+    let folded = if F::AFFINE {
+        Some(FoldedLanes::new(sys, road_a.0, h_nominal))
+    } else {
+        None
+    };
+    // The folded step's wheel forcing at the current step's start: the previous step's
+    // end value, carried as the road is (dead, and compiled out, for the other models).
+    let mut g_a = CacheAligned(sys.forcing(road_a.0));
+    let state_in_registers = if F::LINEAR {
+        carry.linear_state
+    } else {
+        carry.polynomial_state
+    };
+    if !state_in_registers {
+        keep_in_memory(&mut y);
+    }
+    if F::AFFINE && !carry.forcing {
+        keep_in_memory(&mut g_a);
+    }
+    for k in 0..n {
+        let t_a = steps.time(k);
+        let t_b = steps.time(k + 1);
+        let (k1, sample) = sys.sample_at(road_a.0 .0, road_a.0 .1, &y.0);
+        acc.0.push(&sample);
+        if k != next_event {
+            let h = t_b - t_a;
+            let th = (t_a + 0.5 * h).min(t_b);
+            let (mid, end) = sys.road.advance(&mut cursor, k, t_a, th, t_b);
+            y.0 = match &folded {
+                Some(f) if (h - h_nominal).abs() <= 1e-9 * h_nominal => {
+                    let (g_h, g_b) = (sys.forcing(mid), sys.forcing(end));
+                    let y_b = f.step::<F::Arith>(&y.0, g_a.0, g_h, g_b);
+                    g_a.0 = g_b;
+                    y_b
+                }
+                _ => {
+                    if F::AFFINE {
+                        g_a.0 = sys.forcing(end);
+                    }
+                    sys.step_with(&y.0, &k1, Lanes::splat(h), mid, end)
+                }
+            };
+            road_a.0 = end;
+        } else {
+            // By value: a reference would keep the state and slopes in memory at every
+            // step, for this rare call.
+            y.0 = event_step_pair(sys, &events, k, t_a, t_b, y.0, k1);
+            // The right limit: at the step's end, or just after it for a jump that
+            // rounding put there (as the scalar solver takes it).
+            let t_right = Lanes::from_fn(|i| match events[i] {
+                Event::Clamp(j, d) if j == k => t_b.max(d),
+                _ => t_b,
+            });
+            road_a.0 = sys.road.at(t_right);
+            if F::AFFINE {
+                g_a.0 = sys.forcing(road_a.0);
+            }
+            sys.road.resync(&mut cursor, k + 1, t_b);
+            next_event = events
+                .iter()
+                .map(event_step)
+                .filter(|&j| j > k)
+                .min()
+                .unwrap_or(usize::MAX);
+        }
+    }
+    acc.0.push(&sys.sample_at(road_a.0 .0, road_a.0 .1, &y.0).1);
+    acc.0.outcome(static_load, F::CAN_LEAVE_ROAD, ABSURD_STATE)
+}
+
+/// A value starting on a cache line (64 bytes), for what a kernel keeps in its stack
+/// frame from step to step (the state, the road at a step's start, the forcing, the
+/// metrics' running values).
+///
+/// A lane vector is an array of `f64`, aligned to 8 bytes only, so without this its
+/// place in the frame decides whether each of its loads and stores spans two cache lines,
+/// and the frame lies wherever the calling thread's stack put it. Before this wrapper a
+/// sweep took a tenth to a third more CPU time per case on two cores than on one, all of
+/// it in the kernel (by a profile of both); aligned, one and two cores take about the
+/// same (measured, see docs/sweep.md).
+#[repr(C, align(64))]
+pub(super) struct CacheAligned<T>(pub T);
+
+/// Keep a value carried from step to step in memory rather than in registers (see
+/// [`Carry`]).
+#[inline(always)]
+fn keep_in_memory<T>(v: &mut T) {
+    std::hint::black_box(v);
+}
+
+/// Step `k` for a set of lanes of which some meet their road's discontinuity in it.
+///
+/// Out of line (rare, and large), so compiled without the entry point's instruction set:
+/// it steps with the unfused laws ([`LaneForces::unfused`]), since a fused multiply-add
+/// would be a library call here.
+#[inline(never)]
+fn event_step_pair<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
+    sys: &System<'_, L, F, R>,
+    events: &[Event; L],
+    k: usize,
+    t_a: f64,
+    t_b: f64,
+    y: State<L>,
+    k1: State<L>,
+) -> State<L> {
+    let forces = sys.forces.unfused();
+    let sys = &System {
+        forces: &forces,
+        road: sys.road,
+        inv_ms: sys.inv_ms,
+        inv_mus: sys.inv_mus,
+    };
+    // First part: up to the jump for split lanes, the whole step for the others.
+    let h_full = t_b - t_a;
+    let mut h1 = [h_full; L];
+    let mut end1 = [t_b; L];
+    let mut max1 = [t_b; L];
+    let mut t2 = [t_b; L];
+    let mut any_split = false;
+    for i in 0..L {
+        match events[i] {
+            Event::Split(j, d) if j == k => {
+                h1[i] = d - t_a;
+                end1[i] = d;
+                max1[i] = d.next_down();
+                t2[i] = d;
+                any_split = true;
+            }
+            Event::Clamp(j, d) if j == k => max1[i] = t_b.min(d).next_down(),
+            _ => {}
+        }
+    }
+    let (h1, end1, max1, t2) = (Lanes(h1), Lanes(end1), Lanes(max1), Lanes(t2));
+    let t_a = Lanes::splat(t_a);
+    let th = (t_a + 0.5 * h1).min(max1);
+    let tf = end1.min(max1);
+    let y1 = sys.step(&y, &k1, h1, th, tf);
+    if !any_split {
+        return y1;
+    }
+    // Second part: from the jump to the step's end; a step of zero length elsewhere.
+    let t_b = Lanes::splat(t_b);
+    let y2 = sys.step_from(t2, t_b, &y1, t_b);
+    // A zero-length step is exact in exact arithmetic but not necessarily in floating
+    // point when a derivative is not finite; keep the first part's state there.
+    let split = Mask(std::array::from_fn(
+        |i| matches!(events[i], Event::Split(j, _) if j == k),
+    ));
+    let mut o = y1;
+    for i in 0..4 {
+        o[i] = Lanes::select(split, y2[i], y1[i]);
+    }
+    o
+}

@@ -1,0 +1,422 @@
+//! Designs: which cases a sweep runs. Every design gives the values of case `i` directly
+//! from `i`, so no list of cases is ever held in memory and a sweep can resume anywhere.
+
+use super::chacha::CaseStream;
+use super::param::{Param, Value};
+use super::road::{Domain, RoadField};
+use qcar::error::{invalid, Error};
+
+/// How sampled designs place their points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sampling {
+    /// Latin hypercube: each parameter's range is cut into `n` equal strata and every
+    /// stratum holds exactly one point, at a uniform position inside it.
+    LatinHypercube,
+    /// Independent uniform draws.
+    Random,
+}
+
+/// A set of cases.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Design {
+    /// Every combination of the axes' values; the last axis varies fastest.
+    Grid {
+        /// Parameters, in column order.
+        params: Vec<Param>,
+        /// Values of each parameter.
+        values: Vec<Vec<Value>>,
+    },
+    /// Cases given one by one.
+    List {
+        /// Parameters, in column order.
+        params: Vec<Param>,
+        /// One row of values per case.
+        rows: Vec<Vec<Value>>,
+    },
+    /// `n` points in a box of ranges.
+    Sample {
+        /// Parameters, in column order (numeric parameters only).
+        params: Vec<Param>,
+        /// `[low, high]` of each parameter.
+        ranges: Vec<[f64; 2]>,
+        /// Number of cases.
+        n: usize,
+        /// Latin hypercube or random.
+        method: Sampling,
+        /// Seed of the generator: the same seed gives the same cases.
+        seed: u64,
+    },
+}
+
+/// Largest number of cases a design may have.
+pub const MAX_CASES: u64 = 1 << 40;
+
+impl Design {
+    /// The parameters, in column order.
+    pub fn params(&self) -> &[Param] {
+        match self {
+            Design::Grid { params, .. }
+            | Design::List { params, .. }
+            | Design::Sample { params, .. } => params,
+        }
+    }
+
+    /// Number of cases.
+    pub fn len(&self) -> usize {
+        match self {
+            Design::Grid { values, .. } => values.iter().map(Vec::len).product(),
+            Design::List { rows, .. } => rows.len(),
+            Design::Sample { n, .. } => *n,
+        }
+    }
+
+    /// `true` when the design has no case.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Check the design's shape: at least one parameter and one case, no parameter
+    /// twice, rows as long as the parameter list, ranges finite and ordered.
+    pub fn validate(&self) -> Result<(), Error> {
+        let params = self.params();
+        if params.is_empty() {
+            return Err(invalid(
+                "design",
+                "no parameters",
+                "at least one parameter to vary",
+            ));
+        }
+        for (i, p) in params.iter().enumerate() {
+            if params[..i].contains(p) {
+                return Err(invalid("design", p.name(), "each parameter at most once"));
+            }
+        }
+        match self {
+            Design::Grid { params, values } => {
+                let mut total: u64 = 1;
+                for (p, v) in params.iter().zip(values) {
+                    if v.is_empty() {
+                        return Err(invalid(
+                            format!("grid.{}", p.name()),
+                            "[]",
+                            "at least one value",
+                        ));
+                    }
+                    total = total.saturating_mul(v.len() as u64);
+                }
+                if total > MAX_CASES {
+                    return Err(invalid("grid", total, format!("at most {MAX_CASES} cases")));
+                }
+            }
+            Design::List { params, rows } => {
+                if rows.is_empty() {
+                    return Err(invalid("list.rows", "[]", "at least one row"));
+                }
+                for (i, r) in rows.iter().enumerate() {
+                    if r.len() != params.len() {
+                        return Err(invalid(
+                            format!("list.rows[{i}]"),
+                            r.len(),
+                            format!("{} values, one per column", params.len()),
+                        ));
+                    }
+                }
+            }
+            Design::Sample {
+                params, ranges, n, ..
+            } => {
+                if *n == 0 {
+                    return Err(invalid("sample.n", 0, "at least 1 case"));
+                }
+                if *n as u64 > MAX_CASES {
+                    return Err(invalid("sample.n", n, format!("at most {MAX_CASES} cases")));
+                }
+                for (p, r) in params.iter().zip(ranges) {
+                    let field = format!("sample.{}", p.name());
+                    if let Domain::Names(_) = p.domain() {
+                        return Err(invalid(
+                            field,
+                            "a range",
+                            format!(
+                                "a numeric parameter ({} takes names: vary it in a grid or list)",
+                                p.name()
+                            ),
+                        ));
+                    }
+                    if !(r[0].is_finite() && r[1].is_finite() && r[0] < r[1]) {
+                        return Err(invalid(
+                            field,
+                            format!("[{}, {}]", r[0], r[1]),
+                            "a range [low, high] of finite numbers with low < high",
+                        ));
+                    }
+                    if p.domain() == Domain::Integer {
+                        // Both ends must be seeds themselves.
+                        for end in r {
+                            p.number(*end, &field)?;
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The values of case `i` (`i < len()`), written into `out` (one per parameter).
+    ///
+    /// # Panics
+    /// A list design panics for `i >= len()`, as a slice index would; the runner and
+    /// resume only ask for cases of the design.
+    pub fn case(&self, i: usize, out: &mut Vec<Value>) {
+        out.clear();
+        match self {
+            Design::Grid { values, .. } => {
+                let mut rest = i;
+                out.resize(values.len(), Value::Num(0.0));
+                for (slot, v) in out.iter_mut().zip(values).rev() {
+                    *slot = v[rest % v.len()];
+                    rest /= v.len();
+                }
+            }
+            Design::List { rows, .. } => out.extend_from_slice(&rows[i]),
+            Design::Sample {
+                params,
+                ranges,
+                n,
+                method,
+                seed,
+            } => {
+                // Each case draws from its own ChaCha8 stream: case i's values depend on
+                // the seed and i alone.
+                let mut rng = CaseStream::new(*seed, i as u64);
+                for (d, (r, p)) in ranges.iter().zip(params).enumerate() {
+                    let u = unit(rng.next_u64());
+                    let x = match method {
+                        Sampling::Random => u,
+                        Sampling::LatinHypercube => {
+                            let stratum = permute(i as u64, *n as u64, seed.wrapping_add(d as u64));
+                            (stratum as f64 + u) / *n as f64
+                        }
+                    };
+                    out.push(
+                        if let Param::Road(RoadField {
+                            domain: Domain::Integer,
+                            ..
+                        }) = p
+                        {
+                            // Whole numbers low..=high, each taking an equal share of [0, 1):
+                            // with n = high - low + 1 cases a Latin hypercube draws each once.
+                            let (lo, hi) = (r[0] as u64, r[1] as u64);
+                            let span = hi - lo + 1;
+                            Value::Int(lo + ((x * span as f64) as u64).min(span - 1))
+                        } else {
+                            Value::Num(r[0] + (r[1] - r[0]) * x)
+                        },
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// A uniform number in `[0, 1)` from 64 random bits.
+fn unit(bits: u64) -> f64 {
+    (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// A pseudo-random permutation of `0..n` evaluated at `i`, keyed by `key`: a four-round
+/// Feistel network on the smallest even-width power of two covering `n`, with cycle
+/// walking back into range. It is what lets a Latin hypercube of any size be generated
+/// case by case in constant memory (a shuffled array would need `n` entries per
+/// parameter).
+fn permute(i: u64, n: u64, key: u64) -> u64 {
+    let bits = (64 - (n.max(2) - 1).leading_zeros()).max(2);
+    let half = bits.div_ceil(2);
+    let mask = (1u64 << half) - 1;
+    let mut x = i;
+    loop {
+        let (mut l, mut r) = (x >> half, x & mask);
+        for round in 0..4u64 {
+            let f = mix(r ^ key.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(round)) & mask;
+            (l, r) = (r, l ^ f);
+        }
+        x = (l << half) | r;
+        if x < n {
+            return x;
+        }
+    }
+}
+
+/// The SplitMix64 finaliser: a fast bijective mixing of 64 bits.
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn num(v: &Value) -> f64 {
+        match v {
+            Value::Num(x) => *x,
+            Value::Int(k) => *k as f64,
+            Value::Name(_) => f64::NAN,
+        }
+    }
+
+    #[test]
+    fn grid_is_every_combination_last_axis_fastest() {
+        let d = Design::Grid {
+            params: vec![Param::Car("k1"), Param::Car("c1")],
+            values: vec![
+                vec![Value::Num(1.0), Value::Num(2.0)],
+                vec![Value::Num(10.0), Value::Num(20.0), Value::Num(30.0)],
+            ],
+        };
+        d.validate().unwrap();
+        assert_eq!(d.len(), 6);
+        let mut v = Vec::new();
+        let cases: Vec<(f64, f64)> = (0..6)
+            .map(|i| {
+                d.case(i, &mut v);
+                (num(&v[0]), num(&v[1]))
+            })
+            .collect();
+        assert_eq!(
+            cases,
+            [
+                (1.0, 10.0),
+                (1.0, 20.0),
+                (1.0, 30.0),
+                (2.0, 10.0),
+                (2.0, 20.0),
+                (2.0, 30.0)
+            ]
+        );
+    }
+
+    #[test]
+    fn permutation_is_a_bijection_for_many_sizes() {
+        for n in [1u64, 2, 3, 7, 16, 100, 1000, 4097] {
+            let mut seen = vec![false; n as usize];
+            for i in 0..n {
+                let p = permute(i, n, 42);
+                assert!(p < n && !seen[p as usize], "n = {n}");
+                seen[p as usize] = true;
+            }
+        }
+    }
+
+    #[test]
+    fn latin_hypercube_fills_every_stratum_once_and_is_reproducible() {
+        let n = 500;
+        let d = Design::Sample {
+            params: vec![
+                Param::Car("k1"),
+                Param::parse("road.speed", "t").expect("known"),
+            ],
+            ranges: vec![[10.0, 20.0], [-1.0, 1.0]],
+            n,
+            method: Sampling::LatinHypercube,
+            seed: 7,
+        };
+        d.validate().unwrap();
+        let mut v = Vec::new();
+        for (dim, r) in [[10.0, 20.0], [-1.0f64, 1.0]].iter().enumerate() {
+            let mut hit = vec![0; n];
+            for i in 0..n {
+                d.case(i, &mut v);
+                let x = num(&v[dim]);
+                assert!(x >= r[0] && x < r[1]);
+                let s = ((x - r[0]) / (r[1] - r[0]) * n as f64).floor() as usize;
+                hit[s.min(n - 1)] += 1;
+            }
+            assert!(hit.iter().all(|&h| h == 1), "dimension {dim}");
+        }
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        d.case(123, &mut a);
+        d.case(123, &mut b);
+        assert_eq!(a, b);
+        // Dimensions are not permuted alike.
+        d.case(0, &mut a);
+        let first: Vec<f64> = a.iter().map(num).collect();
+        assert!(((first[0] - 10.0) / 10.0 - (first[1] + 1.0) / 2.0).abs() > 1e-3);
+    }
+
+    #[test]
+    fn random_sample_is_uniform_in_range() {
+        let d = Design::Sample {
+            params: vec![Param::Car("c1")],
+            ranges: vec![[0.0, 1.0]],
+            n: 20_000,
+            method: Sampling::Random,
+            seed: 1,
+        };
+        let mut v = Vec::new();
+        let mean: f64 = (0..20_000)
+            .map(|i| {
+                d.case(i, &mut v);
+                num(&v[0])
+            })
+            .sum::<f64>()
+            / 20_000.0;
+        // Standard error 1/sqrt(12 * 20000) = 0.002.
+        assert!((mean - 0.5).abs() < 0.01, "{mean}");
+    }
+
+    #[test]
+    fn bad_designs_are_rejected_by_field() {
+        let cases = [
+            (
+                Design::Grid {
+                    params: vec![Param::Car("k1")],
+                    values: vec![vec![]],
+                },
+                "grid.k1",
+            ),
+            (
+                Design::List {
+                    params: vec![Param::Car("k1")],
+                    rows: vec![],
+                },
+                "list.rows",
+            ),
+            (
+                Design::Sample {
+                    params: vec![Param::Car("k1")],
+                    ranges: vec![[2.0, 1.0]],
+                    n: 10,
+                    method: Sampling::Random,
+                    seed: 0,
+                },
+                "sample.k1",
+            ),
+            (
+                Design::Sample {
+                    params: vec![Param::Car("k1")],
+                    ranges: vec![[1.0, 2.0]],
+                    n: 0,
+                    method: Sampling::Random,
+                    seed: 0,
+                },
+                "sample.n",
+            ),
+            (
+                Design::Grid {
+                    params: vec![],
+                    values: vec![],
+                },
+                "design",
+            ),
+        ];
+        for (d, field) in cases {
+            match d.validate() {
+                Err(Error::Invalid { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{d:?}: {other:?}"),
+            }
+        }
+    }
+}

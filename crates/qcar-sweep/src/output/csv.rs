@@ -1,0 +1,385 @@
+//! CSV output: a header line, then one line per case, streamed into the target.
+//!
+//! The rows go straight into the output file rather than through a temporary file: the
+//! point is that an interrupted sweep leaves its finished rows on disk, whole lines
+//! only, to be resumed. Each chunk is written with one call and flushed.
+
+use super::{Cell, Outcome, Rows};
+use qcar_batch::Metric;
+use qcar::error::Error;
+use crate::Plan;
+use crate::Value;
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+
+/// An open CSV output file.
+#[derive(Debug)]
+pub struct CsvWriter {
+    file: File,
+    /// The target is a regular file (not a device or a pipe, which cannot be synced).
+    regular: bool,
+    path: PathBuf,
+    metrics: Vec<Metric>,
+    text: String,
+}
+
+impl CsvWriter {
+    /// Open `path` for `plan`'s rows: a new file with its header, or with `resume` an
+    /// existing file of the same sweep, with a last row cut off mid-line dropped. Returns
+    /// the writer and the first case still to run.
+    pub fn create(path: &Path, plan: &Plan, resume: bool) -> Result<(Self, usize), Error> {
+        let io = |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let header = plan.header();
+        let start = if resume && path.is_file() {
+            // Every check comes before anything is changed: a refused file is left as
+            // it was.
+            let sidecar = plan_path(path);
+            let record = match sidecar.is_file() {
+                true => Some(qcar::io::read_text(&sidecar, MAX_RECORD_BYTES).map_err(
+                    |source| Error::Io {
+                        path: sidecar.clone(),
+                        source,
+                    },
+                )?),
+                false => None,
+            };
+            let missing = format!(
+                "its plan record {} is missing, so its base scenario cannot be checked",
+                sidecar.display()
+            );
+            let mut expected = super::Expected::new(plan, record.as_deref(), &missing);
+            let (rows, keep) = scan(path, &header, Some(&mut expected))?;
+            if keep > 0 {
+                // Not even a header: nothing to keep, nothing to check.
+                expected.finish(path)?;
+            }
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(io)?;
+            f.set_len(keep).map_err(io)?;
+            rows
+        } else {
+            0
+        };
+        // Rows are streamed straight into the file rather than written atomically: the
+        // point is that an interrupted sweep leaves its finished rows, whole lines only,
+        // to be resumed. Missing folders are made, as for every other output.
+        if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(d).map_err(io)?;
+        }
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .map_err(io)?;
+        // A device or a pipe (-o /dev/null) is written to as it is; only a file is cut.
+        let regular = file.metadata().map(|m| m.is_file()).unwrap_or(false);
+        if start == 0 && regular {
+            file.set_len(0).map_err(io)?;
+        }
+        if !regular || file.metadata().map_err(io)?.len() == 0 {
+            file.write_all(header.as_bytes()).map_err(io)?;
+        }
+        // The plan record beside a file (not a device), written after the old rows are
+        // gone: a crash in between leaves no rows beside an old record, never old rows
+        // beside a new one.
+        if regular && start == 0 {
+            qcar::io::write_text(&plan_path(path), &(plan.fingerprint().record() + "\n"))?;
+        }
+        let w = Self {
+            file,
+            regular,
+            path: path.to_path_buf(),
+            metrics: plan.metrics.clone(),
+            text: String::new(),
+        };
+        Ok((w, start))
+    }
+
+    /// Append `rows` with one write, and flush.
+    pub fn write(&mut self, rows: &Rows) -> Result<(), Error> {
+        self.text.clear();
+        format_rows(rows, &self.metrics, &mut self.text);
+        self.file
+            .write_all(self.text.as_bytes())
+            .and_then(|_| self.file.flush())
+            .map_err(|source| Error::Io {
+                path: self.path.clone(),
+                source,
+            })
+    }
+
+    /// Close the file, synced to the disk if it is a regular file (every row has been
+    /// written to it already).
+    pub fn finish(self) -> Result<(), Error> {
+        if !self.regular {
+            return Ok(());
+        }
+        self.file.sync_all().map_err(|source| Error::Io {
+            path: self.path,
+            source,
+        })
+    }
+}
+
+/// Append the CSV lines of `rows` (newline-terminated) to `out`: the case number, the
+/// parameter values, the metrics in `metrics`' order (empty for a failed case), the
+/// status. Numbers are written as [`push_number`] writes them.
+pub fn format_rows(rows: &Rows, metrics: &[Metric], out: &mut String) {
+    out.reserve(rows.len() * 24 * (1 + metrics.len()));
+    for (case, values, outcome) in rows.iter() {
+        // itoa, as serde_json uses it: `{}` on an integer goes through the formatting
+        // machinery, a few per cent of a linear case's cost here.
+        out.push_str(itoa::Buffer::new().format(case));
+        for v in values {
+            out.push(',');
+            push_value(out, v);
+        }
+        match outcome {
+            Outcome::Done(m) => {
+                for &metric in metrics {
+                    out.push(',');
+                    push_number(out, m.get(metric));
+                }
+            }
+            Outcome::Diverged { .. } => {
+                for _ in metrics {
+                    out.push(',');
+                }
+            }
+        }
+        out.push(',');
+        out.push_str(&outcome.status());
+        out.push('\n');
+    }
+}
+
+/// Append a parameter value: a number as [`push_number`] writes it, a whole number or a
+/// name as it is.
+fn push_value(out: &mut String, v: &Value) {
+    match v {
+        Value::Num(x) => push_number(out, *x),
+        // Writing to a String cannot fail.
+        Value::Int(_) | Value::Name(_) => {
+            let _ = write!(out, "{v}");
+        }
+    }
+}
+
+/// Append `v` in its shortest round-trip decimal form, laid out as Rust's `{}` lays it
+/// out: never an exponent, no trailing `.0` (`1`, `0.0000001`, `-0`, `NaN`, `inf`).
+///
+/// The digits come from `zmij` rather than `{}`: the standard library's formatter took
+/// about 110 ns a number, a third of a linear case's whole cost in the batch engine;
+/// `zmij` takes about a third of that. Both give the fewest digits that read back as
+/// `v`; where two such strings are equally near `v` (an exact tie in the seventeenth
+/// significant digit) `zmij` rounds to even and `{}` upwards, so the two texts can
+/// differ in that last digit, never in the value they read back as.
+pub fn push_number(out: &mut String, v: f64) {
+    let mut buffer = zmij::Buffer::new();
+    let text = buffer.format(v);
+    // zmij writes no exponent from 1e-5 up to 1e16: well inside that, the text needs no
+    // scan for one (a tenth of writing a number). Elsewhere its exponent, when it writes
+    // one, is `e` and at most four more bytes (`e-324`): only those are scanned
+    // (`str::find` would cost a call to memchr).
+    let exponent_at = if (1e-4..1e15).contains(&v.abs()) {
+        None
+    } else {
+        let bytes = text.as_bytes();
+        let tail = bytes.len().saturating_sub(5);
+        bytes[tail..]
+            .iter()
+            .rposition(|&b| b == b'e')
+            .map(|k| tail + k)
+    };
+    let Some(e) = exponent_at else {
+        out.push_str(text.strip_suffix(".0").unwrap_or(text));
+        return;
+    };
+    // d.ddde±x (zmij's form below 1e-5 and from 1e16 on): the digits, then the point
+    // moved x places.
+    let (mantissa, exponent) = (&text[..e], &text[e + 1..]);
+    let (sign, mantissa) = match mantissa.strip_prefix('-') {
+        Some(m) => ("-", m),
+        None => ("", mantissa),
+    };
+    // zmij writes a decimal exponent within ±400; were it ever otherwise, its own text
+    // (the same value, with an exponent) is written.
+    let Ok(exponent) = exponent.parse::<i32>() else {
+        out.push_str(text);
+        return;
+    };
+    let (whole, fraction) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    let digits = whole.len() + fraction.len();
+    let point = whole.len() as i32 + exponent; // digits before the decimal point
+    out.push_str(sign);
+    if point <= 0 {
+        out.push_str("0.");
+        out.extend(std::iter::repeat_n('0', point.unsigned_abs() as usize));
+        out.push_str(whole);
+        out.push_str(fraction);
+    } else if point as usize >= digits {
+        out.push_str(whole);
+        out.push_str(fraction);
+        out.extend(std::iter::repeat_n('0', point as usize - digits));
+    } else {
+        // Not reached (zmij's exponent form has one digit before its point, so a positive
+        // exponent puts every digit before the decimal point), but correct.
+        let split = point as usize - whole.len();
+        out.push_str(whole);
+        out.push_str(&fraction[..split]);
+        out.push('.');
+        out.push_str(&fraction[split..]);
+    }
+}
+
+/// Largest plan record read (it is a few hundred bytes).
+const MAX_RECORD_BYTES: u64 = 1 << 20;
+
+/// The file beside a CSV sweep file holding its plan's record
+/// ([`Fingerprint::record`](crate::Fingerprint::record)): `NAME.plan` for `NAME`
+/// (`s.csv.plan` for `s.csv`). A comment line in the CSV itself would trip plain CSV
+/// readers.
+pub fn plan_path(csv: &Path) -> PathBuf {
+    let mut name = csv.file_name().unwrap_or_default().to_os_string();
+    name.push(".plan");
+    csv.with_file_name(name)
+}
+
+/// Where to resume an interrupted sweep written to `path`: checks that the file starts
+/// with `header` and that its rows are cases `0, 1, 2, ...`, drops a last row cut off
+/// mid-line, and returns the number of complete rows and the byte length to keep. It
+/// checks neither the rows' values nor the plan record: [`CsvWriter::create`] does.
+pub fn resume_point(path: &Path, header: &str) -> Result<(usize, u64), Error> {
+    scan(path, header, None)
+}
+
+/// [`resume_point`], and with `expected`, each row's parameter values against the
+/// plan's cases.
+fn scan(
+    path: &Path,
+    header: &str,
+    mut expected: Option<&mut super::Expected<'_>>,
+) -> Result<(usize, u64), Error> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(io)?;
+    let mut reader = std::io::BufReader::new(file);
+    let mut line = String::new();
+    let mut kept: u64 = 0;
+    let mut rows = 0usize;
+    let mut first = true;
+    let mut text = String::new();
+    loop {
+        line.clear();
+        let n = reader.read_line(&mut line).map_err(io)?;
+        if n == 0 || !line.ends_with('\n') {
+            break; // end, or a row cut off by the interruption
+        }
+        if first {
+            if line != header {
+                return Err(super::not_resumable(
+                    path,
+                    format_args!("its header differs: expected {:?}", header.trim_end()),
+                ));
+            }
+            first = false;
+        } else {
+            let id = line.split(',').next().unwrap_or("");
+            if id != rows.to_string() {
+                return Err(qcar::error::invalid(
+                    "--resume",
+                    path.display(),
+                    format!(
+                        "rows numbered 0, 1, 2, ... (row {} holds case {id:?})",
+                        rows + 1
+                    ),
+                ));
+            }
+            if let Some(e) = expected.as_mut() {
+                check_values(path, &line, rows, e, &mut text)?;
+            }
+            rows += 1;
+        }
+        kept += n as u64;
+    }
+    if first {
+        // Not even a complete header: start again.
+        return Ok((0, 0));
+    }
+    Ok((rows, kept))
+}
+
+/// Check that `line`, case `case`'s row, holds the plan's parameter values, as
+/// [`format_rows`] writes them (`text` is scratch space).
+fn check_values(
+    path: &Path,
+    line: &str,
+    case: usize,
+    expected: &mut super::Expected<'_>,
+    text: &mut String,
+) -> Result<(), Error> {
+    let mut fields = line.trim_end_matches(['\n', '\r']).split(',').skip(1);
+    let n = expected.of(path, case)?.len();
+    for j in 0..n {
+        let found = fields.next().unwrap_or("");
+        // Numbers are compared as the values they read back as, so a file whose digits
+        // were written by another formatter (see `push_number`) still resumes.
+        let same = match expected.values[j] {
+            Value::Num(x) => found
+                .parse::<f64>()
+                .is_ok_and(|f| f.to_bits() == x.to_bits()),
+            ref other => {
+                text.clear();
+                // Writing to a String cannot fail.
+                let _ = write!(text, "{other}");
+                found == text
+            }
+        };
+        if !same {
+            return Err(expected.differs(path, case, j, found));
+        }
+    }
+    Ok(())
+}
+
+/// Read a CSV sweep file line by line: the header's names, then each line's fields as
+/// [`Cell::Text`] (the case number as [`Cell::Int`], empty fields as [`Cell::Null`]).
+pub(super) fn read_rows(
+    path: &Path,
+    mut visit: impl FnMut(&[String], &[Cell<'_>]) -> Result<(), Error>,
+) -> Result<(), Error> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut reader = std::io::BufReader::new(File::open(path).map_err(io)?);
+    let mut line = String::new();
+    if reader.read_line(&mut line).map_err(io)? == 0 {
+        return Ok(());
+    }
+    let header: Vec<String> = line.trim_end().split(',').map(str::to_string).collect();
+    loop {
+        line.clear();
+        if reader.read_line(&mut line).map_err(io)? == 0 {
+            return Ok(());
+        }
+        let mut cells = Vec::with_capacity(header.len());
+        for (k, f) in line.trim_end_matches(['\n', '\r']).split(',').enumerate() {
+            cells.push(match (k, f) {
+                (_, "") => Cell::Null,
+                (0, _) => f.parse().map(Cell::Int).unwrap_or(Cell::Text(f)),
+                _ => Cell::Text(f),
+            });
+        }
+        visit(&header, &cells)?;
+    }
+}
