@@ -4,9 +4,9 @@
 //! the same cases.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Isa};
 use qcar::model::{preset, ModelKind, QuarterCar};
 use qcar::road::{BuiltRoad, Sine, Step};
+use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Isa};
 
 const CASES: usize = 2048;
 

@@ -2,9 +2,6 @@
 
 use crate::exact;
 use crate::forces::{LaneForces, LinearLanes, PolynomialLanes, UnilateralLanes};
-#[cfg(target_arch = "x86_64")]
-use qcar::simd::lanes::Fused;
-use qcar::simd::lanes::{Lanes, MulAdd, Separate};
 use crate::metrics::Metrics;
 use crate::rk4::System;
 use crate::road::{LaneRoad, RoadTable, ScalarLanes, SineLanes, StepLanes, TableLanes};
@@ -15,11 +12,15 @@ use qcar::model::Model;
 use qcar::model::{Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving, TyreContact};
 use qcar::propagator::Exact;
 use qcar::road::{BuiltRoad, Road, Sine, Step};
+#[cfg(target_arch = "x86_64")]
+use qcar::simd::lanes::Fused;
+use qcar::simd::lanes::{Lanes, MulAdd, Separate};
 use qcar::simulation::{Method, Simulation};
 use qcar::solver::{Rk4, SolveError};
 
 /// An instruction set the batch kernel is compiled for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Isa {
     /// AVX-512F with FMA: 8 lanes of `f64` per register; 16 cases per group (two
     /// registers) for RK4 and the exact propagator alike. Without a_w and VDV, RK4's
@@ -355,7 +356,8 @@ impl Job<'_> {
                 .contact::<L, EXACT, UNI, PolynomialLanes<L, Literal, M>, T, _>(
                     road, &cars, idx, out, target,
                 ),
-            PolynomialForm::SignPreserving => self
+            // `Batch::new` accepts no other form.
+            PolynomialForm::SignPreserving | _ => self
                 .contact::<L, EXACT, UNI, PolynomialLanes<L, SignPreserving, M>, T, _>(
                     road, &cars, idx, out, target,
                 ),

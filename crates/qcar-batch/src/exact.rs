@@ -6,13 +6,13 @@
 //! jumps strictly inside a step propagates that one step in two parts, on its own.
 
 use crate::forces::LaneForces;
-use qcar::simd::lanes::{Lanes, Mask};
 use crate::metrics::{Accumulator, Outcome, Weighting, BLOCK};
 use crate::rk4::{locate, CacheAligned, Event, System};
 use crate::road::LaneRoad;
 use qcar::model::QuarterCar;
 use qcar::problem::ABSURD_STATE;
 use qcar::propagator::{augmented, exp_lanes, Propagator};
+use qcar::simd::lanes::{Lanes, Mask};
 use qcar::solver::OutputGrid;
 
 /// One propagator per lane in structure-of-arrays form.

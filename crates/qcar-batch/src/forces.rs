@@ -5,8 +5,8 @@
 //! reproduces the scalar force for case `i` bit for bit, under
 //! [`qcar::simd::lanes::Fused`] to rounding.
 
-use qcar::simd::lanes::{Lanes, MulAdd, Separate};
 use qcar::model::{EvenPower, QuarterCar};
+use qcar::simd::lanes::{Lanes, MulAdd, Separate};
 use std::marker::PhantomData;
 
 /// Suspension and tyre forces for `L` cases at once; see [`qcar::model::ForceLaw`].

@@ -55,6 +55,7 @@ use std::sync::Arc;
 
 /// Integration method of a batch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum BatchMethod {
     /// Classical RK4 at the fixed step, as [`qcar::solver::Rk4`].
     #[default]
@@ -160,6 +161,24 @@ impl Batch {
                 spec.step,
                 format!("a step giving at most {:e} steps", Self::MAX_STEPS),
             ));
+        }
+        // The kernels are written for these laws; a kind, form or contact added to the
+        // model later is refused until the kernels have one.
+        if !matches!(spec.kind, ModelKind::Linear | ModelKind::Nonlinear) {
+            return Err(invalid("kind", spec.kind.name(), "linear or nonlinear"));
+        }
+        if !matches!(
+            spec.form,
+            PolynomialForm::Literal | PolynomialForm::SignPreserving
+        ) {
+            return Err(invalid(
+                "form",
+                spec.form.name(),
+                "literal or sign-preserving",
+            ));
+        }
+        if !matches!(spec.tyre, TyreContact::Bilateral | TyreContact::Unilateral) {
+            return Err(invalid("tyre", spec.tyre.name(), "bilateral or unilateral"));
         }
         if spec.method == BatchMethod::Exact && spec.kind != ModelKind::Linear {
             return Err(invalid(

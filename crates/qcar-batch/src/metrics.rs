@@ -6,11 +6,11 @@
 //! samples (peak = largest |value|, r.m.s. = root of the mean square over all samples,
 //! summed in time order), so the batch engine and a single run agree to rounding.
 
-use qcar::simd::lanes::{Lanes, MulAdd};
 use qcar::error::{invalid, Error};
 use qcar::metrics::iso2631::{DigitalWeighting, Weighting as IsoWeighting};
 use qcar::metrics::{comfort, road_holding, ComfortOptions, WeightingMethod};
 use qcar::response::{Response, Signal};
+use qcar::simd::lanes::{Lanes, MulAdd};
 use serde::Serialize;
 use std::marker::PhantomData;
 
@@ -183,11 +183,7 @@ impl Weighting {
     pub fn wk(step: f64) -> Result<Self, Error> {
         let fs = 1.0 / step;
         let d = DigitalWeighting::new(IsoWeighting::Wk, fs).map_err(|e| match e {
-            Error::Invalid { allowed, .. } => Error::Invalid {
-                field: "step".into(),
-                value: step.to_string(),
-                allowed,
-            },
+            Error::Invalid { allowed, .. } => invalid("step", step, allowed),
             other => other,
         })?;
         if d.sections.len() > SECTIONS {

@@ -10,10 +10,10 @@
 //! unchanged exactly) in the second, so the lanes stay in lock-step.
 
 use crate::forces::LaneForces;
-use qcar::simd::lanes::{Lanes, Mask, MulAdd};
 use crate::metrics::{Accumulator, Outcome, Sample, Weighting, BLOCK};
 use crate::road::{LaneRoad, RoadLanes};
 use qcar::problem::ABSURD_STATE;
+use qcar::simd::lanes::{Lanes, Mask, MulAdd};
 use qcar::solver::FoldedStep;
 use qcar::solver::OutputGrid;
 

@@ -7,9 +7,9 @@
 //! them at every stage time of the step grid ([`RoadTable`]) and read back by
 //! [`TableLanes`].
 
+use qcar::road::{BuiltRoad, Road, Sine, Step};
 use qcar::simd::lanes::Lanes;
 use qcar::simd::trig;
-use qcar::road::{BuiltRoad, Road, Sine, Step};
 use qcar::solver::OutputGrid;
 use std::sync::{Arc, Mutex};
 

@@ -1,11 +1,11 @@
 //! The batch engine against the scalar solver and the closed forms.
 
 use proptest::prelude::*;
-use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Isa, Metric, Metrics};
 use qcar::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, TyreContact};
 use qcar::road::{BuiltRoad, Sine, Step};
 use qcar::simulation::{Method, Simulation};
 use qcar::solver::Rk4;
+use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Isa, Metric, Metrics};
 
 fn scalar(spec: &BatchSpec, case: &Case) -> Option<Metrics> {
     let model = Model {
@@ -15,8 +15,8 @@ fn scalar(spec: &BatchSpec, case: &Case) -> Option<Metrics> {
         tyre: spec.tyre,
     };
     let method = match spec.method {
-        BatchMethod::Rk4 => Method::Rk4(Rk4::with_step(spec.step)),
         BatchMethod::Exact => Method::Exact(qcar::propagator::Exact { step: spec.step }),
+        _ => Method::Rk4(Rk4::with_step(spec.step)),
     };
     let sim = Simulation {
         model,

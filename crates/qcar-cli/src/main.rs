@@ -2,6 +2,7 @@
 //! presents; it holds no physics.
 
 mod commands;
+mod errors;
 mod output;
 
 use clap::{Parser, Subcommand};
@@ -75,8 +76,8 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(commands::exit_code(&e))
+            eprintln!("error: {}", errors::message(&e));
+            ExitCode::from(errors::exit_code(&e))
         }
     }
 }

@@ -90,4 +90,3 @@ pub fn write_figure(fig: &Figure, path: &Path) -> anyhow::Result<()> {
     }
     .with_context(writing("the figure"))
 }
-

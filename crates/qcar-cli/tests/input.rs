@@ -37,12 +37,12 @@ fn sample_rates_too_high_for_the_exact_weighting_are_refused_not_a_crash() {
     // exact weighting adds overflowed the sample count (a panic).
     refused(
         &["run", "--duration", "1e-300", "--quiet"],
-        &["--output-step (exact weighting)", "1e-300"],
+        &["output_step (exact weighting)", "1e-300"],
     );
     // A 1 GHz record: the padding asked for 192 GB and the process aborted.
     refused(
         &["run", "--duration", "1e-3", "--step", "1e-9", "--quiet"],
-        &["--output-step (exact weighting)", "digital weighting"],
+        &["output_step (exact weighting)", "digital weighting"],
     );
     // The digital filter has no padding: the same run is fine with it.
     let out = qcar(&[

@@ -31,6 +31,7 @@ const FONT: &str = "sans-serif";
 
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum Style {
     /// Solid line.
     #[default]

@@ -7,5 +7,5 @@
 //! wherever it is made, and only the crates that draw pull in the plotting stack.
 
 pub mod figure;
-pub mod table;
 pub mod recipes;
+pub mod table;

@@ -2,13 +2,13 @@
 //! the fixed-step peaks move as the step is refined.
 
 use super::{Study, STUDY_SIGNALS};
+use nalgebra::{Complex, Vector2};
 use qcar::error::{invalid, Error};
 use qcar::linear::{exact_sine, exact_step, StateSpace};
 use qcar::model::{ModelKind, QuarterCar, TyreContact};
 use qcar::road::BuiltRoad;
 use qcar::simulation::{Method, Simulation};
 use qcar::solver::Rk4;
-use nalgebra::{Complex, Vector2};
 use serde::Serialize;
 
 /// The exact peaks of [`STUDY_SIGNALS`] of a linear simulation over a sine or step road,

@@ -32,14 +32,14 @@ pub mod text;
 pub use evidence::{
     exact_peaks, natural_frequencies, steady_sine_amplitudes, Refinement, STATED_OMEGA,
 };
+pub use figures::{time_histories, STUDY_PANELS};
+pub use produce::{StudyError, StudyRun, Written};
+pub use report::RenderedFigure;
 pub use reported::{ReportedRow, ReportedValues, EMBEDDED_CSV, HEADER, SOURCE, SOURCE_SHORT};
 pub use results::{
     relative_difference, CaseResult, Change, Comparison, ComparisonRow, Direction, PeakAccuracy,
     StudyResults,
 };
-pub use figures::{time_histories, STUDY_PANELS};
-pub use produce::{StudyError, StudyRun, Written};
-pub use report::RenderedFigure;
 pub use spec::{StudyRoad, StudySpec, StudyVehicle, BUILTIN_TOML, MODELS};
 
 use qcar::error::Error;

@@ -10,6 +10,7 @@ use serde::Serialize;
 /// Which way a peak moved from the linear to the non-linear model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Direction {
     /// The non-linear peak is higher.
     Increase,

@@ -6,7 +6,6 @@ use qcar::error::{invalid, Error};
 use qcar::model::ModelKind;
 use qcar::road::RoadSpec;
 use qcar::scenario::{MethodKind, Scenario, SolverSpec, VehicleSpec};
-use qcar::simulation::Method;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
@@ -121,7 +120,11 @@ fn entry<T: DeserializeOwned>(
             "(missing)",
             "a short name, e.g. name = \"car\"",
         )),
-        Some(other) => Err(invalid(format!("{prefix}.{key}"), other, "a string")),
+        Some(other) => Err(invalid(
+            format!("{prefix}.{key}"),
+            other.to_string(),
+            "a string",
+        )),
     };
     let name = text("name", true)?.unwrap_or_default();
     let label = text("label", false)?;
@@ -234,11 +237,9 @@ impl StudySpec {
         let roads = self.entries_of_roads()?;
         let fixed = self.solver.to_method("solver")?;
         let reference = self.reference.to_method("reference")?;
-        let output_step = self.output_step.unwrap_or(match fixed {
-            Method::Rk4(m) => m.step,
-            Method::Exact(m) => m.step,
-            Method::Dopri5(_) => 0.005,
-        });
+        let output_step = self
+            .output_step
+            .unwrap_or(fixed.fixed_step().unwrap_or(0.005));
         let mut cases = Vec::with_capacity(vehicles.len() * roads.len() * MODELS.len());
         for (vi, v) in self.vehicles.iter().enumerate() {
             for (ri, r) in self.roads.iter().enumerate() {

@@ -2,10 +2,9 @@
 //! Tables 2 and 3, and the cell formats the HTML report shares with them.
 
 use crate::{
-    relative_difference, CaseResult, Change, Comparison, ComparisonRow, Entry, StudyResults,
-    FLAG, STUDY_SIGNALS,
+    relative_difference, CaseResult, Change, Comparison, ComparisonRow, Entry, StudyResults, FLAG,
+    STUDY_SIGNALS,
 };
-use qcar::model::ModelKind;
 use qcar::Signal;
 use qcar_present::table::{num, Table};
 
@@ -178,11 +177,7 @@ pub fn rel(v: f64) -> String {
 
 /// A case's name for tables, e.g. `bus step non-linear`.
 pub fn case_name(c: &CaseResult) -> String {
-    let model = match c.model {
-        ModelKind::Linear => "linear",
-        ModelKind::Nonlinear => "non-linear",
-    };
-    format!("{} {} {model}", c.vehicle, c.road)
+    format!("{} {} {}", c.vehicle, c.road, c.model.label())
 }
 
 fn accuracy_table(r: &StudyResults) -> Table {
@@ -214,4 +209,3 @@ fn accuracy_table(r: &StudyResults) -> Table {
     }
     t
 }
-

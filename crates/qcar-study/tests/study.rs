@@ -5,10 +5,10 @@
 use qcar::linear::{exact_sine, exact_step};
 use qcar::model::{ModelKind, QuarterCar};
 use qcar::road::RoadSpec;
+use qcar::{Error, Signal};
 use qcar_study::{
     relative_difference, Direction, ReportedValues, StudyResults, StudySpec, STUDY_SIGNALS,
 };
-use qcar::{Error, Signal};
 use std::sync::OnceLock;
 
 fn results() -> &'static StudyResults {
@@ -126,7 +126,7 @@ fn spec_parts(vehicle: &str, road: &str, kind: ModelKind) -> (QuarterCar, RoadSp
     let model = v.spec.to_model("v").unwrap();
     let car = match kind {
         ModelKind::Linear => model.car.linearised(),
-        ModelKind::Nonlinear => model.car,
+        _ => model.car,
     };
     (car, r.spec.clone())
 }

@@ -14,8 +14,8 @@
 //! refilled, so a sweep over more seeds than fit rebuilds profiles (as it would without
 //! a cache) instead of exhausting memory.
 
-use qcar::error::Error;
 use qcar::error::positive;
+use qcar::error::Error;
 use qcar::road::{BuiltRoad, RandomProfile, RoadSpec, Synthesis};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};

@@ -22,7 +22,7 @@
 use super::param::{self, Param, Value};
 use super::road::Domain;
 use super::{Design, Plan};
-use qcar::error::{number, Error};
+use qcar::error::{invalid, number, Error};
 use qcar::model::QuarterCar;
 
 /// Road fields whose allowed values depend on each other: one entry per kind of road
@@ -230,7 +230,7 @@ impl Plan {
                         None => section.to_string(),
                     };
                     let mut allowed = if named.is_some() || inner == "parameter" {
-                        allowed
+                        allowed.to_string()
                     } else {
                         format!("{allowed} ({inner})")
                     };
@@ -246,11 +246,7 @@ impl Plan {
                             .collect();
                         allowed.push_str(&format!(", in the case {}", case.join(", ")));
                     }
-                    Error::Invalid {
-                        field,
-                        value,
-                        allowed,
-                    }
+                    invalid(field, value, allowed)
                 }
                 other => other,
             })

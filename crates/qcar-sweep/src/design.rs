@@ -8,6 +8,7 @@ use qcar::error::{invalid, Error};
 
 /// How sampled designs place their points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Sampling {
     /// Latin hypercube: each parameter's range is cut into `n` equal strata and every
     /// stratum holds exactly one point, at a uniform position inside it.
@@ -18,6 +19,7 @@ pub enum Sampling {
 
 /// A set of cases.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Design {
     /// Every combination of the axes' values; the last axis varies fastest.
     Grid {

@@ -31,9 +31,9 @@
 use super::design::{Design, Sampling};
 use super::param::{Param, Value};
 use super::{parse_metrics, Plan};
-use qcar_batch::Metric;
 use qcar::error::{invalid, Error};
 use qcar::scenario::Scenario;
+use qcar_batch::Metric;
 use serde::Deserialize;
 
 /// A sweep file as written.
@@ -165,7 +165,9 @@ impl SweepFile {
                 .as_array()
                 .filter(|a| a.len() == 2)
                 .and_then(|a| Some([number(&a[0])?, number(&a[1])?]))
-                .ok_or_else(|| invalid(&field, v, "a range [low, high] of two numbers"))?;
+                .ok_or_else(|| {
+                    invalid(&field, v.to_string(), "a range [low, high] of two numbers")
+                })?;
             ranges.push(r);
         }
         Ok(Design::Sample {
@@ -200,7 +202,7 @@ fn value(p: Param, v: &toml::Value, field: &str) -> Result<Value, Error> {
         toml::Value::String(s) => p.named(s, field),
         toml::Value::Integer(i) => p.integer(*i, field),
         toml::Value::Float(x) => p.number(*x, field),
-        other => Err(invalid(field, other, p.allowed())),
+        other => Err(invalid(field, other.to_string(), p.allowed())),
     }
 }
 
@@ -211,7 +213,11 @@ fn grid_values(p: Param, v: &toml::Value, field: &str) -> Result<Vec<Value>, Err
         toml::Value::Table(t) => {
             let get = |k: &str| t.get(k).and_then(number);
             let (Some(from), Some(to), Some(steps)) = (get("from"), get("to"), get("steps")) else {
-                return Err(invalid(field, v, "a list of values or { from, to, steps }"));
+                return Err(invalid(
+                    field,
+                    v.to_string(),
+                    "a list of values or { from, to, steps }",
+                ));
             };
             linspace(from, to, steps, field)?
                 .into_iter()
@@ -223,7 +229,7 @@ fn grid_values(p: Param, v: &toml::Value, field: &str) -> Result<Vec<Value>, Err
         }
         other => Err(invalid(
             field,
-            other,
+            other.to_string(),
             "a list of values or { from, to, steps }",
         )),
     }

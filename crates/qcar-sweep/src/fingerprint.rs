@@ -30,7 +30,6 @@
 //! description, so a refusal can name what differs.
 
 use super::{Design, Plan, Sampling, Value};
-use qcar_batch::BatchMethod;
 use qcar::model::ModelKind;
 use qcar::road::{BuiltRoad, RoadSpec};
 use serde_json::{json, Map, Value as Json};
@@ -67,10 +66,7 @@ impl Plan {
             "vehicle": vehicle,
             "road": road(&self.road, self.roads().base()),
             "solver": {
-                "method": match self.spec.method {
-                    BatchMethod::Rk4 => "rk4",
-                    BatchMethod::Exact => "exact",
-                },
+                "method": self.spec.method.name(),
                 "step": self.spec.step,
             },
             "duration": self.spec.duration,

@@ -47,12 +47,12 @@ pub use output::{resume_point, Format, Outcome, Rows, Writer};
 pub use param::{Param, Value};
 pub use runner::{check, run, run_rows, Check, Progress, RunOptions, CHUNK_PER_THREAD, SLICE};
 
-use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Metric};
 use qcar::error::{invalid, Error};
 use qcar::model::QuarterCar;
 use qcar::road::RoadSpec;
 use qcar::scenario::Scenario;
 use qcar::simulation::Method;
+use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Metric};
 use std::sync::Arc;
 
 /// A validated sweep.
@@ -84,10 +84,10 @@ impl Plan {
         let (method, step) = match sim.method {
             Method::Rk4(m) => (BatchMethod::Rk4, m.step),
             Method::Exact(m) => (BatchMethod::Exact, m.step),
-            Method::Dopri5(_) => return Err(invalid(
+            _ => return Err(invalid(
                 "solver.method",
                 "dopri5",
-                "rk4 or exact: a sweep runs at a fixed step (use --check to compare with DOPRI5)",
+                "rk4 or exact: a sweep runs at a fixed step (its cases can be checked against DOPRI5)",
             )),
         };
         if (sim.output_step - step).abs() > 1e-12 * step {

@@ -16,6 +16,7 @@ pub const MAX_EXACT: u64 = 1 << 53;
 
 /// A parameter a sweep varies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Param {
     /// A [`QuarterCar`] field, by its name in [`PARAMETERS`].
     Car(&'static str),
@@ -50,7 +51,7 @@ impl Param {
                 section,
                 name,
                 "a parameter a sweep can vary (a profile's file is part of the base road, \
-                 --road profile:file=..., and stays the same in every case)",
+                 profile:file=..., and stays the same in every case)",
             ));
         }
         let car = PARAMETERS
@@ -65,12 +66,11 @@ impl Param {
             .join(", ");
         let allowed = match base_kind {
             Some(kind) if name.starts_with("road.") => format!(
-                "a field of the base road ({kind}): {}; or road.type, which changes the kind \
-                 (each kind's fields: qcar sweep --help)",
+                "a field of the base road ({kind}): {}; or road.type, which changes the kind",
                 road::parameters_of(kind)
             ),
             _ if name.starts_with("road.") => {
-                format!("a road field: {roads} (each kind's fields: qcar sweep --help)")
+                format!("a road field: {roads}")
             }
             _ => format!("a vehicle parameter ({car}) or a road field ({roads})"),
         };
@@ -183,7 +183,7 @@ impl Param {
         match (self, self.domain()) {
             (Param::Road(f), Domain::Names(_)) if f.name == "type" => format!(
                 "a road type a sweep can vary: {} (a measured profile needs its file: make \
-                 it the base road, --road profile:file=...; its road.speed can vary)",
+                 it the base road, profile:file=...; its road.speed can vary)",
                 SWEPT_ROAD_TYPES.join(", ")
             ),
             (_, Domain::Integer) => format!(
@@ -201,6 +201,7 @@ fn road_class() -> Param {
 
 /// A value of a parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Value {
     /// A number in the parameter's SI unit.
     Num(f64),
@@ -216,6 +217,16 @@ impl fmt::Display for Value {
             Value::Num(v) => write!(f, "{v}"),
             Value::Int(v) => write!(f, "{v}"),
             Value::Name(n) => f.write_str(n),
+        }
+    }
+}
+
+impl From<Value> for qcar::error::Value {
+    fn from(v: Value) -> Self {
+        match v {
+            Value::Int(i) => qcar::error::Value::Integer(i.into()),
+            // As the parameter's own display writes them, in messages too.
+            other => qcar::error::Value::Text(other.to_string()),
         }
     }
 }
@@ -265,7 +276,7 @@ mod tests {
                 field,
                 value,
                 allowed,
-            }) => (field, value, allowed),
+            }) => (field, value.to_string(), allowed.to_string()),
             other => panic!("{other:?}"),
         }
     }

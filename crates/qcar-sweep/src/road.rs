@@ -11,6 +11,7 @@ use qcar::road::{
 
 /// What values a parameter takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Domain {
     /// A number in the parameter's SI unit.
     Number,
@@ -374,9 +375,12 @@ mod tests {
                 allowed,
             }) => {
                 assert_eq!(field, "road.seed");
-                assert_eq!(value, "4");
-                assert!(allowed.contains("road.amplitude, road.omega"), "{allowed}");
-                assert!(allowed.contains("iso8608"), "{allowed}");
+                assert_eq!(value.to_string(), "4");
+                assert!(
+                    allowed.to_string().contains("road.amplitude, road.omega"),
+                    "{allowed}"
+                );
+                assert!(allowed.to_string().contains("iso8608"), "{allowed}");
             }
             other => panic!("{other:?}"),
         }

@@ -2,11 +2,11 @@
 
 use super::output::{format_rows, Outcome, Rows};
 use super::{Plan, Value};
-use qcar_batch::{Batch, Metric, Metrics};
 use qcar::error::Error;
 use qcar::model::Model;
 use qcar::simulation::{Method, Simulation};
 use qcar::solver::Dopri5;
+use qcar_batch::{Batch, Metric, Metrics};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

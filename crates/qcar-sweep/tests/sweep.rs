@@ -1,7 +1,7 @@
 //! Sweeps: rows equal single runs, designs give the stated cases, bad input is refused.
 
-use qcar_batch::{Metric, Metrics};
 use qcar::road::{BuiltRoad, RoadSpec};
+use qcar_batch::{Metric, Metrics};
 use qcar_sweep::{self as sweep, SweepFile};
 use std::sync::Arc;
 
@@ -449,7 +449,10 @@ fn a_measured_profile_is_read_once_and_its_speed_varies() {
     let bad = format!("{file}\"road.file\" = [\"other.csv\"]\n");
     match SweepFile::from_toml(&bad, "t").and_then(|f| f.to_plan()) {
         Err(qcar::Error::Invalid { field, value, .. }) => {
-            assert_eq!((field.as_str(), value.as_str()), ("grid", "road.file"))
+            assert_eq!(
+                (field.as_str(), value.to_string().as_str()),
+                ("grid", "road.file")
+            )
         }
         other => panic!("{other:?}"),
     }
@@ -463,7 +466,7 @@ fn refused(text: &str) -> (String, String, String) {
             field,
             value,
             allowed,
-        }) => (field, value, allowed),
+        }) => (field, value.to_string(), allowed.to_string()),
         other => panic!("{text}: expected a refusal, got {other:?}"),
     }
 }

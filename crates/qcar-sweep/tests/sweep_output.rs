@@ -310,14 +310,9 @@ fn a_resumed_parquet_file_equals_the_uninterrupted_one() {
 
 fn resume_error(path: &Path, plan: &Plan) -> String {
     match Writer::create(path, Format::Parquet, plan, true) {
-        Err(qcar::Error::Invalid {
-            field,
-            value,
-            allowed,
-        }) => {
-            assert_eq!(field, "--resume");
-            assert_eq!(value, path.display().to_string());
-            allowed
+        Err(qcar::Error::NotResumable { path: p, differs }) => {
+            assert_eq!(p, path);
+            differs
         }
         other => panic!("{other:?}"),
     }
@@ -449,14 +444,9 @@ fn refused(path: &Path, format: Format, plan: &Plan) -> String {
     let record = output::plan_path(path);
     let before = (std::fs::read(path).ok(), std::fs::read(&record).ok());
     let why = match Writer::create(path, format, plan, true) {
-        Err(qcar::Error::Invalid {
-            field,
-            value,
-            allowed,
-        }) => {
-            assert_eq!(field, "--resume");
-            assert_eq!(value, path.display().to_string());
-            allowed
+        Err(qcar::Error::NotResumable { path: p, differs }) => {
+            assert_eq!(p, path);
+            differs
         }
         other => panic!("{other:?}"),
     };

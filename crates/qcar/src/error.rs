@@ -1,24 +1,28 @@
 //! The library's error type.
 
 use crate::solver::SolveError;
-use std::fmt::Display;
 use std::path::PathBuf;
 
 /// Everything that can go wrong in qcar's library.
+///
+/// The variants carry typed fields, so that each front end can word them in its own
+/// language: the library names fields as a scenario file does (`vehicle.ms`,
+/// `solver.step`, `road.speed`), never a flag or a keyword argument.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A value that is not allowed, named by its field.
     #[error("invalid {field} = {value}: expected {allowed}")]
     Invalid {
-        /// Dotted path of the offending field, e.g. `vehicle.ms` or `--step`.
+        /// Dotted path of the offending field, e.g. `vehicle.ms` or `solver.step`.
         field: String,
         /// The value as given.
-        value: String,
+        value: Value,
         /// What would have been accepted.
-        allowed: String,
+        allowed: Allowed,
     },
     /// A scenario or data file that could not be parsed.
-    #[error("{origin}: {message}")]
+    #[error("{origin}: {}", clip(message, MAX_MESSAGE))]
     Parse {
         /// Where the text came from (a path, or `<string>`).
         origin: String,
@@ -42,6 +46,14 @@ pub enum Error {
     /// The solver could not complete.
     #[error(transparent)]
     Solve(#[from] SolveError),
+    /// An existing output cannot be continued: it was not written by the same run.
+    #[error("{} cannot be continued: it was not written by the same run ({differs})", path.display())]
+    NotResumable {
+        /// The existing output.
+        path: PathBuf,
+        /// What differs between it and this run.
+        differs: String,
+    },
     /// Reading or writing a file failed.
     // The cause is the error's source, so it is not repeated in the message.
     #[error("file {}", path.display())]
@@ -53,21 +65,197 @@ pub enum Error {
     },
 }
 
+impl Error {
+    /// `true` for errors in what was given (values, files that do not parse, outputs
+    /// that cannot be continued), as opposed to failures while computing or writing.
+    pub fn is_input(&self) -> bool {
+        matches!(
+            self,
+            Error::Invalid { .. } | Error::Parse { .. } | Error::NotResumable { .. }
+        )
+    }
+
+    /// The same error about `field` instead, for front ends that name the place a
+    /// value came from (`Error::Invalid` only; any other error is returned as it is).
+    pub fn for_field(self, field: impl Into<String>) -> Self {
+        match self {
+            Error::Invalid { value, allowed, .. } => Error::Invalid {
+                field: field.into(),
+                value,
+                allowed,
+            },
+            other => other,
+        }
+    }
+
+    /// The field an [`Error::Invalid`] names.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            Error::Invalid { field, .. } => Some(field),
+            _ => None,
+        }
+    }
+}
+
+/// Longest echo of a given value or parser message, in characters: longer ones are cut
+/// with their length stated, so that a huge input never floods the terminal.
+pub const MAX_ECHO: usize = 200;
+/// Longest parser message shown, in characters.
+const MAX_MESSAGE: usize = 2000;
+
+/// `text` cut to `max` characters, with the full length said when it was cut.
+fn clip(text: &str, max: usize) -> String {
+    let n = text.chars().count();
+    if n <= max {
+        text.to_string()
+    } else {
+        let head: String = text.chars().take(max).collect();
+        format!("{head}... ({n} characters in all)")
+    }
+}
+
+/// A value as given, for messages.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Value {
+    /// A number.
+    Number(f64),
+    /// A whole number.
+    Integer(i128),
+    /// Anything else, as written (a name, a path, a list).
+    Text(String),
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Number(v) => f.write_str(&number(*v)),
+            Value::Integer(v) => write!(f, "{v}"),
+            Value::Text(t) => {
+                let t = match shorten(t) {
+                    Some(short) => short,
+                    // An empty value would read `x = : expected ...`.
+                    None if t.is_empty() => "\"\" (empty)".to_string(),
+                    None => t.clone(),
+                };
+                f.write_str(&clip(&t, MAX_ECHO))
+            }
+        }
+    }
+}
+
+impl From<f64> for Value {
+    fn from(v: f64) -> Self {
+        Value::Number(v)
+    }
+}
+
+macro_rules! integer_values {
+    ($($t:ty),*) => {$(
+        impl From<$t> for Value {
+            fn from(v: $t) -> Self {
+                Value::Integer(v as i128)
+            }
+        }
+    )*};
+}
+integer_values!(i32, i64, u32, u64, usize);
+
+impl From<&usize> for Value {
+    fn from(v: &usize) -> Self {
+        Value::Integer(*v as i128)
+    }
+}
+
+impl From<&str> for Value {
+    fn from(v: &str) -> Self {
+        Value::Text(v.to_string())
+    }
+}
+
+impl From<String> for Value {
+    fn from(v: String) -> Self {
+        Value::Text(v)
+    }
+}
+
+impl From<&String> for Value {
+    fn from(v: &String) -> Self {
+        Value::Text(v.clone())
+    }
+}
+
+impl From<std::path::Display<'_>> for Value {
+    fn from(v: std::path::Display<'_>) -> Self {
+        Value::Text(v.to_string())
+    }
+}
+
+impl From<std::fmt::Arguments<'_>> for Value {
+    fn from(v: std::fmt::Arguments<'_>) -> Self {
+        Value::Text(v.to_string())
+    }
+}
+
+/// What a field accepts, for messages.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Allowed {
+    /// A finite number greater than zero.
+    Positive,
+    /// A finite number.
+    Finite,
+    /// A number from `low` to `high`, both included.
+    Range {
+        /// Smallest allowed value.
+        low: f64,
+        /// Largest allowed value.
+        high: f64,
+    },
+    /// One of these names.
+    OneOf(Vec<String>),
+    /// Described in words.
+    Text(String),
+}
+
+impl std::fmt::Display for Allowed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Allowed::Positive => f.write_str("a finite number > 0"),
+            Allowed::Finite => f.write_str("a finite number"),
+            Allowed::Range { low, high } => {
+                write!(f, "a number from {} to {}", number(*low), number(*high))
+            }
+            Allowed::OneOf(names) => write!(f, "one of {}", names.join(", ")),
+            Allowed::Text(t) => f.write_str(&compact_numbers(t)),
+        }
+    }
+}
+
+impl From<&str> for Allowed {
+    fn from(v: &str) -> Self {
+        Allowed::Text(v.to_string())
+    }
+}
+
+impl From<String> for Allowed {
+    fn from(v: String) -> Self {
+        Allowed::Text(v)
+    }
+}
+
 /// Shorthand for [`Error::Invalid`]. Numbers printed in full, in `value` or in
 /// `allowed`, are shown in their shortest form ([`number`]): `1e-300`, not three hundred
-/// digits.
-pub fn invalid(field: impl Into<String>, value: impl Display, allowed: impl Into<String>) -> Error {
-    let value = value.to_string();
-    let value = match shorten(&value) {
-        Some(short) => short,
-        // An empty value would read `x = : expected ...`.
-        None if value.is_empty() => "\"\" (empty)".to_string(),
-        None => value,
-    };
+/// digits; a long value is cut ([`MAX_ECHO`]).
+pub fn invalid(
+    field: impl Into<String>,
+    value: impl Into<Value>,
+    allowed: impl Into<Allowed>,
+) -> Error {
     Error::Invalid {
         field: field.into(),
-        value,
-        allowed: compact_numbers(&allowed.into()),
+        value: value.into(),
+        allowed: allowed.into(),
     }
 }
 
@@ -76,7 +264,7 @@ pub fn positive(field: impl Into<String>, v: f64) -> Result<f64, Error> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(invalid(field, v, "a finite number > 0"))
+        Err(invalid(field, v, Allowed::Positive))
     }
 }
 
@@ -85,7 +273,7 @@ pub fn finite(field: impl Into<String>, v: f64) -> Result<f64, Error> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(invalid(field, v, "a finite number"))
+        Err(invalid(field, v, Allowed::Finite))
     }
 }
 

@@ -23,11 +23,11 @@
 //! (the interval then sees the value after the jump at its start and the left limit at
 //! its end); for a smooth road it converges at second order in `h`.
 
-use crate::simd::lanes::Lanes;
 use crate::linear::StateSpace;
 use crate::model::QuarterCar;
 use crate::problem::{State, ABSURD_STATE};
 use crate::road::Road;
+use crate::simd::lanes::Lanes;
 use crate::solver::{OutputGrid, SolveError, SolverStats, Trajectory};
 use nalgebra::{Matrix4, Vector4};
 

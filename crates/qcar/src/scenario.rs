@@ -190,14 +190,7 @@ impl VehicleSpec {
     /// Validate into a [`Model`]; `prefix` names the table in errors.
     pub fn to_model(&self, prefix: &str) -> Result<Model, Error> {
         let name = self.preset.as_deref().unwrap_or("car");
-        let p = preset(name).map_err(|e| match e {
-            Error::Invalid { value, allowed, .. } => Error::Invalid {
-                field: format!("{prefix}.preset"),
-                value,
-                allowed,
-            },
-            other => other,
-        })?;
+        let p = preset(name).map_err(|e| e.for_field(format!("{prefix}.preset")))?;
         let mut car: QuarterCar = p.car;
         for (name, value) in self.overrides() {
             if let Some(v) = value {
@@ -220,6 +213,7 @@ impl VehicleSpec {
 /// Solver names accepted in `[solver] method`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum MethodKind {
     /// Fixed-step RK4.
     #[default]

@@ -10,6 +10,7 @@ use crate::solver::{Dopri5, OutputGrid, Rk4, SolveError, Solver, Trajectory};
 
 /// A solver choice with its options.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Method {
     /// Fixed-step classical Runge-Kutta.
     Rk4(Rk4),
@@ -28,6 +29,15 @@ impl Default for Method {
 }
 
 impl Method {
+    /// The fixed step of RK4 or the exact propagator, s; `None` for an adaptive method.
+    pub fn fixed_step(&self) -> Option<f64> {
+        match self {
+            Self::Rk4(m) => Some(m.step),
+            Self::Exact(m) => Some(m.step),
+            Self::Dopri5(_) => None,
+        }
+    }
+
     /// One line for tables and reports.
     pub fn describe(&self) -> String {
         match self {

@@ -51,9 +51,8 @@ proptest! {
         if let Ok(sim) = s.to_simulation() {
             // Only short, coarse runs are executed here; validation was exercised anyway.
             let work = sim.duration / sim.output_step.min(match sim.method {
-                qcar::Method::Rk4(m) => m.step,
-                qcar::Method::Exact(m) => m.step,
                 qcar::Method::Dopri5(m) => m.max_step,
+                m => m.fixed_step().unwrap_or(f64::INFINITY),
             });
             if sim.duration <= 1.0 && work <= 1e5 {
                 if let Ok(r) = sim.run() {

@@ -372,11 +372,7 @@ fn rk4_converges_at_fourth_order_on_the_nonlinear_cars() {
                     ..Scenario::default()
                 };
                 s.vehicle.preset = Some(name.into());
-                s.solver.step = Some(match method {
-                    Method::Rk4(m) => m.step,
-                    Method::Exact(m) => m.step,
-                    Method::Dopri5(_) => 0.004,
-                });
+                s.solver.step = Some(method.fixed_step().unwrap_or(0.004));
                 let mut sim = s.to_simulation().unwrap();
                 sim.model = Model::nonlinear(sim.model.car, form);
                 sim.method = method;
@@ -396,7 +392,7 @@ fn rk4_converges_at_fourth_order_on_the_nonlinear_cars() {
             // (d|d| is only C1), which costs RK4 about one order: measured 3.1.
             let orders = match form {
                 PolynomialForm::Literal => 3.7..=4.3,
-                PolynomialForm::SignPreserving => 2.8..=4.3,
+                _ => 2.8..=4.3,
             };
             for (a, b) in [(e1, e2), (e2, e3)] {
                 let order = (a / b).log2();

@@ -1,9 +1,9 @@
 //! `qcar bench-batch` (hidden): batch engine throughput for the comparison script
 //! `bench/compare.py`; prints one JSON object.
 
-use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Isa};
 use qcar::model::{preset, ModelKind, QuarterCar, TyreContact};
 use qcar::road::{BuiltRoad, Sine};
+use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Isa};
 use rayon::prelude::*;
 use std::time::Instant;
 

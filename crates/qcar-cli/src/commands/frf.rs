@@ -3,11 +3,11 @@
 
 use super::vehicle::VehicleArgs;
 use crate::output::{figure_format, output_file, write_figure, writing};
-use qcar_present::figure::{Figure, Panel, Series, Style};
-use qcar_present::table::{num, Table};
 use anyhow::Context;
 use qcar::frf::{self, FrfOptions, FrfPoint, SteppedSineOptions};
 use qcar::model::{Model, ModelKind};
+use qcar_present::figure::{Figure, Panel, Series, Style};
+use qcar_present::table::{num, Table};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -70,17 +70,13 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         points: args.points,
         weighted: args.weighted,
     };
-    let flagged = |e: qcar::Error| match e {
-        qcar::Error::Invalid {
-            field,
-            value,
-            allowed,
-        } => qcar::Error::Invalid {
-            field: format!("--{}", field.replace('_', "-")),
-            value,
-            allowed,
-        },
-        e => e,
+    // The options' fields are this command's flags.
+    let flagged = |e: qcar::Error| match e.field() {
+        Some(field) => {
+            let flag = format!("--{}", field.replace('_', "-"));
+            e.for_field(flag)
+        }
+        None => e,
     };
     let linear = frf::linear(&Model::linear(model.car), &opts).map_err(flagged)?;
     let stepped = args.stepped || model.kind == ModelKind::Nonlinear;

@@ -2,10 +2,10 @@
 
 use super::vehicle::VehicleArgs;
 use crate::output::{output_file, writing};
-use qcar_present::table::{num, Table};
 use anyhow::Context;
 use qcar::io;
 use qcar::modal::{modes, Mode};
+use qcar_present::table::{num, Table};
 use std::path::PathBuf;
 
 const EXAMPLES: &str = "\

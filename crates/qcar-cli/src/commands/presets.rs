@@ -1,7 +1,7 @@
 //! `qcar presets`: the built-in vehicles.
 
-use qcar_present::table::{num, Table};
 use qcar::model::{PARAMETERS, PRESETS};
+use qcar_present::table::{num, Table};
 
 /// Arguments of `qcar presets`.
 #[derive(Debug, clap::Args)]

@@ -3,11 +3,11 @@
 
 use super::parse_road;
 use crate::output::{figure_format, output_file, write_figure, writing};
-use qcar_present::figure::{Figure, Panel, Series, Style};
-use qcar_present::table::{num, Table};
 use anyhow::Context;
 use qcar::road::iso8608::PsdCheck;
 use qcar::road::{BuiltRoad, Road, RoadSpec};
+use qcar_present::figure::{Figure, Panel, Series, Style};
+use qcar_present::table::{num, Table};
 use std::io::Write;
 use std::path::PathBuf;
 

@@ -2,8 +2,6 @@
 
 use super::{parse_assignment, parse_road, read_input};
 use crate::output::{figure_format, output_file, write_figure, writing};
-use qcar_present::figure::{Figure, Panel, Series, Style};
-use qcar_present::table::{num, Table};
 use anyhow::Context;
 use clap::ValueEnum;
 use qcar::metrics::iso2631::Weighting;
@@ -11,6 +9,8 @@ use qcar::metrics::{analyse, MetricsOptions, RideMetrics, WeightingMethod};
 use qcar::model::{ModelKind, PolynomialForm, TyreContact};
 use qcar::scenario::{MethodKind, Scenario};
 use qcar::{io, Response, Signal};
+use qcar_present::figure::{Figure, Panel, Series, Style};
+use qcar_present::table::{num, Table};
 use std::path::PathBuf;
 
 const EXAMPLES: &str = "\
@@ -177,14 +177,7 @@ impl Args {
             });
         }
         for (k, v) in &self.set {
-            s.vehicle.set(k, *v).map_err(|e| match e {
-                qcar::Error::Invalid { value, allowed, .. } => qcar::Error::Invalid {
-                    field: "--set".into(),
-                    value,
-                    allowed,
-                },
-                e => e,
-            })?;
+            s.vehicle.set(k, *v).map_err(|e| e.for_field("--set"))?;
         }
         if let Some(r) = &self.road {
             s.road = parse_road(r)?;
@@ -237,27 +230,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         MethodArg::Exact => WeightingMethod::Exact,
         MethodArg::Digital => WeightingMethod::Digital,
     };
-    let metrics = analyse(&response, &opts).map_err(|e| match e {
-        qcar::Error::Invalid {
-            field,
-            value,
-            allowed,
-        } if field == "sample_rate_hz" => qcar::Error::Invalid {
-            field: format!(
-                "--output-step ({} weighting)",
-                match args.weighting_method {
-                    MethodArg::Exact => "exact",
-                    MethodArg::Digital => "digital",
-                }
-            ),
-            value: format!(
-                "{} s ({value} Hz)",
-                qcar::error::number(response.sample_interval())
-            ),
-            allowed,
-        },
-        e => e,
-    })?;
+    let metrics = analyse(&response, &opts)?;
     if let Some(p) = &args.csv {
         io::write_atomic(p, |w| io::write_csv(&response, w)).with_context(writing("--csv"))?;
     }
@@ -489,10 +462,7 @@ pub fn render_metrics(m: &RideMetrics) -> String {
     format!(
         "\nride ({} weighting, {} method)\n{}",
         c.weighting.name(),
-        match c.method {
-            WeightingMethod::Exact => "exact",
-            WeightingMethod::Digital => "digital",
-        },
+        c.method.name(),
         t.render()
     )
 }

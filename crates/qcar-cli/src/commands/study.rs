@@ -49,7 +49,9 @@ pub fn main(args: Args) -> anyhow::Result<()> {
     output_dir("--out", &args.out)?;
     drop(study);
     let run = StudyRun::new(spec)?;
-    let written = run.write(&args.out).with_context(writing("the study's files"))?;
+    let written = run
+        .write(&args.out)
+        .with_context(writing("the study's files"))?;
     if !args.quiet {
         print!("{}", qcar_study::text::render(&run.results));
         println!(

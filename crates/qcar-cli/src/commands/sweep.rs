@@ -2,18 +2,16 @@
 
 use super::{parse_assignment, parse_road, read_input, InputError};
 use crate::output::{figure_format, output_file, write_figure};
-use qcar_present::figure::{Figure, Panel, Series, Style};
-use qcar_present::table::{num, Table};
 use clap::ValueEnum;
-use qcar_batch::{Isa, Metric};
 use qcar::model::{ModelKind, PolynomialForm, TyreContact};
 use qcar::scenario::{MethodKind, Scenario};
+use qcar_batch::{Isa, Metric};
+use qcar_present::figure::{Figure, Panel, Series, Style};
+use qcar_present::table::{num, Table};
 use qcar_sweep::output::{self, Cell};
 use qcar_sweep::pareto::StreamingFront;
 use qcar_sweep::road::Domain;
-use qcar_sweep::{
-    Design, Format, Param, Plan, RunOptions, Sampling, SweepFile, Value, Writer,
-};
+use qcar_sweep::{Design, Format, Param, Plan, RunOptions, Sampling, SweepFile, Value, Writer};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;

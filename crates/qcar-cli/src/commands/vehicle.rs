@@ -77,14 +77,7 @@ impl VehicleArgs {
             });
         }
         for (k, val) in &self.set {
-            v.set(k, *val).map_err(|e| match e {
-                qcar::Error::Invalid { value, allowed, .. } => qcar::Error::Invalid {
-                    field: "--set".into(),
-                    value,
-                    allowed,
-                },
-                e => e,
-            })?;
+            v.set(k, *val).map_err(|e| e.for_field("--set"))?;
         }
         let name = v.preset.clone().unwrap_or_else(|| "car".into());
         Ok((v.to_model("vehicle")?, name))

@@ -3,8 +3,8 @@
 use super::tables::figure;
 use super::{esc, unit, Report};
 use crate::text::{case_name, rel};
-use qcar_present::table::num;
 use crate::{relative_difference, STUDY_SIGNALS};
+use qcar_present::table::num;
 use std::fmt::Write;
 
 pub(super) fn accuracy(h: &mut String, r: &Report<'_>) {
@@ -105,11 +105,7 @@ pub(super) fn accuracy(h: &mut String, r: &Report<'_>) {
             .study
             .cases
             .get(*i)
-            .and_then(|k| match k.fixed.method {
-                qcar::Method::Rk4(m) => Some(m.step),
-                qcar::Method::Exact(m) => Some(m.step),
-                qcar::Method::Dopri5(_) => None,
-            })
+            .and_then(|k| k.fixed.method.fixed_step())
             .unwrap_or(f64::NAN);
         let _ = write!(h, "<tr><td>{step0} (the study's)</td>");
         for p in &c.peaks {

@@ -2,12 +2,12 @@
 
 use super::{esc, unit, Report};
 use crate::text::{as_reported, quantity, rel};
-use qcar_present::table::num;
-use qcar::model::ModelKind;
 use crate::{
     natural_frequencies, relative_difference, steady_sine_amplitudes, Comparison, ComparisonRow,
     Direction, StudyResults, STATED_OMEGA,
 };
+use qcar::model::ModelKind;
+use qcar_present::table::num;
 use std::fmt::Write;
 
 /// Linear peaks the study reports, beside qcar's three evaluations.

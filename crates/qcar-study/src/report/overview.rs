@@ -2,11 +2,11 @@
 
 use super::discussion::{linear_evidence, spread};
 use super::{esc, unit, Report};
+use crate::natural_frequencies;
 use crate::text::{case_name, inaccurate, quantity, rel};
-use qcar_present::table::num;
 use qcar::model::PARAMETERS;
 use qcar::road::RoadSpec;
-use crate::natural_frequencies;
+use qcar_present::table::num;
 use std::fmt::Write;
 
 pub(super) fn summary(h: &mut String, r: &Report<'_>) {

@@ -5,10 +5,10 @@
 //! only, to be resumed. Each chunk is written with one call and flushed.
 
 use super::{Cell, Outcome, Rows};
-use qcar_batch::Metric;
-use qcar::error::Error;
 use crate::Plan;
 use crate::Value;
+use qcar::error::Error;
+use qcar_batch::Metric;
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufRead, Write};
@@ -295,11 +295,10 @@ fn scan(
         } else {
             let id = line.split(',').next().unwrap_or("");
             if id != rows.to_string() {
-                return Err(qcar::error::invalid(
-                    "--resume",
-                    path.display(),
-                    format!(
-                        "rows numbered 0, 1, 2, ... (row {} holds case {id:?})",
+                return Err(super::not_resumable(
+                    path,
+                    format_args!(
+                        "its rows are not numbered 0, 1, 2, ...: row {} holds case {id:?}",
                         rows + 1
                     ),
                 ));

@@ -13,14 +13,15 @@ pub use self::parquet::{ParquetWriter, PLAN_KEY, UNITS_KEY};
 
 use super::param::Value;
 use super::Plan;
+use qcar::error::Error;
 use qcar_batch::Metrics;
-use qcar::error::{invalid, Error};
 use std::borrow::Cow;
 use std::fmt;
 use std::path::Path;
 
 /// File format of a sweep's output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum Format {
     /// Comma-separated text, one line per case, streamed into the file (the default).
     #[default]
@@ -63,6 +64,7 @@ impl Format {
 
 /// How one case ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Outcome {
     /// It ran to the end: its metrics.
     Done(Metrics),
@@ -166,6 +168,7 @@ impl Rows {
 
 /// An open output file of either format.
 #[derive(Debug)]
+#[non_exhaustive]
 pub enum Writer {
     /// CSV, streamed into the target.
     Csv(CsvWriter),
@@ -180,7 +183,7 @@ impl Writer {
     /// the plan's [`Fingerprint`](crate::Fingerprint) stored with the file (for
     /// Parquet in its metadata under [`PLAN_KEY`], for CSV in the file [`plan_path`]
     /// beside it) equal to this plan's. Returns the writer and the first case still to
-    /// run. A file that is not the same sweep's is an error naming `--resume`, the file
+    /// run. A file that is not the same sweep's is an [`Error::NotResumable`], the file
     /// and what differs, and the file is left as it was.
     pub fn create(
         path: &Path,
@@ -220,6 +223,7 @@ impl Writer {
 
 /// One value read back from a sweep file.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Cell<'a> {
     /// Empty (a failed case's metric).
     Null,
@@ -352,13 +356,12 @@ impl<'p> Expected<'p> {
     }
 }
 
-/// The error for a file that `--resume` cannot continue.
+/// The error for a file that resuming cannot continue, saying what differs.
 fn not_resumable(path: &Path, why: impl fmt::Display) -> Error {
-    invalid(
-        "--resume",
-        path.display(),
-        format!("a file written by the same sweep ({why})"),
-    )
+    Error::NotResumable {
+        path: path.to_path_buf(),
+        differs: why.to_string(),
+    }
 }
 
 #[cfg(test)]

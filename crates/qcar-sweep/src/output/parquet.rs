@@ -15,8 +15,6 @@
 //! target's row groups into the new temporary file one at a time, then appends.
 
 use super::{not_resumable, Cell, Outcome, Rows};
-use qcar_batch::Metric;
-use qcar::error::Error;
 use crate::road::Domain;
 use crate::{Design, Plan, Value};
 use parquet::basic::{Compression, ConvertedType, LogicalType, Repetition, Type as Physical};
@@ -29,6 +27,8 @@ use parquet::file::reader::{FileReader, RowGroupReader};
 use parquet::file::serialized_reader::SerializedFileReader;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::{ColumnDescriptor, Type};
+use qcar::error::Error;
+use qcar_batch::Metric;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -254,7 +254,7 @@ impl ParquetWriter {
         // replace a device or a pipe (-o /dev/null).
         if path.exists() && !path.is_file() {
             return Err(qcar::error::invalid(
-                "--out",
+                "output",
                 path.display(),
                 "a regular file for Parquet output (it is written beside the target and renamed onto it); use CSV for a device or a pipe",
             ));
@@ -288,11 +288,10 @@ impl ParquetWriter {
                 if let Some(Data::Int(cases)) = data.first() {
                     for (k, &c) in cases.iter().enumerate() {
                         if c != (start + k) as i64 {
-                            return Err(qcar::error::invalid(
-                                "--resume",
-                                path.display(),
-                                format!(
-                                    "rows numbered 0, 1, 2, ... (row {} holds case {c})",
+                            return Err(not_resumable(
+                                path,
+                                format_args!(
+                                    "its rows are not numbered 0, 1, 2, ...: row {} holds case {c}",
                                     start + k
                                 ),
                             ));

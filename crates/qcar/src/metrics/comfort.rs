@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 /// How a sampled acceleration is weighted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum WeightingMethod {
     /// The analogue weighting applied exactly in the frequency domain
     /// ([`weight_exact`]); right up to Nyquist.
@@ -27,6 +28,16 @@ pub enum WeightingMethod {
     /// The bilinear digital filter ([`DigitalWeighting`]); within 1 % of the analogue
     /// weighting up to a twentieth of the sample rate only.
     Digital,
+}
+
+impl WeightingMethod {
+    /// Name used in flags and files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Exact => "exact",
+            Self::Digital => "digital",
+        }
+    }
 }
 
 /// Options of [`comfort`].
@@ -54,6 +65,7 @@ impl Default for ComfortOptions {
 /// A comfort reaction of ISO 2631-1 Annex C. The bands overlap on purpose.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Reaction {
     /// a_w < 0.315 m/s^2.
     NotUncomfortable,
@@ -280,7 +292,21 @@ pub fn comfort(r: &Response, opts: &ComfortOptions) -> Result<Comfort, Error> {
             "at least 2 samples of acceleration for comfort figures",
         ));
     }
-    let mut c = comfort_of(r.get(Signal::SprungAcceleration), 1.0 / dt, opts)?;
+    // A response's sample rate is its output interval: an error about the rate is
+    // about the scenario's `output_step`.
+    let mut c =
+        comfort_of(r.get(Signal::SprungAcceleration), 1.0 / dt, opts).map_err(|e| match e {
+            Error::Invalid {
+                field,
+                value,
+                allowed,
+            } if field == "sample_rate_hz" => invalid(
+                format!("output_step ({} weighting)", opts.method.name()),
+                format!("{} s ({value} Hz)", crate::error::number(dt)),
+                allowed,
+            ),
+            e => e,
+        })?;
     c.mtvv_time += r.time[0];
     Ok(c)
 }

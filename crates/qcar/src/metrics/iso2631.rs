@@ -25,6 +25,7 @@ use std::f64::consts::{PI, SQRT_2};
 /// An ISO 2631-1 frequency weighting.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Weighting {
     /// Vertical vibration of seated and standing people (the z axis).
     #[default]

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 /// Whether the tyre can carry tension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum TyreContact {
     /// The tyre force law holds for any deflection, so the total tyre load can become
     /// negative (the tyre pulling the wheel down): the study's model.

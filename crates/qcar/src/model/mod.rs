@@ -192,6 +192,7 @@ impl QuarterCar {
 /// How even powers of a polynomial force law are formed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum PolynomialForm {
     /// The study's literal form: `k2 d^2`, `k4 d^4`, `c2 w^2`, `kt2 e^2` keep their sign for
     /// both directions of motion, so the element is asymmetric.
@@ -214,6 +215,7 @@ impl PolynomialForm {
 /// Which force laws a simulation uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum ModelKind {
     /// Only `k1`, `c1`, `kt1` and `ct`; higher coefficients are ignored.
     Linear,
@@ -227,6 +229,14 @@ impl ModelKind {
         match self {
             Self::Linear => "linear",
             Self::Nonlinear => "nonlinear",
+        }
+    }
+
+    /// Name for tables and reports: `linear`, `non-linear`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Linear => "linear",
+            Self::Nonlinear => "non-linear",
         }
     }
 }

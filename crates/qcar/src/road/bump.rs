@@ -8,6 +8,7 @@ use std::f64::consts::PI;
 /// The shape of a bump of height h and length L, over `0 <= x <= L`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum BumpShape {
     /// `h (1 - cos(2 pi x / L)) / 2`: smooth in r and r' (r'' jumps at the ends).
     #[default]

@@ -9,6 +9,7 @@ use std::f64::consts::PI;
 /// How the instantaneous frequency moves from start to end.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Sweep {
     /// `f(t) = f0 + (f1 - f0) t / T`.
     #[default]

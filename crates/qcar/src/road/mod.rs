@@ -65,6 +65,7 @@ pub trait Road: Send + Sync + std::fmt::Debug {
 /// offending field: serde's derived internally tagged enums lose the field's name.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "type", rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum RoadSpec {
     /// `A sin(w t)`.
     Sine(SineSpec),
@@ -277,6 +278,7 @@ impl RoadSpec {
 
 /// A validated road of any kind.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum BuiltRoad {
     /// See [`Sine`].
     Sine(Sine),

@@ -1,9 +1,9 @@
 //! The sine road `A sin(w t)`.
 
 use super::{finite, join, positive, Road};
+use crate::error::{invalid, Error};
 use crate::simd::lanes::Lanes;
 use crate::simd::trig;
-use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
 
 /// Description of a sine road. The angular frequency is given either directly

@@ -84,6 +84,7 @@ pub trait OdeProblem<const N: usize> {
 
 /// Why a solution could not be completed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum SolveError {
     /// The state became non-finite or exceeded the problem's [`OdeProblem::state_bound`].
     #[error("solution diverged at t = {t} s: state = {state:?}")]
