@@ -5,7 +5,7 @@ use crate::{
     relative_difference, CaseResult, Change, Comparison, ComparisonRow, Entry, StudyResults, FLAG,
     STUDY_SIGNALS,
 };
-use qcar::Signal;
+pub use qcar_present::recipes::quantity;
 use qcar_present::table::{num, Table};
 
 /// The terminal output: one table per vehicle and road, then the accuracy table.
@@ -64,11 +64,6 @@ pub fn titled(e: &Entry) -> String {
     } else {
         format!("{} ({})", e.name, e.label)
     }
-}
-
-/// A signal's name for tables, e.g. `sprung displacement`.
-pub fn quantity(s: Signal) -> String {
-    s.name().replace('_', " ")
 }
 
 /// A value exactly as the study prints it, or `-`.
