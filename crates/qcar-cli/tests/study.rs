@@ -462,6 +462,9 @@ fn the_printed_config_is_the_shipped_study() {
     let out = qcar(&["study", "--print-config"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    let shipped = include_str!("../../../scenarios/study.toml");
-    assert_eq!(text, shipped);
+    // scenarios/study.toml links to the study crate's data file, which the program
+    // embeds: the file a user copies is the one that runs.
+    let shipped =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/study.toml");
+    assert_eq!(text, std::fs::read_to_string(shipped).unwrap());
 }
