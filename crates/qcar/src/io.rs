@@ -1,14 +1,110 @@
-//! Writing results: atomic file replacement, CSV time series and JSON summaries.
+//! Writing results: outputs that never destroy what is there, CSV time series and JSON
+//! summaries.
 
-use crate::error::Error;
+use crate::error::{invalid, Error};
 use crate::response::{Response, Signal};
-use std::fs::File;
+use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// Write a file atomically: `fill` writes into a temporary file beside `path`, which then
-/// replaces `path` in one rename. Readers never see a half-written file, and a failure
-/// leaves any previous file untouched.
+/// What an output path is, found before anything is written to it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Target {
+    /// Nothing there yet.
+    New,
+    /// A regular file (after following symbolic links), replaced atomically.
+    File,
+    /// A device, pipe or socket: written to directly, never replaced.
+    Stream,
+}
+
+/// What `path` is as an output: a directory, or a path whose nearest existing ancestor
+/// is not a directory, is an [`Error::Invalid`] naming `field`.
+pub fn target(field: &str, path: &Path) -> Result<Target, Error> {
+    if path.as_os_str().is_empty() {
+        return Err(invalid(field, "", "a file path"));
+    }
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => Err(invalid(
+            field,
+            path.display(),
+            "a file path (this is a directory)",
+        )),
+        Ok(m) if m.is_file() => Ok(Target::File),
+        Ok(_) => Ok(Target::Stream),
+        Err(_) => {
+            let existing = path
+                .ancestors()
+                .skip(1)
+                .find(|a| !a.as_os_str().is_empty() && a.exists());
+            match existing {
+                Some(a) if !a.is_dir() => Err(invalid(
+                    field,
+                    path.display(),
+                    format!("a path inside folders ({} is a file)", a.display()),
+                )),
+                _ => Ok(Target::New),
+            }
+        }
+    }
+}
+
+/// The temporary file beside `path` that an atomic write of it fills first:
+/// `.NAME.qcar-PID.tmp`, the process id telling a later run whether its writer is
+/// still alive ([`remove_stale_temporaries`]).
+pub fn temporary_path(path: &Path) -> PathBuf {
+    let name = file_name(path);
+    path.with_file_name(format!(".{name}.qcar-{}.tmp", std::process::id()))
+}
+
+fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into())
+}
+
+/// Remove the temporary files that writers of `path` killed before they finished
+/// left beside it ([`temporary_path`]: a process id that is no longer running). Files
+/// of running writers, and anything not named so, are left alone. Where it cannot be
+/// told whether a process runs (no `/proc`), nothing is removed.
+pub fn remove_stale_temporaries(path: &Path) {
+    let proc = Path::new("/proc/self");
+    if !proc.exists() {
+        return;
+    }
+    let dir = match path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(d) => d.to_path_buf(),
+        None => PathBuf::from("."),
+    };
+    let prefix = format!(".{}.qcar-", file_name(path));
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name
+            .strip_prefix(&prefix)
+            .and_then(|rest| rest.strip_suffix(".tmp"))
+            .and_then(|pid| pid.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        let alive = Path::new("/proc").join(pid.to_string()).exists();
+        let regular = entry.file_type().is_ok_and(|t| t.is_file());
+        if !alive && regular && pid != std::process::id() {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Write a file without ever destroying what is there: `fill` writes into a temporary
+/// file beside `path` ([`temporary_path`]), which then replaces `path` in one rename, so
+/// readers never see a half-written file and a failure leaves any previous file
+/// untouched. A symbolic link is followed: the file it points to is replaced, the link
+/// stays. A device or a pipe (`/dev/null`) is written to directly, never replaced; a
+/// directory is refused. Temporary files left by killed writers of `path` are removed
+/// first ([`remove_stale_temporaries`]).
 pub fn write_atomic<F>(path: &Path, fill: F) -> Result<(), Error>
 where
     F: FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
@@ -17,15 +113,24 @@ where
         path: path.to_path_buf(),
         source,
     };
+    match target("output", path)? {
+        Target::Stream => {
+            let file = OpenOptions::new().write(true).open(path).map_err(io)?;
+            let mut w = BufWriter::new(file);
+            fill(&mut w).map_err(io)?;
+            return w.flush().map_err(io);
+        }
+        Target::File | Target::New => {}
+    }
+    // A link is replaced by way of the file it points to.
+    let resolved = std::fs::canonicalize(path).ok().filter(|p| p.is_file());
+    let path = resolved.as_deref().unwrap_or(path);
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
     if let Some(d) = dir {
         std::fs::create_dir_all(d).map_err(io)?;
     }
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
+    remove_stale_temporaries(path);
+    let tmp = temporary_path(path);
     let result = (|| {
         let mut w = BufWriter::new(File::create(&tmp)?);
         fill(&mut w)?;
