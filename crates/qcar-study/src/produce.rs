@@ -120,10 +120,21 @@ impl StudyRun {
     }
 
     /// Write the report, tables, figures and time series into the folder `out` (made if
-    /// missing; files already there are replaced).
+    /// missing). Every file is written first beside its target and all are moved into
+    /// place together at the end ([`io::Staged`]), so a failure on the way (a full disk)
+    /// leaves the folder as it was, never half old and half new; other files in it are
+    /// left alone.
     pub fn write(&self, out: &Path) -> Result<Written, StudyError> {
         let figures = crate::figures::render(&self.results, &self.flagged)?;
-        let files = write_outputs(out, &self.spec, &self.results, &self.refinements, &figures)?;
+        let mut staged = io::Staged::default();
+        let files = write_outputs(
+            &mut staged,
+            out,
+            &self.spec,
+            &self.results,
+            &self.refinements,
+            &figures,
+        )?;
         let html = report::html(&Report {
             spec: &self.spec,
             study: &self.study,
@@ -135,7 +146,8 @@ impl StudyRun {
             flag: FLAG,
         });
         let path = out.join("report.html");
-        io::write_text(&path, &html)?;
+        staged.write(&path, |w| w.write_all(html.as_bytes()))?;
+        staged.commit()?;
         Ok(Written {
             report: path,
             files,
@@ -146,6 +158,7 @@ impl StudyRun {
 /// Write the tables, figures and time series into `out`; returns the files written,
 /// relative to `out`, with what each holds.
 fn write_outputs(
+    staged: &mut io::Staged,
     out: &Path,
     spec: &StudySpec,
     r: &StudyResults,
@@ -156,7 +169,7 @@ fn write_outputs(
     let mut put =
         |name: String, what: &str, fill: &dyn Fn(&mut dyn Write) -> std::io::Result<()>| {
             let path = out.join(&name);
-            io::write_atomic(&path, |w| fill(w))?;
+            staged.write(&path, |w| fill(w))?;
             files.push((name, what.to_string()));
             Ok::<(), StudyError>(())
         };

@@ -109,39 +109,85 @@ pub fn write_atomic<F>(path: &Path, fill: F) -> Result<(), Error>
 where
     F: FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
 {
-    let io = |source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    match target("output", path)? {
-        Target::Stream => {
+    let mut staged = Staged::default();
+    staged.write(path, fill)?;
+    staged.commit()
+}
+
+/// Files written together, each as [`write_atomic`] writes one, but renamed into place
+/// only once every one of them is written ([`Staged::commit`]): a failure on the way (a
+/// full disk) leaves every target as it was, never half old and half new. Dropped
+/// without a commit, it removes its temporary files.
+#[derive(Debug, Default)]
+pub struct Staged {
+    /// Temporary file and target, in the order written.
+    files: Vec<(PathBuf, PathBuf)>,
+}
+
+impl Staged {
+    /// Fill the temporary file of `path` (a device or pipe is written at once: it
+    /// cannot be staged).
+    pub fn write<F>(&mut self, path: &Path, fill: F) -> Result<(), Error>
+    where
+        F: FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+    {
+        let io = |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        if target("output", path)? == Target::Stream {
             let file = OpenOptions::new().write(true).open(path).map_err(io)?;
             let mut w = BufWriter::new(file);
             fill(&mut w).map_err(io)?;
             return w.flush().map_err(io);
         }
-        Target::File | Target::New => {}
+        // A link is replaced by way of the file it points to.
+        let resolved = std::fs::canonicalize(path).ok().filter(|p| p.is_file());
+        let path = resolved.as_deref().unwrap_or(path);
+        if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(d).map_err(io)?;
+        }
+        remove_stale_temporaries(path);
+        let tmp = temporary_path(path);
+        let written = (|| {
+            let mut w = BufWriter::new(File::create(&tmp)?);
+            fill(&mut w)?;
+            let f = w.into_inner().map_err(|e| e.into_error())?;
+            f.sync_all()
+        })();
+        match written {
+            Ok(()) => {
+                self.files.push((tmp, path.to_path_buf()));
+                Ok(())
+            }
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                Err(io(e))
+            }
+        }
     }
-    // A link is replaced by way of the file it points to.
-    let resolved = std::fs::canonicalize(path).ok().filter(|p| p.is_file());
-    let path = resolved.as_deref().unwrap_or(path);
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
-    if let Some(d) = dir {
-        std::fs::create_dir_all(d).map_err(io)?;
+
+    /// Rename every written file into place, in the order written.
+    pub fn commit(mut self) -> Result<(), Error> {
+        let mut files = std::mem::take(&mut self.files).into_iter();
+        while let Some((tmp, path)) = files.next() {
+            if let Err(source) = std::fs::rename(&tmp, &path) {
+                let _ = std::fs::remove_file(&tmp);
+                // The rest are removed on drop.
+                self.files = files.collect();
+                return Err(Error::Io { path, source });
+            }
+        }
+        Ok(())
     }
-    remove_stale_temporaries(path);
-    let tmp = temporary_path(path);
-    let result = (|| {
-        let mut w = BufWriter::new(File::create(&tmp)?);
-        fill(&mut w)?;
-        let f = w.into_inner().map_err(|e| e.into_error())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        for (tmp, _) in &self.files {
+            let _ = std::fs::remove_file(tmp);
+        }
     }
-    result.map_err(io)
 }
 
 /// Largest scenario, sweep or study file read (64 MiB: far beyond any real one).

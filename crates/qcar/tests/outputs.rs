@@ -136,3 +136,41 @@ fn temporaries_of_killed_writers_are_removed_and_live_ones_kept() {
     write_text(&out, "rows").unwrap();
     assert!(!dead.exists());
 }
+
+#[test]
+fn staged_files_move_into_place_together_or_not_at_all() {
+    let d = scratch("staged");
+    let (a, b) = (d.join("a.csv"), d.join("sub/b.csv"));
+    std::fs::write(&a, "old a").unwrap();
+    // The second file fails (a full disk, say): the first is left as it was.
+    let mut s = qcar::io::Staged::default();
+    s.write(&a, |w| std::io::Write::write_all(w, b"new a"))
+        .unwrap();
+    let e = s.write(&b, |_| {
+        Err(std::io::Error::other("no space left on device"))
+    });
+    assert!(e.is_err());
+    drop(s);
+    assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
+    assert!(!b.exists());
+    let left: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(left.len(), 2, "a.csv and the made folder only: {left:?}");
+    // Both written: both replaced.
+    let mut s = qcar::io::Staged::default();
+    s.write(&a, |w| std::io::Write::write_all(w, b"new a"))
+        .unwrap();
+    s.write(&b, |w| std::io::Write::write_all(w, b"new b"))
+        .unwrap();
+    assert_eq!(
+        std::fs::read_to_string(&a).unwrap(),
+        "old a",
+        "not before the commit"
+    );
+    s.commit().unwrap();
+    assert_eq!(std::fs::read_to_string(&a).unwrap(), "new a");
+    assert_eq!(std::fs::read_to_string(&b).unwrap(), "new b");
+}
