@@ -43,6 +43,17 @@ pub enum Error {
         /// The bound that was exceeded (m or m/s).
         bound: f64,
     },
+    /// A computed figure overflowed (or is undefined): no output may hold it.
+    #[error(
+        "{quantity} is not a finite number ({value}): the inputs are too large or too small \
+         for double precision"
+    )]
+    NonFinite {
+        /// What was computed, e.g. `comfort.vdv` or `mode 1 damping ratio`.
+        quantity: String,
+        /// The value it came out as (`inf`, `NaN`).
+        value: f64,
+    },
     /// The solver could not complete.
     #[error(transparent)]
     Solve(#[from] SolveError),
@@ -274,6 +285,18 @@ pub fn finite(field: impl Into<String>, v: f64) -> Result<f64, Error> {
         Ok(v)
     } else {
         Err(invalid(field, v, Allowed::Finite))
+    }
+}
+
+/// Every `(quantity, value)` finite, else an [`Error::NonFinite`] naming the first that
+/// is not.
+pub fn all_finite<'a>(values: impl IntoIterator<Item = (&'a str, f64)>) -> Result<(), Error> {
+    match values.into_iter().find(|(_, v)| !v.is_finite()) {
+        Some((quantity, value)) => Err(Error::NonFinite {
+            quantity: quantity.to_string(),
+            value,
+        }),
+        None => Ok(()),
     }
 }
 

@@ -113,12 +113,33 @@ fn point(
     }
 }
 
+impl FrfPoint {
+    /// Every figure finite, else an [`Error::NonFinite`] naming it and the frequency.
+    pub fn check_finite(&self) -> Result<(), Error> {
+        let at = |what: &str| format!("{what} at {} Hz", crate::error::number(self.frequency));
+        let figures = [
+            (at("sprung displacement"), self.sprung_displacement),
+            (at("sprung phase"), self.sprung_phase_deg),
+            (at("sprung acceleration"), self.sprung_acceleration),
+            (
+                at("weighted acceleration"),
+                self.weighted_acceleration.unwrap_or(0.0),
+            ),
+            (at("suspension travel"), self.suspension_travel),
+            (at("tyre force"), self.tyre_force),
+        ];
+        crate::error::all_finite(figures.iter().map(|(q, v)| (q.as_str(), *v)))
+    }
+}
+
 /// Linear transmissibilities of `model`'s linear part over the options' frequencies.
+/// A figure that is not finite (parameters beyond double precision) is an
+/// [`Error::NonFinite`].
 pub fn linear(model: &Model, opts: &FrfOptions) -> Result<Vec<FrfPoint>, Error> {
     opts.validate()?;
     let car = model.car;
     let ss = StateSpace::of(&car);
-    Ok(opts
+    let points: Vec<FrfPoint> = opts
         .frequencies()
         .into_iter()
         .filter_map(|f| {
@@ -136,7 +157,9 @@ pub fn linear(model: &Model, opts: &FrfOptions) -> Result<Vec<FrfPoint>, Error> 
                 opts.weighted,
             ))
         })
-        .collect())
+        .collect();
+    points.iter().try_for_each(FrfPoint::check_finite)?;
+    Ok(points)
 }
 
 /// Options of the stepped-sine computation.
@@ -215,7 +238,7 @@ pub fn stepped_sine(
 ) -> Result<Vec<FrfPoint>, Error> {
     opts.validate()?;
     sine.validate()?;
-    let sigma = crate::modal::modes(&model.car)
+    let sigma = crate::modal::modes(&model.car)?
         .iter()
         .map(|m| -m.eigenvalue_re)
         .fold(f64::INFINITY, f64::min);
@@ -232,7 +255,9 @@ pub fn stepped_sine(
         .into_par_iter()
         .map(|f| one_frequency(model, f, settle, opts.weighted, sine))
         .collect();
-    results.into_iter().collect()
+    let points: Vec<FrfPoint> = results.into_iter().collect::<Result<_, _>>()?;
+    points.iter().try_for_each(FrfPoint::check_finite)?;
+    Ok(points)
 }
 
 fn one_frequency(

@@ -6,6 +6,7 @@
 //! quadratic eigenproblem `(lambda^2 M + lambda C + K) phi = 0` at its eigenvalue, with
 //! `M = diag(Ms, Mus)`, `C = [[c, -c], [-c, c + ct]]`, `K = [[k, -k], [-k, k + kt]]`.
 
+use crate::error::{all_finite, Error};
 use crate::linear::StateSpace;
 use crate::model::QuarterCar;
 use nalgebra::Complex;
@@ -43,7 +44,9 @@ pub struct Mode {
 
 /// The two modes of `car`'s linear part, body bounce first. For an over-damped mode
 /// (two real eigenvalues) the pair is reported with its geometric-mean frequency.
-pub fn modes(car: &QuarterCar) -> Vec<Mode> {
+/// Parameters so extreme that a figure is not finite (a sprung mass of 1e-300 kg) are an
+/// [`Error::NonFinite`] naming it.
+pub fn modes(car: &QuarterCar) -> Result<Vec<Mode>, Error> {
     let ss = StateSpace::of(car);
     let eig = ss.a.complex_eigenvalues();
     let mut upper: Vec<Complex<f64>> = eig
@@ -73,7 +76,22 @@ pub fn modes(car: &QuarterCar) -> Vec<Mode> {
     }
     out.sort_by(|a, b| a.natural_frequency.total_cmp(&b.natural_frequency));
     out.sort_by_key(|m| m.sprung.amplitude < 1.0);
-    out
+    for (i, m) in out.iter().enumerate() {
+        let name = |what: &str| format!("mode {} ({}) {what}", i + 1, m.name);
+        let figures = [
+            (name("natural frequency"), m.natural_frequency),
+            (name("damped frequency"), m.damped_frequency),
+            (name("damping ratio"), m.damping_ratio),
+            (name("eigenvalue"), m.eigenvalue_re),
+            (name("eigenvalue"), m.eigenvalue_im),
+            (name("sprung amplitude"), m.sprung.amplitude),
+            (name("sprung phase"), m.sprung.phase_deg),
+            (name("unsprung amplitude"), m.unsprung.amplitude),
+            (name("unsprung phase"), m.unsprung.phase_deg),
+        ];
+        all_finite(figures.iter().map(|(q, v)| (q.as_str(), *v)))?;
+    }
+    Ok(out)
 }
 
 fn mode(car: &QuarterCar, l: Complex<f64>, wn: f64, zeta: f64) -> Mode {

@@ -176,8 +176,13 @@ pub fn summarise(signal: Signal, t: &[f64], x: &[f64]) -> SignalSummary {
     }
     let rms = if x.is_empty() {
         0.0
-    } else {
+    } else if sq.is_finite() {
         (sq / x.len() as f64).sqrt()
+    } else {
+        // The squares of values beyond 1e154 overflow: the same mean scaled by the peak,
+        // finite whenever the samples are.
+        let scaled: f64 = x.iter().map(|v| (v / peak) * (v / peak)).sum();
+        peak * (scaled / x.len() as f64).sqrt()
     };
     SignalSummary {
         signal,

@@ -30,7 +30,7 @@ fn undamped_modes_match_the_closed_form_frequencies() {
     let disc = (b * b - 4.0 * a * c).sqrt();
     let w_lo = ((-b - disc) / (2.0 * a)).sqrt();
     let w_hi = ((-b + disc) / (2.0 * a)).sqrt();
-    let m = modes(&car);
+    let m = modes(&car).unwrap();
     assert_eq!(m.len(), 2);
     assert_eq!(m[0].name, "body bounce");
     assert_eq!(m[1].name, "wheel hop");
@@ -47,7 +47,7 @@ fn damped_modes_are_roots_of_the_characteristic_polynomial() {
     for name in ["car", "bus"] {
         let mut car = preset(name).unwrap().car;
         car.ct = 150.0;
-        let m = modes(&car);
+        let m = modes(&car).unwrap();
         assert_eq!(m.len(), 2, "{name}");
         let mut roots = Vec::new();
         for md in &m {
@@ -99,7 +99,7 @@ fn displacement_transmissibility_tends_to_one_at_low_frequency() {
         assert!(p.weighted_acceleration.unwrap() < p.sprung_acceleration);
     }
     // The body resonance shows as a peak near the bounce frequency.
-    let m = modes(&model.car);
+    let m = modes(&model.car).unwrap();
     let pts = frf::linear(
         &model,
         &FrfOptions {

@@ -34,7 +34,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         output_file("--json", p)?;
     }
     let (model, name) = args.vehicle.model()?;
-    let m = modes(&model.car);
+    let m = modes(&model.car)?;
     if let Some(p) = &args.json {
         let text = serde_json::to_string_pretty(&m)?;
         io::write_text(p, &text).with_context(writing("--json"))?;

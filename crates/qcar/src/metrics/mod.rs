@@ -51,11 +51,56 @@ pub struct RideMetrics {
     pub travel: Travel,
 }
 
-/// Every metric of `r`.
+/// Every metric of `r`. A figure that overflows (a model whose forces reach 1e300) is an
+/// [`Error::NonFinite`] naming it, never an infinite value in the results.
 pub fn analyse(r: &Response, opts: &MetricsOptions) -> Result<RideMetrics, Error> {
-    Ok(RideMetrics {
+    let m = RideMetrics {
         comfort: comfort(r, &opts.comfort)?,
         road_holding: road_holding(r),
         travel: travel(r, &opts.travel)?,
-    })
+    };
+    m.check_finite()?;
+    Ok(m)
+}
+
+impl RideMetrics {
+    /// Every figure finite, else an [`Error::NonFinite`] naming the first that is not.
+    pub fn check_finite(&self) -> Result<(), Error> {
+        let (c, h, t) = (&self.comfort, &self.road_holding, &self.travel);
+        let transient = t.transient.as_ref();
+        crate::error::all_finite(
+            [
+                ("comfort.a_w", c.a_w),
+                ("comfort.peak", c.peak),
+                ("comfort.crest_factor", c.crest_factor),
+                ("comfort.vdv", c.vdv),
+                ("comfort.mtvv", c.mtvv),
+                ("road_holding.static_load", h.static_load),
+                ("road_holding.dynamic_load_rms", h.dynamic_load_rms),
+                (
+                    "road_holding.dynamic_load_coefficient",
+                    h.dynamic_load_coefficient,
+                ),
+                ("road_holding.dynamic_load_peak", h.dynamic_load_peak),
+                (
+                    "road_holding.dynamic_load_peak_ratio",
+                    h.dynamic_load_peak_ratio,
+                ),
+                ("road_holding.min_total_load", h.min_total_load),
+                ("road_holding.lift_off_time", h.lift_off_time),
+                ("travel.peak", t.peak),
+                ("travel.rms", t.rms),
+                ("travel.max_extension", t.max_extension),
+                ("travel.max_compression", t.max_compression),
+            ]
+            .into_iter()
+            .chain(transient.into_iter().flat_map(|x| {
+                [
+                    ("travel.transient.final_value", x.final_value),
+                    ("travel.transient.overshoot", x.overshoot),
+                    ("travel.transient.overshoot_percent", x.overshoot_percent),
+                ]
+            })),
+        )
+    }
 }

@@ -1,0 +1,80 @@
+//! No infinite or undefined figure reaches a result: each is computed finite or refused
+//! with an error naming it.
+
+use qcar::metrics::{analyse, MetricsOptions};
+use qcar::model::preset;
+use qcar::response::summarise;
+use qcar::{Error, Scenario, Signal};
+
+#[test]
+fn an_rms_of_huge_samples_is_finite_and_right() {
+    let t = [0.0, 1.0, 2.0, 3.0];
+    let x = [3e300, -4e300, 3e300, -4e300];
+    let s = summarise(Signal::TyreForce, &t, &x);
+    // sqrt((9 + 16 + 9 + 16) / 4) = sqrt(12.5)
+    assert!(
+        (s.rms / 3e300 - 12.5f64.sqrt() / 3.0).abs() < 1e-15,
+        "{}",
+        s.rms
+    );
+    assert_eq!(s.peak, 4e300);
+    // Ordinary samples keep the plain sum's bits.
+    let y = [1.0, -2.0, 3.0, -4.0];
+    assert_eq!(summarise(Signal::Road, &t, &y).rms, (30.0f64 / 4.0).sqrt());
+}
+
+#[test]
+fn a_car_whose_forces_overflow_is_refused_naming_the_figure() {
+    let mut s = Scenario::default();
+    for p in ["ms", "mus", "k1", "c1", "kt1"] {
+        s.vehicle.set(p, 1e300).unwrap();
+    }
+    let r = match s.to_simulation().and_then(|sim| sim.run()) {
+        Ok(r) => r,
+        // Refused before any output: also finite.
+        Err(e) => return assert!(!e.to_string().contains("inf"), "{e}"),
+    };
+    for summary in r.summaries() {
+        assert!(
+            summary.rms.is_finite() && summary.peak.is_finite(),
+            "{summary:?}"
+        );
+    }
+    match analyse(&r, &MetricsOptions::default()) {
+        Ok(m) => m.check_finite().expect("finite"),
+        Err(Error::NonFinite { quantity, value }) => {
+            assert!(!value.is_finite());
+            assert!(quantity.contains('.'), "{quantity}");
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn modes_of_a_vanishing_sprung_mass_are_refused_not_nan() {
+    let mut car = preset("car").unwrap().car;
+    car.ms = 1e-300;
+    match qcar::modal::modes(&car) {
+        Err(Error::NonFinite { quantity, .. }) => {
+            assert!(quantity.starts_with("mode "), "{quantity}")
+        }
+        Ok(m) => {
+            // Were they computed, they must be finite and distinct.
+            assert!(m.iter().all(|m| m.damping_ratio.is_finite()));
+            assert_ne!(m[0].name, m[1].name);
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn frequency_responses_of_a_huge_tyre_are_refused_not_nan() {
+    let mut car = preset("car").unwrap().car;
+    car.kt1 = 1e300;
+    let model = qcar::model::Model::linear(car);
+    match qcar::frf::linear(&model, &qcar::frf::FrfOptions::default()) {
+        Err(Error::NonFinite { quantity, .. }) => assert!(quantity.contains(" Hz"), "{quantity}"),
+        Ok(points) => assert!(points.iter().all(|p| p.check_finite().is_ok())),
+        Err(e) => panic!("{e}"),
+    }
+}
