@@ -2,24 +2,32 @@
 //!
 //! qcar simulates passive 2-DOF quarter-car suspensions, linear or with polynomial spring,
 //! damper and tyre, over road inputs, and returns every response signal with its unit.
+//! This crate is the core every front end builds on; the other crates of the workspace
+//! depend on it, never the reverse:
 //!
-//! Data flows one way, one module per stage:
+//! - `qcar-batch`: many cases in lock-step in SIMD registers, with in-loop metrics;
+//! - `qcar-sweep`: design studies on the batch engine, streamed to CSV or Parquet;
+//! - `qcar-present`: figures, text tables and figure recipes;
+//! - `qcar-study`: the reference study, its report and figures;
+//! - `qcar-cli`: the `qcar` program.
 //!
-//! 1. [`scenario`]: what a user writes (TOML, flags), validated once into a
-//!    [`Simulation`]: a [`model::Model`] (parameters and force laws, [`model`]), a road
-//!    ([`road`]), a solver choice and a horizon;
+//! Here data flows one way, one module per stage:
+//!
+//! 1. [`scenario`]: what a user writes (TOML, or overrides from a front end), validated
+//!    once into a [`Simulation`]: a [`model::Model`] (parameters and force laws,
+//!    [`model`]), a road ([`road`]), a solver choice and a horizon;
 //! 2. [`problem`]: the model driven by the road as an initial-value problem;
 //! 3. [`solver`]: generic ODE methods (RK4, DOPRI5) that know nothing of vehicles;
 //! 4. [`response`]: named signals with units on a time grid, and their summaries;
 //! 5. analysis, functions of a response: [`metrics`] (ISO 2631-1 comfort, road holding,
 //!    working space); and of the linear model: [`modal`], [`frf`];
-//! 6. [`io`]: CSV and JSON, written atomically.
+//! 6. [`io`]: CSV and JSON, written without ever destroying what is there.
 //!
 //! [`linear`] holds the exact solution of the linear model, the oracle for the solvers,
-//! and [`propagator`] its exact discrete-time propagator. [`study`] redoes the reference
-//! study: its cases, its tables, and the accuracy of its fixed-step method. [`batch`] runs
-//! many cases in lock-step in SIMD registers, and [`sweep`] builds design studies on it.
-//! [`spectrum`] estimates power spectral densities (for ISO 8608 roads).
+//! and [`propagator`] its exact discrete-time propagator. [`spectrum`] estimates power
+//! spectral densities (for ISO 8608 roads). [`simd`] holds the lanes of `f64` that single
+//! runs and the batch engine share, and [`error`] the typed errors, which name fields as
+//! a scenario file does and leave each front end to word them.
 //!
 //! ```
 //! use qcar::scenario::Scenario;
