@@ -196,7 +196,7 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
 unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>], t: target::Avx512) {
     // Groups of two registers for both methods: two independent chains of dependent
     // operations in flight hide each other's latency, which outweighs the spills of the
-    // larger set of live values (measured, see docs/sweep.md; four registers gained
+    // larger set of live values (measured, see docs/performance.md; four registers gained
     // nothing more). The AVX2 kernels, inlined into their entry point, stay at one
     // register for RK4: at two, the linear one ran at half the speed.
     match (job.batch.spec.method, job.fused()) {
@@ -241,11 +241,13 @@ impl Job<'_> {
     /// Whether a kernel built with FMA fuses its products-plus-sums: RK4 only, and only
     /// when a_w and VDV are not wanted. (The exact propagator never fuses: measured, it
     /// gained nothing.) Fused lanes differ from the scalar solver by rounding, and the
-    /// Wk filter's recursion amplifies rounding (by about the square of the samples per
-    /// filter time constant: measured, fused a_w strayed past 1e-12 of the scalar value
-    /// at steps of 0.5 ms), while the other metrics stayed within 3e-14 of it at steps
-    /// from 5 ms to 0.05 ms. So with the weighted metrics the kernels compute the scalar
-    /// solver's operations bit for bit ([`Separate`]).
+    /// Wk filter's recursion, whose poles approach 1 as the step shrinks, amplifies
+    /// rounding (by about the square of the samples per filter time constant: measured,
+    /// fused a_w strayed past 1e-12 of the scalar value at steps of 0.5 ms), while the
+    /// other metrics stayed within 3e-14 of it at steps from 5 ms to 0.05 ms. So with the
+    /// weighted metrics the kernels compute the scalar solver's operations bit for bit
+    /// ([`Separate`]), and the tests hold every metric to 1e-12 of single runs either way.
+    /// See also docs/performance.md, "Fused multiply-adds and the weighted metrics".
     fn fused(&self) -> bool {
         self.batch.spec.method == BatchMethod::Rk4 && !self.batch.spec.weighted
     }

@@ -3,20 +3,19 @@
 //! Cases share a model kind and form of force law, a fixed step and a duration; each has
 //! its own [`QuarterCar`] and road. They are packed `L` to a group in
 //! structure-of-arrays form ([`qcar::simd::lanes::Lanes`]), one lane per case, and integrated
-//! together by the RK4 kernel ([`rk4`]) or, for the linear model with a bilateral tyre,
-//! the exact discrete-time propagator ([`exact`]). The tyre may be unilateral
-//! ([`BatchSpec::tyre`], [`forces::UnilateralLanes`]). No trajectory is stored: [`metrics`] are
+//! together by the RK4 kernel (`rk4`) or, for the linear model with a bilateral tyre,
+//! the exact discrete-time propagator (`exact`). The tyre may be unilateral
+//! ([`BatchSpec::tyre`], `forces::UnilateralLanes`). No trajectory is stored: [`Metrics`] are
 //! accumulated in the loop.
 //!
 //! The instruction set is chosen at run time, once per [`Batch::run`] ([`Isa::detect`]):
 //! the same generic kernel is compiled three times, inside functions built with
 //! `avx512f,fma`, with `avx2,fma`, and with the baseline of the target, so one portable binary
 //! uses the widest vectors the CPU has. Results equal the scalar
-//! [`crate::Simulation::run`] to 1e-12 relative. With the Wk-weighted metrics every
-//! kernel performs the scalar solver's operations in its order (no FMA contraction
-//! happens in Rust; see [`lanes`]); without them, the AVX2 and AVX-512 RK4 kernels fuse
-//! their multiply-adds, one rounding fewer each, and differ from single runs by
-//! rounding alone (measured within 3e-14 at steps from 5 ms to 0.05 ms).
+//! [`qcar::Simulation::run`] to 1e-12 relative. Without the Wk-weighted metrics the AVX2
+//! and AVX-512 RK4 kernels fuse their multiply-adds and differ from single runs by
+//! rounding alone; with them every kernel performs the scalar solver's operations in its
+//! order, because the Wk filter amplifies rounding (see `Job::fused` in `dispatch.rs`).
 //!
 //! ```
 //! use qcar_batch::{Batch, BatchSpec, Case};
@@ -59,7 +58,7 @@ pub enum BatchMethod {
     /// Classical RK4 at the fixed step, as [`qcar::solver::Rk4`].
     #[default]
     Rk4,
-    /// The exact discrete-time propagator of the linear model (see [`exact`]).
+    /// The exact discrete-time propagator of the linear model (see the `exact` module).
     Exact,
 }
 
@@ -235,7 +234,7 @@ impl Batch {
     /// absurd gets [`SolveError::Diverged`], as the scalar solver reports it.
     ///
     /// A road that many cases share is tabulated at every stage time once and kept
-    /// (bounded, see [`road::TableCache`]) for later runs of this batch and its clones,
+    /// (bounded, see `road::TableCache`) for later runs of this batch and its clones,
     /// so running a large set of cases in many small calls costs no more road
     /// evaluations than one call.
     pub fn run(&self, cases: &[Case]) -> Vec<Result<Metrics, SolveError>> {

@@ -284,7 +284,7 @@ pub(crate) fn locate(steps: &OutputGrid, d: f64, tol: f64) -> Event {
 /// LLVM may split it into scalars and reassemble it at a cost of many shuffles, or
 /// schedule the step worse. Which way is faster depends on the kernel and the
 /// instruction set, so each [`crate::target::Target`] chooses, by measurement
-/// (`qcar bench-batch` on each instruction set and model; see docs/sweep.md).
+/// (`qcar bench-batch` on each instruction set and model; see docs/performance.md).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Carry {
     /// The state under the linear laws, with either tyre.
@@ -431,10 +431,8 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
 ///
 /// A lane vector is an array of `f64`, aligned to 8 bytes only, so without this its
 /// place in the frame decides whether each of its loads and stores spans two cache lines,
-/// and the frame lies wherever the calling thread's stack put it. Before this wrapper a
-/// sweep took a tenth to a third more CPU time per case on two cores than on one, all of
-/// it in the kernel (by a profile of both); aligned, one and two cores take about the
-/// same (measured, see docs/sweep.md).
+/// and the frame lies wherever the calling thread's stack put it: unaligned, a two-core
+/// sweep took more CPU time per case than a one-core one (see docs/performance.md).
 #[repr(C, align(64))]
 pub(super) struct CacheAligned<T>(pub T);
 

@@ -3,7 +3,7 @@
 //! values it carries from step to step ([`Carry`]).
 //!
 //! Both are chosen by measurement (`qcar bench-batch` on each instruction set and
-//! model; docs/sweep.md has the figures), because LLVM's register allocation of these
+//! model; see docs/performance.md), because LLVM's register allocation of these
 //! loops moves their speed by tens of per cent either way:
 //! - [`Avx512`]: each RK4 kernel is a function of its own. Inlined together into the
 //!   entry point (some thirty kernels in one function), a change to one kernel moved

@@ -1,5 +1,5 @@
-//! Scenario descriptions: what a user writes in a TOML file (or builds from flags or
-//! Python keyword arguments), validated once into a [`Simulation`].
+//! Scenario descriptions: what a user writes in a TOML file (or builds from flags),
+//! validated once into a [`Simulation`].
 //!
 //! ```toml
 //! name = "car over the study's sine road"
