@@ -4,7 +4,7 @@
 //! `r'(t)`, and the times where either jumps. Roads are right-continuous: at a jump they
 //! give the value after it.
 //!
-//! A [`RoadSpec`] is the description a user writes (flags, TOML, Python). It is validated
+//! A [`RoadSpec`] is the description a user writes (a TOML table or its one-line form, `RoadSpec::parse`). It is validated
 //! once by [`RoadSpec::build`], which returns a [`BuiltRoad`]; [`BuiltRoad::with_road`]
 //! hands the concrete road type to generic code, so the hot loop is compiled once per road
 //! kind with no dispatch per evaluation. New kinds of road are new variants of both enums.

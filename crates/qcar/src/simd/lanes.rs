@@ -12,7 +12,7 @@
 //! fewer instructions) for the RK4 kernels built with FMA when the Wk-weighted metrics
 //! are not wanted, [`Separate`] (two roundings, the scalar code's operations bit for bit)
 //! for every other kernel. Fused lanes differ from the scalar solver by rounding alone,
-//! well inside the engine's 1e-12 agreement (see `dispatch` on why not with the weighted
+//! well inside the engine's 1e-12 agreement (see `Job::fused` in qcar-batch on why not with the weighted
 //! metrics).
 //!
 //! (A portable SIMD crate such as `wide` fixes the vector width at compile time per type;
