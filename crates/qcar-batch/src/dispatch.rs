@@ -12,7 +12,7 @@ use qcar::model::Model;
 use qcar::model::{Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving, TyreContact};
 use qcar::propagator::Exact;
 use qcar::road::{BuiltRoad, Road, Sine, Step};
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(test)))]
 use qcar::simd::lanes::Fused;
 use qcar::simd::lanes::{Lanes, MulAdd, Separate};
 use qcar::simulation::{Method, Simulation};
@@ -161,7 +161,7 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         // compile as they would alone; they are built for AVX2 and the baseline only
         // (`Batch::kernel_isa` says which runs), which keeps the build time down.
         match batch.kernel_isa() {
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(all(target_arch = "x86_64", not(test)))]
             // SAFETY: `kernel_isa` gives `Isa::Avx2` only when the CPU reports avx2 and
             // fma.
             crate::Isa::Avx2 => unsafe { run_avx2_unilateral(&job, out) },
@@ -169,7 +169,7 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         }
         return;
     }
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", not(test)))]
     if batch.isa == crate::Isa::Avx512 {
         if let Some(t) = target::Avx512::detect() {
             // SAFETY: `t` exists, so the CPU has avx512f and fma.
@@ -177,7 +177,7 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         }
     }
     match batch.isa {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", not(test)))]
         // SAFETY: `Isa::Avx2` is only chosen when the CPU reports avx2 and fma.
         crate::Isa::Avx2 => unsafe { run_avx2(&job, out) },
         // The baseline, and AVX-512 should its detection ever fail.
@@ -192,7 +192,7 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
 ///
 /// # Safety
 /// The CPU must have avx512f and fma (`t` is the proof).
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(test)))]
 #[target_feature(enable = "avx512f,fma")]
 unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>], t: target::Avx512) {
     // Groups of two registers for both methods: two independent chains of dependent
@@ -211,7 +211,7 @@ unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>], t: 
 ///
 /// # Safety
 /// The CPU must have avx2 and fma.
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(test)))]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
     let t = target::Avx2;
@@ -227,7 +227,7 @@ unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
 ///
 /// # Safety
 /// The CPU must have avx2 and fma.
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(test)))]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2_unilateral(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
     let t = target::Avx2;
@@ -249,6 +249,7 @@ impl Job<'_> {
     /// weighted metrics the kernels compute the scalar solver's operations bit for bit
     /// ([`Separate`]), and the tests hold every metric to 1e-12 of single runs either way.
     /// See also docs/performance.md, "Fused multiply-adds and the weighted metrics".
+    #[cfg_attr(test, allow(dead_code))]
     fn fused(&self) -> bool {
         self.batch.spec.method == BatchMethod::Rk4 && !self.batch.spec.weighted
     }
