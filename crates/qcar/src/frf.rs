@@ -116,7 +116,7 @@ fn point(
 impl FrfPoint {
     /// Every figure finite, else an [`Error::NonFinite`] naming it and the frequency.
     pub fn check_finite(&self) -> Result<(), Error> {
-        let at = |what: &str| format!("{what} at {} Hz", crate::error::number(self.frequency));
+        let at = |what: &str| format!("{what} at {:.4} Hz", self.frequency);
         let figures = [
             (at("sprung displacement"), self.sprung_displacement),
             (at("sprung phase"), self.sprung_phase_deg),

@@ -24,30 +24,24 @@ fn an_rms_of_huge_samples_is_finite_and_right() {
 }
 
 #[test]
-fn a_car_whose_forces_overflow_is_refused_naming_the_figure() {
+fn a_car_whose_forces_square_past_the_largest_double_has_finite_figures() {
+    // Forces of some 1e299 N: their squares overflow, yet every figure is finite.
     let mut s = Scenario::default();
     for p in ["ms", "mus", "k1", "c1", "kt1"] {
         s.vehicle.set(p, 1e300).unwrap();
     }
-    let r = match s.to_simulation().and_then(|sim| sim.run()) {
-        Ok(r) => r,
-        // Refused before any output: also finite.
-        Err(e) => return assert!(!e.to_string().contains("inf"), "{e}"),
-    };
+    let r = s.to_simulation().unwrap().run().unwrap();
+    let force = r.summary(Signal::TyreForce);
+    assert!(force.peak > 1e290, "{force:?}");
     for summary in r.summaries() {
         assert!(
-            summary.rms.is_finite() && summary.peak.is_finite(),
+            summary.rms.is_finite() && summary.rms <= summary.peak,
             "{summary:?}"
         );
     }
-    match analyse(&r, &MetricsOptions::default()) {
-        Ok(m) => m.check_finite().expect("finite"),
-        Err(Error::NonFinite { quantity, value }) => {
-            assert!(!value.is_finite());
-            assert!(quantity.contains('.'), "{quantity}");
-        }
-        Err(e) => panic!("{e}"),
-    }
+    let m = analyse(&r, &MetricsOptions::default()).expect("finite metrics");
+    m.check_finite().unwrap();
+    assert!(m.road_holding.dynamic_load_rms > 1e290);
 }
 
 #[test]
@@ -73,8 +67,9 @@ fn frequency_responses_of_a_huge_tyre_are_refused_not_nan() {
     car.kt1 = 1e300;
     let model = qcar::model::Model::linear(car);
     match qcar::frf::linear(&model, &qcar::frf::FrfOptions::default()) {
-        Err(Error::NonFinite { quantity, .. }) => assert!(quantity.contains(" Hz"), "{quantity}"),
-        Ok(points) => assert!(points.iter().all(|p| p.check_finite().is_ok())),
-        Err(e) => panic!("{e}"),
+        Err(Error::NonFinite { quantity, .. }) => {
+            assert_eq!(quantity, "sprung displacement at 0.1000 Hz")
+        }
+        other => panic!("{other:?}"),
     }
 }
