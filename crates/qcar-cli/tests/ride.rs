@@ -86,7 +86,7 @@ fn digital_weighting_needs_a_fine_enough_output_step() {
             "--duration",
             "2",
         ],
-        &["--output-step", "Hz"],
+        &["output_step (digital weighting) = 0.02", "Hz"],
     );
 }
 
