@@ -61,5 +61,5 @@ pub mod spectrum;
 
 pub use error::Error;
 pub use response::{Response, Signal};
-pub use scenario::Scenario;
+pub use scenario::{Overrides, Scenario};
 pub use simulation::{Method, Simulation};

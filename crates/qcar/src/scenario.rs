@@ -22,7 +22,7 @@
 //! step = 0.005
 //! ```
 
-use crate::error::{invalid, Error};
+use crate::error::{invalid, Allowed, Error};
 use crate::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, TyreContact, PARAMETERS};
 use crate::propagator::Exact;
 use crate::road::RoadSpec;
@@ -165,7 +165,9 @@ impl VehicleSpec {
         })
     }
 
-    /// Override parameter `name` (see [`PARAMETERS`]).
+    /// Override parameter `name` (see [`PARAMETERS`]), in its unit. An unknown name is an
+    /// [`Error::Invalid`] about the field `vehicle`, listing the parameter names; the
+    /// value is checked by [`Scenario::to_simulation`], not here.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), Error> {
         match self.slot(name) {
             Some(s) => {
@@ -173,23 +175,21 @@ impl VehicleSpec {
                 Ok(())
             }
             None => Err(invalid(
-                "parameter",
+                "vehicle",
                 name,
-                format!(
-                    "one of {}",
-                    PARAMETERS
-                        .iter()
-                        .map(|p| p.name)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
+                Allowed::OneOf(PARAMETERS.iter().map(|p| p.name.to_string()).collect()),
             )),
         }
     }
 
+    /// The preset's name: the one given, else `car`.
+    pub fn preset_name(&self) -> &str {
+        self.preset.as_deref().unwrap_or("car")
+    }
+
     /// Validate into a [`Model`]; `prefix` names the table in errors.
     pub fn to_model(&self, prefix: &str) -> Result<Model, Error> {
-        let name = self.preset.as_deref().unwrap_or("car");
+        let name = self.preset_name();
         let p = preset(name).map_err(|e| e.for_field(format!("{prefix}.preset")))?;
         let mut car: QuarterCar = p.car;
         for (name, value) in self.overrides() {
@@ -316,7 +316,136 @@ impl SolverSpec {
     }
 }
 
+impl MethodKind {
+    /// The name written in `[solver] method`: `rk4`, `dopri5` or `exact`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rk4 => "rk4",
+            Self::Dopri5 => "dopri5",
+            Self::Exact => "exact",
+        }
+    }
+
+    /// Whether the method takes a fixed `step` (RK4, exact); else it takes `rtol`, `atol`
+    /// and `max_step` (DOPRI5).
+    pub fn is_fixed_step(self) -> bool {
+        !matches!(self, Self::Dopri5)
+    }
+}
+
+impl SolverSpec {
+    /// Switch to `method`, dropping the settings that do not apply to it (`rtol`, `atol`
+    /// and `max_step` for a fixed-step method, `step` for DOPRI5) and keeping the rest.
+    /// Choosing the method the table has already changes nothing.
+    pub fn switch_to(&mut self, method: MethodKind) {
+        if method == self.method {
+            return;
+        }
+        self.method = method;
+        if method.is_fixed_step() {
+            self.rtol = None;
+            self.atol = None;
+            self.max_step = None;
+        } else {
+            self.step = None;
+        }
+    }
+}
+
+/// Changes to a [`Scenario`], as a front end gathers them from its flags or keyword
+/// arguments: every field left `None` (or empty) keeps the scenario's value.
+///
+/// [`Overrides::apply`] only writes them into the scenario; [`Scenario::to_simulation`]
+/// validates the result, once, whatever the values came from.
+///
+/// ```
+/// use qcar::scenario::{MethodKind, Overrides, Scenario};
+///
+/// let overrides = Overrides {
+///     preset: Some("bus".into()),
+///     set: vec![("c1".into(), 8000.0)],
+///     method: Some(MethodKind::Dopri5),
+///     rtol: Some(1e-8),
+///     ..Overrides::default()
+/// };
+/// let scenario = Scenario::default().with(&overrides)?;
+/// assert_eq!(scenario.vehicle.c1, Some(8000.0));
+/// scenario.to_simulation()?;
+/// # Ok::<(), qcar::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Overrides {
+    /// Vehicle preset, by name (see [`crate::model::PRESETS`]).
+    pub preset: Option<String>,
+    /// Linear or non-linear force laws.
+    pub model: Option<ModelKind>,
+    /// Form of the even powers of the non-linear laws.
+    pub form: Option<PolynomialForm>,
+    /// Tyre contact: bilateral or unilateral.
+    pub tyre: Option<TyreContact>,
+    /// Vehicle parameters by name (see [`PARAMETERS`]), each in its unit (kg, N/m,
+    /// N s/m, ...), set in order after the preset.
+    pub set: Vec<(String, f64)>,
+    /// The road, replacing the scenario's whole (see [`RoadSpec::parse`] for the
+    /// one-line form).
+    pub road: Option<RoadSpec>,
+    /// Solver method. Switching to another method drops the settings that do not apply
+    /// to it ([`SolverSpec::switch_to`]) before the settings below are applied.
+    pub method: Option<MethodKind>,
+    /// RK4 (or exact propagator) step, s.
+    pub step: Option<f64>,
+    /// DOPRI5 relative tolerance (dimensionless).
+    pub rtol: Option<f64>,
+    /// DOPRI5 absolute tolerance, in m and m/s.
+    pub atol: Option<f64>,
+    /// DOPRI5 largest step, s.
+    pub max_step: Option<f64>,
+    /// Simulated time, s.
+    pub duration: Option<f64>,
+    /// Interval between output samples, s.
+    pub output_step: Option<f64>,
+}
+
+impl Overrides {
+    /// Write these overrides into `s`. Values are not checked here but by
+    /// [`Scenario::to_simulation`]; the one error is an unknown name in
+    /// [`Overrides::set`] (see [`VehicleSpec::set`]), and then `s` is left unchanged.
+    pub fn apply(&self, s: &mut Scenario) -> Result<(), Error> {
+        let mut vehicle = s.vehicle.clone();
+        if let Some(p) = &self.preset {
+            vehicle.preset = Some(p.clone());
+        }
+        vehicle.model = self.model.or(vehicle.model);
+        vehicle.form = self.form.or(vehicle.form);
+        vehicle.tyre = self.tyre.or(vehicle.tyre);
+        for (name, value) in &self.set {
+            vehicle.set(name, *value)?;
+        }
+        s.vehicle = vehicle;
+        if let Some(r) = &self.road {
+            s.road = r.clone();
+        }
+        let solver = &mut s.solver;
+        if let Some(m) = self.method {
+            solver.switch_to(m);
+        }
+        solver.step = self.step.or(solver.step);
+        solver.rtol = self.rtol.or(solver.rtol);
+        solver.atol = self.atol.or(solver.atol);
+        solver.max_step = self.max_step.or(solver.max_step);
+        s.duration = self.duration.unwrap_or(s.duration);
+        s.output_step = self.output_step.or(s.output_step);
+        Ok(())
+    }
+}
+
 impl Scenario {
+    /// This scenario with `overrides` applied ([`Overrides::apply`]), not yet validated.
+    pub fn with(mut self, overrides: &Overrides) -> Result<Self, Error> {
+        overrides.apply(&mut self)?;
+        Ok(self)
+    }
+
     /// Parse a TOML scenario. `origin` (a path, say) prefixes error messages, which carry
     /// the line and column of the problem.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, Error> {
@@ -457,5 +586,106 @@ impl Scenario {
             duration: self.duration,
             output_step,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(toml: &str) -> Scenario {
+        Scenario::from_toml(toml, "test").expect("parses")
+    }
+
+    #[test]
+    fn switching_to_a_fixed_step_method_drops_the_tolerances_and_keeps_the_rest() {
+        let s = scenario(
+            "duration = 2.0\noutput_step = 0.01\n[solver]\nmethod = \"dopri5\"\nrtol = 1e-8\natol = 1e-10\nmax_step = 0.001\n",
+        );
+        let o = Overrides {
+            method: Some(MethodKind::Rk4),
+            ..Overrides::default()
+        };
+        let s = s.with(&o).expect("applies");
+        assert_eq!(
+            s.solver,
+            SolverSpec {
+                method: MethodKind::Rk4,
+                ..SolverSpec::default()
+            }
+        );
+        assert_eq!((s.duration, s.output_step), (2.0, Some(0.01)));
+        s.to_simulation().expect("valid");
+    }
+
+    #[test]
+    fn switching_to_dopri5_drops_the_step_and_keeps_the_given_tolerances() {
+        let s = scenario("[solver]\nstep = 0.001\n");
+        let o = Overrides {
+            method: Some(MethodKind::Dopri5),
+            rtol: Some(1e-9),
+            ..Overrides::default()
+        };
+        let s = s.with(&o).expect("applies");
+        assert_eq!(s.solver.step, None);
+        assert_eq!(s.solver.rtol, Some(1e-9));
+        assert!(matches!(
+            s.to_simulation().expect("valid").method,
+            Method::Dopri5(m) if m.rtol == 1e-9
+        ));
+    }
+
+    #[test]
+    fn the_same_method_or_between_fixed_step_methods_keeps_the_step() {
+        for method in [MethodKind::Rk4, MethodKind::Exact] {
+            let o = Overrides {
+                method: Some(method),
+                ..Overrides::default()
+            };
+            let s = scenario("[solver]\nstep = 0.001\n")
+                .with(&o)
+                .expect("applies");
+            assert_eq!((s.solver.method, s.solver.step), (method, Some(0.001)));
+        }
+    }
+
+    #[test]
+    fn an_unknown_parameter_is_one_error_listing_the_names_and_changes_nothing() {
+        let mut s = Scenario::default();
+        let o = Overrides {
+            preset: Some("bus".into()),
+            set: vec![("k1".into(), 2e4), ("mass".into(), 3.0)],
+            ..Overrides::default()
+        };
+        let e = o.apply(&mut s).expect_err("unknown name");
+        assert_eq!(
+            e.to_string(),
+            "invalid vehicle = mass: expected one of ms, mus, k1, k2, k3, k4, c1, c2, c3, kt1, kt2, ct"
+        );
+        assert_eq!(s, Scenario::default());
+    }
+
+    #[test]
+    fn overrides_replace_what_they_give_and_leave_the_rest() {
+        let base = scenario("name = \"n\"\n[vehicle]\npreset = \"bus\"\nk1 = 1e5\n");
+        let o = Overrides {
+            tyre: Some(TyreContact::Unilateral),
+            set: vec![("c1".into(), 5000.0)],
+            road: Some(RoadSpec::parse("step").expect("road")),
+            duration: Some(3.0),
+            ..Overrides::default()
+        };
+        let s = base.clone().with(&o).expect("applies");
+        assert_eq!(s.vehicle.preset_name(), "bus");
+        assert_eq!((s.vehicle.k1, s.vehicle.c1), (Some(1e5), Some(5000.0)));
+        assert_eq!(s.vehicle.tyre, Some(TyreContact::Unilateral));
+        assert_eq!(s.road.kind(), "step");
+        assert_eq!((s.name, s.duration), (base.name, 3.0));
+        assert_eq!(
+            Scenario::default()
+                .with(&Overrides::default())
+                .expect("applies"),
+            Scenario::default()
+        );
     }
 }
