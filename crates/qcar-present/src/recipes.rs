@@ -1,6 +1,11 @@
 //! Figure recipes shared by every front end: the same data always drawn the same way.
+//! Time histories of responses ([`time_histories`]), transmissibility curves ([`frf`]),
+//! an ISO 8608 road's PSD check ([`psd_check`]) and a road against time ([`road`]).
 
 use crate::figure::{Figure, Panel, Series, Style};
+use qcar::frf::{FrfPoint, TRANSMISSIBILITIES};
+use qcar::road::iso8608::PsdCheck;
+use qcar::road::RandomProfile;
 use qcar::{Response, Signal};
 
 /// The panels of a run's plot: body and wheel motion, travel and tyre load.
@@ -89,5 +94,123 @@ pub fn time_histories(spec: &TimeHistories<'_>, responses: &[(&str, &Response)])
         panels,
         columns: 2,
         panel_size: spec.panel_size,
+    }
+}
+
+/// Transmissibility curves, one log-log panel per quantity: sprung displacement, sprung
+/// acceleration (with the weighted one when computed), suspension travel and dynamic
+/// tyre force, each per metre of road. With `linear`, `points` are simulated (stepped
+/// sine) and the linear curves are drawn dashed beside them.
+pub fn frf(title: &str, points: &[FrfPoint], linear: Option<&[FrfPoint]>) -> Figure {
+    let f: Vec<f64> = points.iter().map(|p| p.frequency).collect();
+    let panel = |title: &str, y_label: &str, cols: &[usize]| {
+        let mut series = Vec::new();
+        for (i, &c) in cols.iter().enumerate() {
+            let col = &TRANSMISSIBILITIES[c];
+            if !col.is_in(points) {
+                continue;
+            }
+            let label = if linear.is_some() {
+                format!("{} (simulated)", col.name)
+            } else {
+                col.name.to_string()
+            };
+            let y = points.iter().map(|p| col.at(p)).collect();
+            series.push(Series::line(label, f.clone(), y).colored(i));
+            if let Some(l) = linear {
+                series.push(
+                    Series::line(
+                        format!("{} (linear)", col.name),
+                        l.iter().map(|p| p.frequency).collect(),
+                        l.iter().map(|p| col.at(p)).collect(),
+                    )
+                    .styled(Style::Dashed)
+                    .colored(i),
+                );
+            }
+        }
+        Panel {
+            title: title.into(),
+            x_label: "frequency [Hz]".into(),
+            y_label: y_label.into(),
+            series,
+            log_x: true,
+            log_y: true,
+        }
+    };
+    Figure {
+        title: title.into(),
+        panels: vec![
+            panel("sprung displacement / road", "|x1/r| [-]", &[0]),
+            panel("sprung acceleration / road", "|a1/r| [(m/s^2)/m]", &[1, 2]),
+            panel("suspension travel / road", "|(x1-x2)/r| [-]", &[3]),
+            panel("dynamic tyre force / road", "|Ft/r| [N/m]", &[4]),
+        ],
+        columns: 2,
+        ..Figure::default()
+    }
+}
+
+/// An ISO 8608 profile's PSD check: the Welch estimate over the checked band against
+/// the class line, with the expected scatter of the estimate dashed about it.
+pub fn psd_check(title: &str, profile: &RandomProfile, check: &PsdCheck) -> Figure {
+    let n: Vec<f64> = check.bands.iter().map(|b| b.n).collect();
+    let line = |k: f64| n.iter().map(|&v| k * profile.psd(v)).collect::<Vec<f64>>();
+    Figure {
+        title: title.into(),
+        panels: vec![Panel {
+            title: "displacement PSD: Welch estimate against the class line".into(),
+            x_label: "spatial frequency n [cycles/m]".into(),
+            y_label: "Gd(n) [m^3]".into(),
+            series: vec![
+                Series::line(
+                    "Welch estimate",
+                    n.clone(),
+                    check.bands.iter().map(|b| b.estimate).collect(),
+                )
+                .colored(0),
+                Series::line("class line", n.clone(), line(1.0)).colored(6),
+                Series::line(
+                    format!("{} % scatter", 100.0 * check.coverage),
+                    n.clone(),
+                    line(check.interval.0),
+                )
+                .styled(Style::Dashed)
+                .colored(1),
+                Series::line("", n.clone(), line(check.interval.1))
+                    .styled(Style::Dashed)
+                    .colored(1),
+            ],
+            log_x: true,
+            log_y: true,
+        }],
+        columns: 1,
+        panel_size: (900, 600),
+    }
+}
+
+/// A road against time: its elevation and its rate side by side, `road` holding
+/// `(elevation, rate)` at each of `time` (as `qcar::road::Road::sample` gives them).
+pub fn road(title: &str, time: &[f64], road: &[(f64, f64)]) -> Figure {
+    let panel = |title: &str, y_label: &str, label: &str, y: Vec<f64>| Panel {
+        title: title.into(),
+        x_label: "time [s]".into(),
+        y_label: y_label.into(),
+        series: vec![Series::line(label, time.to_vec(), y)],
+        ..Panel::default()
+    };
+    Figure {
+        title: title.into(),
+        panels: vec![
+            panel(
+                "elevation",
+                "r [m]",
+                "r",
+                road.iter().map(|v| v.0).collect(),
+            ),
+            panel("rate", "r' [m/s]", "r'", road.iter().map(|v| v.1).collect()),
+        ],
+        columns: 2,
+        ..Figure::default()
     }
 }

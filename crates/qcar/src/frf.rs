@@ -316,3 +316,86 @@ fn one_frequency(
         weighted,
     ))
 }
+
+/// One transmissibility of an [`FrfPoint`]: its name (the CSV column's), its unit, and
+/// how to read it from a point.
+#[derive(Debug, Clone, Copy)]
+pub struct Transmissibility {
+    /// Name, e.g. `sprung_acceleration`.
+    pub name: &'static str,
+    /// Unit, e.g. `(m/s^2)/m`; `-` for a ratio.
+    pub unit: &'static str,
+    /// Its value at a point; `None` where it was not computed (the weighted acceleration
+    /// unless [`FrfOptions::weighted`]).
+    pub value: fn(&FrfPoint) -> Option<f64>,
+}
+
+/// Every transmissibility of an [`FrfPoint`], in the order of the CSV columns.
+pub static TRANSMISSIBILITIES: [Transmissibility; 5] = [
+    Transmissibility {
+        name: "sprung_displacement",
+        unit: "-",
+        value: |p| Some(p.sprung_displacement),
+    },
+    Transmissibility {
+        name: "sprung_acceleration",
+        unit: "(m/s^2)/m",
+        value: |p| Some(p.sprung_acceleration),
+    },
+    Transmissibility {
+        name: "weighted_acceleration",
+        unit: "(m/s^2)/m",
+        value: |p| p.weighted_acceleration,
+    },
+    Transmissibility {
+        name: "suspension_travel",
+        unit: "-",
+        value: |p| Some(p.suspension_travel),
+    },
+    Transmissibility {
+        name: "tyre_force",
+        unit: "N/m",
+        value: |p| Some(p.tyre_force),
+    },
+];
+
+impl Transmissibility {
+    /// Its value at `p`, NaN where it was not computed.
+    pub fn at(&self, p: &FrfPoint) -> f64 {
+        (self.value)(p).unwrap_or(f64::NAN)
+    }
+
+    /// Whether it was computed for `points` (at any of them).
+    pub fn is_in(&self, points: &[FrfPoint]) -> bool {
+        points.iter().any(|p| (self.value)(p).is_some())
+    }
+}
+
+/// The transmissibilities computed for `points`, in the order of
+/// [`TRANSMISSIBILITIES`].
+pub fn computed(points: &[FrfPoint]) -> Vec<&'static Transmissibility> {
+    TRANSMISSIBILITIES
+        .iter()
+        .filter(|c| c.is_in(points))
+        .collect()
+}
+
+/// Write `points` as CSV: `frequency [Hz]`, `sprung_phase [deg]`, then each
+/// transmissibility computed for them ([`computed`]) as `name [unit]`; one row per
+/// frequency.
+pub fn write_csv(points: &[FrfPoint], w: &mut impl std::io::Write) -> std::io::Result<()> {
+    let cols = computed(points);
+    write!(w, "frequency [Hz],sprung_phase [deg]")?;
+    for c in &cols {
+        write!(w, ",{} [{}]", c.name, c.unit)?;
+    }
+    writeln!(w)?;
+    for p in points {
+        write!(w, "{},{}", p.frequency, p.sprung_phase_deg)?;
+        for c in &cols {
+            write!(w, ",{}", c.at(p))?;
+        }
+        writeln!(w)?;
+    }
+    Ok(())
+}

@@ -1,7 +1,9 @@
-//! Writing results: atomic file replacement, CSV time series and JSON summaries.
+//! Writing results: atomic file replacement, CSV time series (of responses and of
+//! roads) and JSON summaries.
 
 use crate::error::Error;
 use crate::response::{Response, Signal};
+use crate::road::RandomProfile;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -79,6 +81,31 @@ pub fn write_csv(r: &Response, w: &mut impl Write) -> std::io::Result<()> {
             write!(w, ",{}", c[i])?;
         }
         writeln!(w)?;
+    }
+    Ok(())
+}
+
+/// Write an ISO 8608 profile as CSV: a header `distance [m],elevation [m]`, then one row
+/// per grid point.
+pub fn write_profile_csv(p: &RandomProfile, w: &mut impl Write) -> std::io::Result<()> {
+    writeln!(w, "distance [m],elevation [m]")?;
+    for (j, v) in p.values.iter().enumerate() {
+        writeln!(w, "{},{v}", j as f64 * p.dx)?;
+    }
+    Ok(())
+}
+
+/// Write a road's elevation and rate at `time` as CSV: a header
+/// `time [s],elevation [m],rate [m/s]`, then one row per time, `road` holding
+/// `(elevation, rate)` at each (as [`crate::road::Road::sample`] gives them).
+pub fn write_road_csv(
+    time: &[f64],
+    road: &[(f64, f64)],
+    w: &mut impl Write,
+) -> std::io::Result<()> {
+    writeln!(w, "time [s],elevation [m],rate [m/s]")?;
+    for (t, (r, dr)) in time.iter().zip(road) {
+        writeln!(w, "{t},{r},{dr}")?;
     }
     Ok(())
 }
