@@ -257,3 +257,52 @@ fn endless_input_files_are_refused_not_read_until_memory_runs_out() {
         &["cannot read /dev/zero", "larger than"],
     );
 }
+
+#[test]
+fn modes_and_frf_check_the_whole_scenario_file_they_are_given() {
+    // Only the file's [vehicle] was read: `duration = nan` went unnoticed.
+    let d = temp_dir("whole-file");
+    let f = d.join("nan.toml");
+    std::fs::write(&f, "duration = nan\n[vehicle]\npreset = \"bus\"\n").expect("write");
+    let f = f.display().to_string();
+    for command in ["modes", "frf"] {
+        refused(&[command, "-c", &f, "--quiet"], &["invalid duration = NaN"]);
+    }
+    // The flags are applied before the check: the file's exact propagator does not
+    // take the non-linear model they ask for.
+    let f = d.join("exact.toml");
+    std::fs::write(&f, "[solver]\nmethod = \"exact\"\n").expect("write");
+    let f = f.display().to_string();
+    refused(
+        &["modes", "-c", &f, "--model", "nonlinear"],
+        &["invalid solver.method = exact"],
+    );
+    let out = qcar(&["modes", "-c", &f, "--quiet"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn an_unknown_vehicle_parameter_is_the_same_error_in_every_command() {
+    let message = |args: &[&str]| {
+        let out = qcar(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let run = message(&["run", "--set", "bogus=1", "--quiet"]);
+    assert_eq!(
+        run,
+        "error: invalid --set = bogus: expected one of ms, mus, k1, k2, k3, k4, c1, c2, c3, kt1, kt2, ct\n"
+    );
+    for args in [
+        &["sweep", "--grid", "c1=1000", "--set", "bogus=1", "--quiet"][..],
+        &["modes", "--set", "bogus=1", "--quiet"],
+        &["frf", "--set", "bogus=1", "--quiet"],
+    ] {
+        assert_eq!(message(args), run, "{args:?}");
+    }
+}

@@ -349,3 +349,77 @@ fn divergence_stops_with_time_and_state_and_writes_no_rows() {
     );
     assert!(!csv.exists(), "no file of NaN rows");
 }
+
+#[test]
+fn switching_the_solver_drops_the_settings_of_the_file_that_do_not_apply() {
+    let d = temp_dir("switch");
+    let dopri = d.join("dopri5.toml");
+    std::fs::write(
+        &dopri,
+        "duration = 1.0\noutput_step = 0.01\n[solver]\nmethod = \"dopri5\"\nrtol = 1e-8\natol = 1e-10\nmax_step = 0.001\n",
+    )
+    .unwrap();
+    // To RK4: the tolerances go, the file's output step stays.
+    let o = qcar(&["run", "-c", dopri.to_str().unwrap(), "--solver", "rk4"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("RK4, h = 0.005 s: 200 steps"), "{out}");
+    assert!(out.contains("101 samples every 0.01000 s"), "{out}");
+    // Given again with the switch, a tolerance is refused as before.
+    rejects(
+        &[
+            "run",
+            "-c",
+            dopri.to_str().unwrap(),
+            "--solver",
+            "rk4",
+            "--rtol",
+            "1e-6",
+        ],
+        &["solver.rtol", "dopri5"],
+    );
+    // To DOPRI5: the file's step goes, a tolerance given with the switch applies.
+    let rk4 = d.join("rk4.toml");
+    std::fs::write(&rk4, "duration = 1.0\n[solver]\nstep = 0.001\n").unwrap();
+    let o = qcar(&[
+        "run",
+        "-c",
+        rk4.to_str().unwrap(),
+        "--solver",
+        "dopri5",
+        "--rtol",
+        "1e-9",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("DOPRI5, rtol = 1e-9"), "{out}");
+    // The same method keeps the file's settings.
+    let o = qcar(&["run", "-c", rk4.to_str().unwrap(), "--solver", "rk4"]);
+    assert!(
+        stdout(&o).contains("RK4, h = 0.001 s: 1000 steps"),
+        "{}",
+        stdout(&o)
+    );
+    // A sweep switches the same way: its base file's DOPRI5 tolerances go with --solver.
+    let base = d.join("base.toml");
+    std::fs::write(
+        &base,
+        "duration = 0.5\n[solver]\nmethod = \"dopri5\"\nrtol = 1e-8\n",
+    )
+    .unwrap();
+    let rows = d.join("rows.csv");
+    let o = qcar(&[
+        "sweep",
+        "--base",
+        base.to_str().unwrap(),
+        "--solver",
+        "rk4",
+        "--grid",
+        "c1=1000",
+        "--quiet",
+        "-o",
+        rows.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -1,6 +1,8 @@
 //! `qcar bench-batch` (hidden): batch engine throughput for the comparison script
 //! `bench/compare.py`; prints one JSON object.
 
+use super::vehicle::{ModelArg, TyreArg};
+use clap::ValueEnum;
 use qcar::model::{preset, ModelKind, QuarterCar, TyreContact};
 use qcar::road::{BuiltRoad, Sine};
 use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Isa};
@@ -17,14 +19,14 @@ pub struct Args {
     #[arg(long, default_value = "car")]
     preset: String,
     /// linear or nonlinear.
-    #[arg(long, default_value = "linear")]
-    model: String,
+    #[arg(long, value_enum, default_value = "linear")]
+    model: ModelArg,
     /// rk4 or exact.
-    #[arg(long, default_value = "rk4")]
-    method: String,
+    #[arg(long, value_enum, default_value = "rk4")]
+    method: MethodArg,
     /// Tyre contact: bilateral or unilateral (RK4 only).
-    #[arg(long, default_value = "bilateral")]
-    tyre: String,
+    #[arg(long, value_enum, default_value = "bilateral")]
+    tyre: TyreArg,
     /// Instruction set (default: the best available).
     #[arg(long)]
     isa: Option<String>,
@@ -36,29 +38,30 @@ pub struct Args {
     repeat: usize,
     /// Metrics computed: `all` 13, or `unweighted`: all but the Wk-weighted a_w and VDV
     /// (peaks, r.m.s. values, wheel load, lift-off), whose filter is then not run.
-    #[arg(long, default_value = "all")]
-    metrics: String,
+    #[arg(long, value_enum, default_value = "all")]
+    metrics: MetricsArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MethodArg {
+    Rk4,
+    Exact,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MetricsArg {
+    All,
+    Unweighted,
 }
 
 pub fn main(a: Args) -> anyhow::Result<()> {
     let car = preset(&a.preset)?.car;
-    let kind = match a.model.as_str() {
-        "linear" => ModelKind::Linear,
-        "nonlinear" => ModelKind::Nonlinear,
-        other => return Err(qcar::error::invalid("--model", other, "linear or nonlinear").into()),
+    let kind = ModelKind::from(a.model);
+    let method = match a.method {
+        MethodArg::Rk4 => BatchMethod::Rk4,
+        MethodArg::Exact => BatchMethod::Exact,
     };
-    let method = match a.method.as_str() {
-        "rk4" => BatchMethod::Rk4,
-        "exact" => BatchMethod::Exact,
-        other => return Err(qcar::error::invalid("--method", other, "rk4 or exact").into()),
-    };
-    let tyre = match a.tyre.as_str() {
-        "bilateral" => TyreContact::Bilateral,
-        "unilateral" => TyreContact::Unilateral,
-        other => {
-            return Err(qcar::error::invalid("--tyre", other, "bilateral or unilateral").into())
-        }
-    };
+    let tyre = TyreContact::from(a.tyre);
     let isa =
         match &a.isa {
             Some(n) => Some(Isa::from_name(n).filter(|i| i.available()).ok_or_else(|| {
@@ -66,11 +69,7 @@ pub fn main(a: Args) -> anyhow::Result<()> {
             })?),
             None => None,
         };
-    let weighted = match a.metrics.as_str() {
-        "all" => true,
-        "unweighted" => false,
-        other => return Err(qcar::error::invalid("--metrics", other, "all or unweighted").into()),
-    };
+    let weighted = a.metrics == MetricsArg::All;
     if a.threads == 0 || a.cases == 0 {
         return Err(qcar::error::invalid("--threads/--cases", 0, "at least 1").into());
     }
@@ -140,10 +139,10 @@ pub fn main(a: Args) -> anyhow::Result<()> {
         times.len(),
         batch.kernel_isa().name(),
         a.threads,
-        a.model,
-        a.method,
+        kind.name(),
+        method.name(),
         tyre.name(),
-        a.metrics
+        if weighted { "all" } else { "unweighted" }
     );
     Ok(())
 }

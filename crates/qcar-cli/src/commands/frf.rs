@@ -1,14 +1,13 @@
 //! `qcar frf`: transmissibility curves of the quarter car, linear from its transfer
 //! functions or non-linear by stepped-sine simulation.
 
-use super::vehicle::VehicleArgs;
+use super::vehicle::ScenarioVehicle;
 use crate::output::{figure_format, output_file, write_figure, writing};
 use anyhow::Context;
 use qcar::frf::{self, FrfOptions, FrfPoint, SteppedSineOptions};
 use qcar::model::{Model, ModelKind};
-use qcar_present::figure::{Figure, Panel, Series, Style};
+use qcar_present::recipes;
 use qcar_present::table::{num, Table};
-use std::io::Write;
 use std::path::PathBuf;
 
 const EXAMPLES: &str = "\
@@ -23,7 +22,7 @@ Examples:
 #[command(after_help = EXAMPLES)]
 pub struct Args {
     #[command(flatten)]
-    vehicle: VehicleArgs,
+    vehicle: ScenarioVehicle,
     /// Lowest frequency, Hz.
     #[arg(long, default_value_t = 0.1, value_name = "HZ")]
     f_min: f64,
@@ -108,11 +107,12 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         "linear model, transfer function".to_string()
     };
     if let Some(p) = &args.csv {
-        qcar::io::write_atomic(p, |w| write_csv(&curves, w)).with_context(writing("--csv"))?;
+        qcar::io::write_atomic(p, |w| frf::write_csv(&curves, w)).with_context(writing("--csv"))?;
     }
     if let Some(p) = &args.plot {
         let reference = stepped.then_some(linear.as_slice());
-        write_figure(&figure(&format!("{name}: {what}"), &curves, reference), p)?;
+        let title = format!("{name}: {what}");
+        write_figure(&recipes::frf(&title, &curves, reference), p)?;
     }
     if !args.quiet {
         print!("{}", render(&name, &what, &curves));
@@ -125,41 +125,6 @@ pub fn main(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-type Column = (&'static str, &'static str, fn(&FrfPoint) -> f64);
-
-const COLUMNS: [Column; 5] = [
-    ("sprung_displacement", "-", |p| p.sprung_displacement),
-    ("sprung_acceleration", "(m/s^2)/m", |p| {
-        p.sprung_acceleration
-    }),
-    ("weighted_acceleration", "(m/s^2)/m", |p| {
-        p.weighted_acceleration.unwrap_or(f64::NAN)
-    }),
-    ("suspension_travel", "-", |p| p.suspension_travel),
-    ("tyre_force", "N/m", |p| p.tyre_force),
-];
-
-fn write_csv(pts: &[FrfPoint], w: &mut impl Write) -> std::io::Result<()> {
-    let weighted = pts.iter().any(|p| p.weighted_acceleration.is_some());
-    let cols: Vec<&Column> = COLUMNS
-        .iter()
-        .filter(|c| weighted || c.0 != "weighted_acceleration")
-        .collect();
-    write!(w, "frequency [Hz],sprung_phase [deg]")?;
-    for c in &cols {
-        write!(w, ",{} [{}]", c.0, c.1)?;
-    }
-    writeln!(w)?;
-    for p in pts {
-        write!(w, "{},{}", p.frequency, p.sprung_phase_deg)?;
-        for c in &cols {
-            write!(w, ",{}", (c.2)(p))?;
-        }
-        writeln!(w)?;
-    }
-    Ok(())
-}
-
 fn render(name: &str, what: &str, pts: &[FrfPoint]) -> String {
     let mut t = Table::new([
         "transmissibility",
@@ -168,18 +133,15 @@ fn render(name: &str, what: &str, pts: &[FrfPoint]) -> String {
         "at [Hz]",
         &format!("at {} Hz", num(pts[0].frequency)),
     ]);
-    for c in &COLUMNS {
-        if c.0 == "weighted_acceleration" && pts[0].weighted_acceleration.is_none() {
-            continue;
-        }
-        let peak = pts.iter().max_by(|a, b| (c.2)(a).total_cmp(&(c.2)(b)));
+    for c in frf::computed(pts) {
+        let peak = pts.iter().max_by(|a, b| c.at(a).total_cmp(&c.at(b)));
         if let Some(pk) = peak {
             t.row([
-                c.0.to_string(),
-                c.1.to_string(),
-                num((c.2)(pk)),
+                c.name.to_string(),
+                c.unit.to_string(),
+                num(c.at(pk)),
                 num(pk.frequency),
-                num((c.2)(&pts[0])),
+                num(c.at(&pts[0])),
             ]);
         }
     }
@@ -190,53 +152,4 @@ fn render(name: &str, what: &str, pts: &[FrfPoint]) -> String {
         num(pts[pts.len() - 1].frequency),
         t.render()
     )
-}
-
-fn figure(title: &str, pts: &[FrfPoint], linear: Option<&[FrfPoint]>) -> Figure {
-    let f: Vec<f64> = pts.iter().map(|p| p.frequency).collect();
-    let panel = |title: &str, y_label: &str, cols: &[usize]| {
-        let mut series = Vec::new();
-        for (i, &c) in cols.iter().enumerate() {
-            let col = &COLUMNS[c];
-            if col.0 == "weighted_acceleration" && pts[0].weighted_acceleration.is_none() {
-                continue;
-            }
-            let label = if linear.is_some() {
-                format!("{} (simulated)", col.0)
-            } else {
-                col.0.to_string()
-            };
-            series.push(Series::line(label, f.clone(), pts.iter().map(col.2).collect()).colored(i));
-            if let Some(l) = linear {
-                series.push(
-                    Series::line(
-                        format!("{} (linear)", col.0),
-                        l.iter().map(|p| p.frequency).collect(),
-                        l.iter().map(col.2).collect(),
-                    )
-                    .styled(Style::Dashed)
-                    .colored(i),
-                );
-            }
-        }
-        Panel {
-            title: title.into(),
-            x_label: "frequency [Hz]".into(),
-            y_label: y_label.into(),
-            series,
-            log_x: true,
-            log_y: true,
-        }
-    };
-    Figure {
-        title: title.into(),
-        panels: vec![
-            panel("sprung displacement / road", "|x1/r| [-]", &[0]),
-            panel("sprung acceleration / road", "|a1/r| [(m/s^2)/m]", &[1, 2]),
-            panel("suspension travel / road", "|(x1-x2)/r| [-]", &[3]),
-            panel("dynamic tyre force / road", "|Ft/r| [N/m]", &[4]),
-        ],
-        columns: 2,
-        ..Figure::default()
-    }
 }

@@ -12,12 +12,39 @@ pub mod vehicle;
 
 pub use crate::errors::InputError;
 use qcar::road::RoadSpec;
+use qcar::{Overrides, Scenario};
 use std::path::Path;
 
 /// Read a text input file; failure is an input error.
 pub fn read_input(path: &Path) -> anyhow::Result<String> {
     qcar::io::read_text(path, qcar::io::MAX_INPUT_BYTES)
         .map_err(|e| InputError(format!("cannot read {}: {e}", path.display())).into())
+}
+
+/// Read and parse a scenario file; an unreadable one is an input error.
+pub fn read_scenario(path: &Path) -> anyhow::Result<Scenario> {
+    Ok(Scenario::from_toml(
+        &read_input(path)?,
+        &path.display().to_string(),
+    )?)
+}
+
+/// The scenario of a file (the default one without), with the flags' overrides applied;
+/// not yet validated.
+pub fn scenario(file: Option<&Path>, overrides: &Overrides) -> anyhow::Result<Scenario> {
+    let mut s = match file {
+        Some(p) => read_scenario(p)?,
+        None => Scenario::default(),
+    };
+    apply(overrides, &mut s)?;
+    Ok(s)
+}
+
+/// Apply the flags' overrides to `s`. The library's one error here, an unknown vehicle
+/// parameter, is named by the flag that gave it.
+pub fn apply(overrides: &Overrides, s: &mut Scenario) -> anyhow::Result<()> {
+    overrides.apply(s).map_err(|e| e.for_field("--set"))?;
+    Ok(())
 }
 
 /// The road of a `--road` flag.

@@ -1,6 +1,6 @@
 //! `qcar modes`: natural frequencies, damping ratios and mode shapes of the linear model.
 
-use super::vehicle::VehicleArgs;
+use super::vehicle::ScenarioVehicle;
 use crate::output::{output_file, writing};
 use anyhow::Context;
 use qcar::io;
@@ -19,7 +19,7 @@ Examples:
 #[command(after_help = EXAMPLES)]
 pub struct Args {
     #[command(flatten)]
-    vehicle: VehicleArgs,
+    vehicle: ScenarioVehicle,
     /// Write the modes to this JSON file.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,

@@ -6,9 +6,8 @@ use crate::output::{figure_format, output_file, write_figure, writing};
 use anyhow::Context;
 use qcar::road::iso8608::PsdCheck;
 use qcar::road::{BuiltRoad, Road, RoadSpec};
-use qcar_present::figure::{Figure, Panel, Series, Style};
+use qcar_present::recipes;
 use qcar_present::table::{num, Table};
-use std::io::Write;
 use std::path::PathBuf;
 
 const EXAMPLES: &str = "\
@@ -58,19 +57,13 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         figure_format("--plot", p)?;
     }
     let spec = parse_road(&args.road)?;
-    let road = spec.build("--road")?;
+    let road = spec.build("road")?;
     match (&spec, &road) {
         (RoadSpec::Iso8608(_), BuiltRoad::Iso8608(r)) => {
             let p = &r.profile;
             if let Some(path) = &args.csv {
-                qcar::io::write_atomic(path, |w| {
-                    writeln!(w, "distance [m],elevation [m]")?;
-                    for (j, v) in p.values.iter().enumerate() {
-                        writeln!(w, "{},{v}", j as f64 * p.dx)?;
-                    }
-                    Ok(())
-                })
-                .with_context(writing("--csv"))?;
+                qcar::io::write_atomic(path, |w| qcar::io::write_profile_csv(p, w))
+                    .with_context(writing("--csv"))?;
             }
             let seg = args.segment.unwrap_or(p.length / 8.0);
             if !(seg.is_finite() && seg > 0.0 && seg <= p.length) {
@@ -92,7 +85,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
                 print!("{}", render_check(&spec.describe(), p, &check));
             }
             if let Some(path) = &args.plot {
-                write_figure(&psd_figure(&spec.describe(), p, &check), path)?;
+                write_figure(&recipes::psd_check(&spec.describe(), p, &check), path)?;
             }
         }
         _ => {
@@ -115,14 +108,8 @@ pub fn main(args: Args) -> anyhow::Result<()> {
                 .collect();
             let rs: Vec<(f64, f64)> = t.iter().map(|&ti| road.sample(ti)).collect();
             if let Some(path) = &args.csv {
-                qcar::io::write_atomic(path, |w| {
-                    writeln!(w, "time [s],elevation [m],rate [m/s]")?;
-                    for (ti, (r, dr)) in t.iter().zip(&rs) {
-                        writeln!(w, "{ti},{r},{dr}")?;
-                    }
-                    Ok(())
-                })
-                .with_context(writing("--csv"))?;
+                qcar::io::write_atomic(path, |w| qcar::io::write_road_csv(&t, &rs, w))
+                    .with_context(writing("--csv"))?;
             }
             let jumps = road.discontinuities(0.0, args.duration);
             let (lo, hi) = rs
@@ -149,32 +136,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
                 );
             }
             if let Some(path) = &args.plot {
-                let fig = Figure {
-                    title: spec.describe(),
-                    panels: vec![
-                        Panel {
-                            title: "elevation".into(),
-                            x_label: "time [s]".into(),
-                            y_label: "r [m]".into(),
-                            series: vec![Series::line(
-                                "r",
-                                t.clone(),
-                                rs.iter().map(|v| v.0).collect(),
-                            )],
-                            ..Panel::default()
-                        },
-                        Panel {
-                            title: "rate".into(),
-                            x_label: "time [s]".into(),
-                            y_label: "r' [m/s]".into(),
-                            series: vec![Series::line("r'", t, rs.iter().map(|v| v.1).collect())],
-                            ..Panel::default()
-                        },
-                    ],
-                    columns: 2,
-                    ..Figure::default()
-                };
-                write_figure(&fig, path)?;
+                write_figure(&recipes::road(&spec.describe(), &t, &rs), path)?;
             }
         }
     }
@@ -232,40 +194,4 @@ fn render_check(desc: &str, p: &qcar::road::RandomProfile, c: &PsdCheck) -> Stri
         "",
     ]);
     format!("road  {desc}\n{}", t.render())
-}
-
-fn psd_figure(desc: &str, p: &qcar::road::RandomProfile, c: &PsdCheck) -> Figure {
-    let n: Vec<f64> = c.bands.iter().map(|b| b.n).collect();
-    let line = |k: f64| n.iter().map(|&v| k * p.psd(v)).collect::<Vec<f64>>();
-    Figure {
-        title: desc.into(),
-        panels: vec![Panel {
-            title: "displacement PSD: Welch estimate against the class line".into(),
-            x_label: "spatial frequency n [cycles/m]".into(),
-            y_label: "Gd(n) [m^3]".into(),
-            series: vec![
-                Series::line(
-                    "Welch estimate",
-                    n.clone(),
-                    c.bands.iter().map(|b| b.estimate).collect(),
-                )
-                .colored(0),
-                Series::line("class line", n.clone(), line(1.0)).colored(6),
-                Series::line(
-                    format!("{} % scatter", 100.0 * c.coverage),
-                    n.clone(),
-                    line(c.interval.0),
-                )
-                .styled(Style::Dashed)
-                .colored(1),
-                Series::line("", n.clone(), line(c.interval.1))
-                    .styled(Style::Dashed)
-                    .colored(1),
-            ],
-            log_x: true,
-            log_y: true,
-        }],
-        columns: 1,
-        panel_size: (900, 600),
-    }
 }

@@ -1,15 +1,16 @@
 //! `qcar run`: one quarter car over one road.
 
-use super::{parse_assignment, parse_road, read_input};
+use super::vehicle::VehicleArgs;
+use super::{parse_road, scenario};
 use crate::output::{figure_format, output_file, write_figure, writing};
 use anyhow::Context;
 use clap::ValueEnum;
 use qcar::metrics::iso2631::Weighting;
 use qcar::metrics::{analyse, MetricsOptions, RideMetrics, WeightingMethod};
-use qcar::model::{ModelKind, PolynomialForm, TyreContact};
-use qcar::scenario::{MethodKind, Scenario};
-use qcar::{io, Response, Signal};
-use qcar_present::figure::{Figure, Panel, Series, Style};
+use qcar::model::{ModelKind, TyreContact};
+use qcar::scenario::{MethodKind, Overrides, Scenario};
+use qcar::{io, Response};
+use qcar_present::recipes::{time_histories, TimeHistories};
 use qcar_present::table::{num, Table};
 use std::path::PathBuf;
 
@@ -42,21 +43,8 @@ pub struct Args {
     #[arg(long, short, value_name = "FILE")]
     config: Option<PathBuf>,
 
-    /// Vehicle preset: car, bus, car-nl, bus-nl (see `qcar presets`).
-    #[arg(long, value_name = "NAME")]
-    preset: Option<String>,
-    /// Force laws. Default: the preset's.
-    #[arg(long, value_enum)]
-    model: Option<Model>,
-    /// Form of the even powers of the non-linear laws.
-    #[arg(long, value_enum)]
-    form: Option<Form>,
-    /// Tyre contact: bilateral (can pull the wheel down) or unilateral (the wheel flies).
-    #[arg(long, value_enum)]
-    tyre: Option<TyreArg>,
-    /// Override one vehicle parameter, e.g. --set k1=25000 (repeatable).
-    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
-    set: Vec<(String, f64)>,
+    #[command(flatten)]
+    vehicle: VehicleArgs,
 
     /// Road: TYPE[:key=value,...], e.g. step:height=0.1,time=0.5.
     #[arg(long, value_name = "ROAD")]
@@ -99,31 +87,13 @@ pub struct Args {
     /// Write the summary (peaks, min, max, r.m.s. per signal) to this JSON file.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
-    /// Plot road, x1, v1, a1, x2 and suspension travel against time to this file (.svg or
-    /// .png).
+    /// Plot x1, v1, a1, x2, suspension travel and tyre force against time, the road
+    /// beneath x1 and x2, to this file (.svg or .png).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
     /// Print nothing to the terminal.
     #[arg(long, short)]
     quiet: bool,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum TyreArg {
-    Bilateral,
-    Unilateral,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum Model {
-    Linear,
-    Nonlinear,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum Form {
-    Literal,
-    SignPreserving,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -148,59 +118,31 @@ enum Solver {
     Exact,
 }
 
+impl From<Solver> for MethodKind {
+    fn from(s: Solver) -> Self {
+        match s {
+            Solver::Rk4 => MethodKind::Rk4,
+            Solver::Dopri5 => MethodKind::Dopri5,
+            Solver::Exact => MethodKind::Exact,
+        }
+    }
+}
+
 impl Args {
     /// The scenario the file and flags describe, not yet validated.
     fn scenario(&self) -> anyhow::Result<Scenario> {
-        let mut s = match &self.config {
-            Some(p) => Scenario::from_toml(&read_input(p)?, &p.display().to_string())?,
-            None => Scenario::default(),
+        let overrides = Overrides {
+            road: self.road.as_deref().map(parse_road).transpose()?,
+            method: self.solver.map(Into::into),
+            step: self.step,
+            rtol: self.rtol,
+            atol: self.atol,
+            max_step: self.max_step,
+            duration: self.duration,
+            output_step: self.output_step,
+            ..self.vehicle.overrides()
         };
-        if let Some(p) = &self.preset {
-            s.vehicle.preset = Some(p.clone());
-        }
-        if let Some(m) = self.model {
-            s.vehicle.model = Some(match m {
-                Model::Linear => ModelKind::Linear,
-                Model::Nonlinear => ModelKind::Nonlinear,
-            });
-        }
-        if let Some(f) = self.form {
-            s.vehicle.form = Some(match f {
-                Form::Literal => PolynomialForm::Literal,
-                Form::SignPreserving => PolynomialForm::SignPreserving,
-            });
-        }
-        if let Some(t) = self.tyre {
-            s.vehicle.tyre = Some(match t {
-                TyreArg::Bilateral => TyreContact::Bilateral,
-                TyreArg::Unilateral => TyreContact::Unilateral,
-            });
-        }
-        for (k, v) in &self.set {
-            s.vehicle.set(k, *v).map_err(|e| e.for_field("--set"))?;
-        }
-        if let Some(r) = &self.road {
-            s.road = parse_road(r)?;
-        }
-        if let Some(m) = self.solver {
-            let kind = match m {
-                Solver::Rk4 => MethodKind::Rk4,
-                Solver::Dopri5 => MethodKind::Dopri5,
-                Solver::Exact => MethodKind::Exact,
-            };
-            if kind != s.solver.method {
-                s.solver = Default::default();
-                s.solver.method = kind;
-            }
-        }
-        let sv = &mut s.solver;
-        sv.step = self.step.or(sv.step);
-        sv.rtol = self.rtol.or(sv.rtol);
-        sv.atol = self.atol.or(sv.atol);
-        sv.max_step = self.max_step.or(sv.max_step);
-        s.duration = self.duration.unwrap_or(s.duration);
-        s.output_step = self.output_step.or(s.output_step);
-        Ok(s)
+        scenario(self.config.as_deref(), &overrides)
     }
 }
 
@@ -243,13 +185,16 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         let title = scenario.name.clone().unwrap_or_else(|| {
             format!(
                 "{} ({}), {}",
-                scenario.vehicle.preset.as_deref().unwrap_or("car"),
+                scenario.vehicle.preset_name(),
                 response.model.kind.name(),
                 response.road
             )
         });
-        let fig = time_histories(&title, &[("", &response)]);
-        write_figure(&fig, p)?;
+        let spec = TimeHistories {
+            title: &title,
+            ..TimeHistories::default()
+        };
+        write_figure(&time_histories(&spec, &[("", &response)]), p)?;
     }
     if !args.quiet {
         print!("{}", render(&scenario, &response));
@@ -267,56 +212,10 @@ pub fn main(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A figure of the main time histories of one or more responses over the same road:
-/// road, x1, v1, a1, x2 and suspension travel, each response a series labelled as given.
-pub fn time_histories(title: &str, responses: &[(&str, &Response)]) -> Figure {
-    let panels = [
-        Signal::SprungDisplacement,
-        Signal::SprungVelocity,
-        Signal::SprungAcceleration,
-        Signal::UnsprungDisplacement,
-        Signal::SuspensionTravel,
-        Signal::TyreForce,
-    ]
-    .iter()
-    .map(|&s| {
-        let mut series: Vec<Series> = responses
-            .iter()
-            .enumerate()
-            .map(|(i, (label, r))| {
-                Series::line(*label, r.time.clone(), r.get(s).to_vec()).colored(i)
-            })
-            .collect();
-        if matches!(s, Signal::SprungDisplacement | Signal::UnsprungDisplacement) {
-            if let Some((_, r)) = responses.first() {
-                series.push(
-                    Series::line("road", r.time.clone(), r.get(Signal::Road).to_vec())
-                        .styled(Style::Dashed)
-                        .colored(6),
-                );
-            }
-        }
-        Panel {
-            title: format!("{} {}", s.name().replace('_', " "), s.symbol()),
-            x_label: "time [s]".into(),
-            y_label: format!("{} [{}]", s.symbol(), s.unit()),
-            series,
-            ..Panel::default()
-        }
-    })
-    .collect();
-    Figure {
-        title: title.to_string(),
-        panels,
-        columns: 2,
-        panel_size: (560, 320),
-    }
-}
-
 /// The terminal summary of a run.
 pub fn render(scenario: &Scenario, r: &Response) -> String {
     let m = &r.model;
-    let preset = scenario.vehicle.preset.as_deref().unwrap_or("car");
+    let preset = scenario.vehicle.preset_name();
     let mut out = String::new();
     if let Some(n) = &scenario.name {
         out.push_str(&format!("{n}\n"));

@@ -1,10 +1,10 @@
 //! `qcar sweep`: many cases through the batch engine, one CSV or Parquet row per case.
 
-use super::{parse_assignment, parse_road, read_input, InputError};
+use super::vehicle::VehicleArgs;
+use super::{apply, parse_road, read_input, read_scenario, InputError};
 use crate::output::{figure_format, output_file, write_figure};
 use clap::ValueEnum;
-use qcar::model::{ModelKind, PolynomialForm, TyreContact};
-use qcar::scenario::{MethodKind, Scenario};
+use qcar::scenario::{MethodKind, Overrides};
 use qcar_batch::{Isa, Metric};
 use qcar_present::figure::{Figure, Panel, Series, Style};
 use qcar_present::table::{num, Table};
@@ -72,7 +72,20 @@ second order through them); --check re-runs with DOPRI5, which does.";
 
 /// Arguments of `qcar sweep`.
 #[derive(Debug, clap::Args)]
-#[command(after_help = EXAMPLES, allow_negative_numbers = true)]
+#[command(
+    after_help = EXAMPLES,
+    allow_negative_numbers = true,
+    // The vehicle flags in a sweep's words: they set its base case.
+    mut_arg("preset", |a| a.help("Vehicle preset of the base case")),
+    mut_arg("model", |a| a.help("Force laws of every case")),
+    mut_arg("tyre", |a| a.help(
+        "Tyre contact of every case: bilateral (can pull the wheel down) or unilateral \
+         (the wheel flies; RK4 only)"
+    )),
+    mut_arg("set", |a| a.help(
+        "Override a base vehicle parameter, e.g. --set k3=1e6 (repeatable)"
+    )),
+)]
 pub struct Args {
     /// Sweep file (TOML: [base] scenario, metrics, and one of [grid], [list], [sample]).
     #[arg(value_name = "FILE")]
@@ -81,22 +94,8 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     base: Option<PathBuf>,
 
-    /// Vehicle preset of the base case.
-    #[arg(long, value_name = "NAME")]
-    preset: Option<String>,
-    /// Force laws of every case.
-    #[arg(long, value_enum)]
-    model: Option<ModelArg>,
-    /// Form of the even powers of the non-linear laws.
-    #[arg(long, value_enum)]
-    form: Option<FormArg>,
-    /// Tyre contact of every case: bilateral (can pull the wheel down) or unilateral
-    /// (the wheel flies; RK4 only).
-    #[arg(long, value_enum)]
-    tyre: Option<TyreArg>,
-    /// Override a base vehicle parameter, e.g. --set k3=1e6 (repeatable).
-    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_assignment)]
-    set: Vec<(String, f64)>,
+    #[command(flatten)]
+    vehicle: VehicleArgs,
     /// Base road: TYPE[:key=value,...].
     #[arg(long, value_name = "ROAD")]
     road: Option<String>,
@@ -165,27 +164,18 @@ pub struct Args {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
-enum ModelArg {
-    Linear,
-    Nonlinear,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum FormArg {
-    Literal,
-    SignPreserving,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum TyreArg {
-    Bilateral,
-    Unilateral,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
 enum SolverArg {
     Rk4,
     Exact,
+}
+
+impl From<SolverArg> for MethodKind {
+    fn from(s: SolverArg) -> Self {
+        match s {
+            SolverArg::Rk4 => MethodKind::Rk4,
+            SolverArg::Exact => MethodKind::Exact,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -219,48 +209,16 @@ impl Args {
             None => SweepFile::default(),
         };
         if let Some(p) = &self.base {
-            f.base = Scenario::from_toml(&read_input(p)?, &p.display().to_string())?;
+            f.base = read_scenario(p)?;
         }
-        let b = &mut f.base;
-        if let Some(p) = &self.preset {
-            b.vehicle.preset = Some(p.clone());
-        }
-        if let Some(m) = self.model {
-            b.vehicle.model = Some(match m {
-                ModelArg::Linear => ModelKind::Linear,
-                ModelArg::Nonlinear => ModelKind::Nonlinear,
-            });
-        }
-        if let Some(fm) = self.form {
-            b.vehicle.form = Some(match fm {
-                FormArg::Literal => PolynomialForm::Literal,
-                FormArg::SignPreserving => PolynomialForm::SignPreserving,
-            });
-        }
-        if let Some(t) = self.tyre {
-            b.vehicle.tyre = Some(match t {
-                TyreArg::Bilateral => TyreContact::Bilateral,
-                TyreArg::Unilateral => TyreContact::Unilateral,
-            });
-        }
-        for (name, v) in &self.set {
-            b.vehicle.set(name, *v)?;
-        }
-        if let Some(r) = &self.road {
-            b.road = parse_road(r)?;
-        }
-        if let Some(s) = self.solver {
-            b.solver.method = match s {
-                SolverArg::Rk4 => MethodKind::Rk4,
-                SolverArg::Exact => MethodKind::Exact,
-            };
-        }
-        if let Some(h) = self.step {
-            b.solver.step = Some(h);
-        }
-        if let Some(d) = self.duration {
-            b.duration = d;
-        }
+        let overrides = Overrides {
+            road: self.road.as_deref().map(parse_road).transpose()?,
+            method: self.solver.map(Into::into),
+            step: self.step,
+            duration: self.duration,
+            ..self.vehicle.overrides()
+        };
+        apply(&overrides, &mut f.base)?;
         if !self.metrics.is_empty() {
             f.metrics = Some(self.metrics.clone());
         }

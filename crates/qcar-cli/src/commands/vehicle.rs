@@ -1,23 +1,21 @@
-//! The vehicle flags shared by the analysis commands (`modes`, `frf`).
+//! The vehicle flags of every command that takes a vehicle (`run`, `sweep`, `modes`,
+//! `frf`), declared once.
 
-use super::{parse_assignment, read_input};
+use super::{parse_assignment, scenario};
 use clap::ValueEnum;
 use qcar::model::{Model, ModelKind, PolynomialForm, TyreContact};
-use qcar::Scenario;
+use qcar::Overrides;
 use std::path::PathBuf;
 
-/// Which vehicle to analyse: a scenario file's `[vehicle]`, a preset, overrides.
+/// Which vehicle: a preset, its force laws and tyre contact, parameter overrides.
 #[derive(Debug, clap::Args)]
 pub struct VehicleArgs {
-    /// Scenario file (TOML) whose `[vehicle]` table is used; flags override it.
-    #[arg(long, short, value_name = "FILE")]
-    config: Option<PathBuf>,
     /// Vehicle preset: car, bus, car-nl, bus-nl (see `qcar presets`).
     #[arg(long, value_name = "NAME")]
     preset: Option<String>,
     /// Force laws. Default: the preset's.
     #[arg(long, value_enum)]
-    model: Option<KindArg>,
+    model: Option<ModelArg>,
     /// Form of the even powers of the non-linear laws.
     #[arg(long, value_enum)]
     form: Option<FormArg>,
@@ -29,57 +27,84 @@ pub struct VehicleArgs {
     set: Vec<(String, f64)>,
 }
 
+/// `--model`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
-enum TyreArg {
-    Bilateral,
-    Unilateral,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum KindArg {
+pub enum ModelArg {
     Linear,
     Nonlinear,
 }
 
+impl From<ModelArg> for ModelKind {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Linear => ModelKind::Linear,
+            ModelArg::Nonlinear => ModelKind::Nonlinear,
+        }
+    }
+}
+
+/// `--form`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
-enum FormArg {
+pub enum FormArg {
     Literal,
     SignPreserving,
 }
 
+impl From<FormArg> for PolynomialForm {
+    fn from(f: FormArg) -> Self {
+        match f {
+            FormArg::Literal => PolynomialForm::Literal,
+            FormArg::SignPreserving => PolynomialForm::SignPreserving,
+        }
+    }
+}
+
+/// `--tyre`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum TyreArg {
+    Bilateral,
+    Unilateral,
+}
+
+impl From<TyreArg> for TyreContact {
+    fn from(t: TyreArg) -> Self {
+        match t {
+            TyreArg::Bilateral => TyreContact::Bilateral,
+            TyreArg::Unilateral => TyreContact::Unilateral,
+        }
+    }
+}
+
 impl VehicleArgs {
-    /// The validated model, with the preset's name for display.
+    /// The overrides these flags give (the vehicle's; every other field empty).
+    pub fn overrides(&self) -> Overrides {
+        Overrides {
+            preset: self.preset.clone(),
+            model: self.model.map(Into::into),
+            form: self.form.map(Into::into),
+            tyre: self.tyre.map(Into::into),
+            set: self.set.clone(),
+            ..Overrides::default()
+        }
+    }
+}
+
+/// The vehicle of a command that analyses one (`modes`, `frf`): a scenario file's, or
+/// the default scenario's, with the vehicle flags applied.
+#[derive(Debug, clap::Args)]
+pub struct ScenarioVehicle {
+    /// Scenario file (TOML), checked whole, whose vehicle is used; flags override it.
+    #[arg(long, short, value_name = "FILE")]
+    config: Option<PathBuf>,
+    #[command(flatten)]
+    vehicle: VehicleArgs,
+}
+
+impl ScenarioVehicle {
+    /// The model of the validated scenario, with its preset's name for display.
     pub fn model(&self) -> anyhow::Result<(Model, String)> {
-        let mut s = match &self.config {
-            Some(p) => Scenario::from_toml(&read_input(p)?, &p.display().to_string())?,
-            None => Scenario::default(),
-        };
-        let v = &mut s.vehicle;
-        if let Some(p) = &self.preset {
-            v.preset = Some(p.clone());
-        }
-        if let Some(m) = self.model {
-            v.model = Some(match m {
-                KindArg::Linear => ModelKind::Linear,
-                KindArg::Nonlinear => ModelKind::Nonlinear,
-            });
-        }
-        if let Some(f) = self.form {
-            v.form = Some(match f {
-                FormArg::Literal => PolynomialForm::Literal,
-                FormArg::SignPreserving => PolynomialForm::SignPreserving,
-            });
-        }
-        if let Some(t) = self.tyre {
-            v.tyre = Some(match t {
-                TyreArg::Bilateral => TyreContact::Bilateral,
-                TyreArg::Unilateral => TyreContact::Unilateral,
-            });
-        }
-        for (k, val) in &self.set {
-            v.set(k, *val).map_err(|e| e.for_field("--set"))?;
-        }
-        let name = v.preset.clone().unwrap_or_else(|| "car".into());
-        Ok((v.to_model("vehicle")?, name))
+        let s = scenario(self.config.as_deref(), &self.vehicle.overrides())?;
+        let model = s.to_simulation()?.model;
+        Ok((model, s.vehicle.preset_name().to_string()))
     }
 }
