@@ -20,6 +20,10 @@
 //! # Ok::<(), qcar::Error>(())
 //! ```
 
+// A study's error names its case and method beside the library's error; it ends the run
+// once, so its size costs nothing worth boxing it for.
+#![allow(clippy::result_large_err)]
+
 mod evidence;
 mod figures;
 mod produce;
