@@ -1,7 +1,7 @@
 //! Output files, checked before any work and written by the library's atomic writers:
 //! the helpers every command that writes shares.
 
-use crate::commands::InputError;
+use crate::errors::InputError;
 use anyhow::Context;
 use qcar_present::figure::Figure;
 use std::path::Path;

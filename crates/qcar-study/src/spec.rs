@@ -218,9 +218,11 @@ impl StudySpec {
     /// Read and parse a TOML study file.
     pub fn from_file(path: &std::path::Path) -> Result<Self, Error> {
         let text =
-            qcar::io::read_text(path, qcar::io::MAX_INPUT_BYTES).map_err(|source| Error::Io {
-                path: path.to_path_buf(),
-                source,
+            qcar::input::read_text(path, qcar::input::MAX_INPUT_BYTES).map_err(|source| {
+                Error::Io {
+                    path: path.to_path_buf(),
+                    source,
+                }
             })?;
         Self::from_toml(&text, &path.display().to_string())
     }

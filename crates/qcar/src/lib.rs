@@ -52,6 +52,7 @@
 
 pub mod error;
 pub mod frf;
+pub mod input;
 pub mod io;
 pub mod linear;
 pub mod metrics;

@@ -458,9 +458,11 @@ impl Scenario {
     /// Read and parse a TOML scenario file.
     pub fn from_file(path: &std::path::Path) -> Result<Self, Error> {
         let text =
-            crate::io::read_text(path, crate::io::MAX_INPUT_BYTES).map_err(|source| Error::Io {
-                path: path.to_path_buf(),
-                source,
+            crate::input::read_text(path, crate::input::MAX_INPUT_BYTES).map_err(|source| {
+                Error::Io {
+                    path: path.to_path_buf(),
+                    source,
+                }
             })?;
         Self::from_toml(&text, &path.display().to_string())
     }

@@ -17,7 +17,7 @@ use std::path::Path;
 
 /// Read a text input file; failure is an input error.
 pub fn read_input(path: &Path) -> anyhow::Result<String> {
-    qcar::io::read_text(path, qcar::io::MAX_INPUT_BYTES)
+    qcar::input::read_text(path, qcar::input::MAX_INPUT_BYTES)
         .map_err(|e| InputError(format!("cannot read {}: {e}", path.display())).into())
 }
 

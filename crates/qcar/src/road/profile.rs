@@ -37,7 +37,7 @@ impl ProfileSpec {
     /// Read, validate and build.
     pub fn build(&self, prefix: &str) -> Result<Profile, Error> {
         let speed = positive(join(prefix, "speed"), self.speed)?;
-        let text = crate::io::read_text(&self.file, MAX_PROFILE_BYTES).map_err(|e| {
+        let text = crate::input::read_text(&self.file, MAX_PROFILE_BYTES).map_err(|e| {
             invalid(
                 join(prefix, "file"),
                 self.file.display(),
