@@ -1,5 +1,6 @@
 //! A single bump crossed at a constant speed: half-sine or cosine (haversine) shape.
 
+use super::registry::{RoadField, RoadKind, NONE};
 use super::{join, positive, start_time, Road};
 use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
@@ -16,6 +17,56 @@ pub enum BumpShape {
     /// `h sin(pi x / L)`: r' jumps at both ends.
     HalfSine,
 }
+
+impl BumpShape {
+    /// The shape called `name` (as [`SHAPES`] lists them).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "cosine" => Some(Self::Cosine),
+            "half-sine" => Some(Self::HalfSine),
+            _ => None,
+        }
+    }
+}
+
+/// Names of the bump and pothole shapes, as files write them.
+pub const SHAPES: &[&str] = &["cosine", "half-sine"];
+
+/// The length of a bump or pothole.
+pub(super) const LENGTH: RoadField =
+    RoadField::number("length", "m", "0.5", "length L along the road (> 0)");
+/// The crossing speed of a bump, pothole or ramp.
+pub(super) const SPEED: RoadField = RoadField::number("speed", "m/s", "5", "vehicle speed (> 0)");
+/// Where a bump, pothole or ramp starts: at a distance...
+pub(super) const DISTANCE: RoadField = RoadField::number(
+    "distance",
+    "m",
+    NONE,
+    "distance travelled before it starts (>= 0), or give time",
+);
+/// ... or at a time.
+pub(super) const TIME: RoadField = RoadField::number(
+    "time",
+    "s",
+    "0.5",
+    "time at which it starts (>= 0), when distance is not given",
+);
+/// The shape of a bump or pothole.
+pub(super) const SHAPE: RoadField = RoadField::names("shape", SHAPES, "cosine", "shape");
+
+/// The bump in the registry of kinds.
+pub(super) const KIND: RoadKind = RoadKind {
+    name: "bump",
+    description: "a single half-sine or cosine bump crossed at a speed",
+    fields: &[
+        RoadField::number("height", "m", "0.05", "height h (> 0)"),
+        LENGTH,
+        SPEED,
+        DISTANCE,
+        TIME,
+        SHAPE,
+    ],
+};
 
 /// Description of a bump (or, with [`super::PotholeSpec`], a pothole).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

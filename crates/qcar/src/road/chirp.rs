@@ -1,6 +1,7 @@
 //! A chirp (sine sweep): `A sin(phi(t))` whose frequency sweeps from `f_start` to `f_end`
 //! over `sweep_time`, then stays at `f_end`.
 
+use super::registry::{RoadField, RoadKind};
 use super::{finite, join, positive, Road};
 use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
@@ -17,6 +18,38 @@ pub enum Sweep {
     /// `f(t) = f0 (f1 / f0)^(t / T)`: equal time per octave.
     Exponential,
 }
+
+impl Sweep {
+    /// The sweep law called `name` (as [`SWEEPS`] lists them).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "linear" => Some(Self::Linear),
+            "exponential" => Some(Self::Exponential),
+            _ => None,
+        }
+    }
+}
+
+/// Names of the chirp's sweep laws, as files write them.
+pub const SWEEPS: &[&str] = &["linear", "exponential"];
+
+/// The chirp in the registry of kinds.
+pub(super) const KIND: RoadKind = RoadKind {
+    name: "chirp",
+    description: "a sine sweep from f_start to f_end over sweep_time, then at f_end",
+    fields: &[
+        RoadField::number("amplitude", "m", "0.01", "amplitude A"),
+        RoadField::number("f_start", "Hz", "0.5", "frequency at t = 0 (> 0)"),
+        RoadField::number(
+            "f_end",
+            "Hz",
+            "20",
+            "frequency at the end of the sweep (> 0)",
+        ),
+        RoadField::number("sweep_time", "s", "20", "duration of the sweep T (> 0)"),
+        RoadField::names("sweep", SWEEPS, "linear", "sweep law"),
+    ],
+};
 
 /// Description of a chirp road.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

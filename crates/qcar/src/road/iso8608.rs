@@ -15,6 +15,7 @@
 //! points with cubic Hermite polynomials (error `O(dx^4)`, tested against the direct sum).
 //! The profile is periodic in `L`: beyond `L` metres the road repeats.
 
+use super::registry::{Domain, RoadField, RoadKind};
 use super::{join, positive, Road};
 use crate::error::{invalid, Error};
 use nalgebra::Complex;
@@ -38,6 +39,47 @@ pub const MAX_GRID: usize = 1 << 24;
 pub fn class_gd_n0(class: usize) -> f64 {
     16e-6 * 4f64.powi(class as i32)
 }
+
+/// The ISO 8608 road in the registry of kinds.
+pub(super) const KIND: RoadKind = RoadKind {
+    name: "iso8608",
+    description: "an ISO 8608 random road of class A-H",
+    fields: &[
+        RoadField::names("class", &CLASSES, "C", "class, A (best) to H (either case)"),
+        RoadField {
+            name: "seed",
+            unit: "",
+            domain: Domain::Integer,
+            default: "1",
+            doc: "seed of the random phases",
+        },
+        RoadField::number("speed", "m/s", "20", "vehicle speed (> 0)"),
+        RoadField::number(
+            "length",
+            "m",
+            "250",
+            "length L of the synthesised profile, which then repeats (> 0)",
+        ),
+        RoadField::number(
+            "n_min",
+            "cycles/m",
+            "0.01",
+            "lowest spatial frequency synthesised (> 0)",
+        ),
+        RoadField::number(
+            "n_max",
+            "cycles/m",
+            "10",
+            "highest spatial frequency synthesised (> n_min)",
+        ),
+        RoadField::number(
+            "fade_in",
+            "m",
+            "5",
+            "length over which the road fades in from 0 (>= 0)",
+        ),
+    ],
+};
 
 /// Description of an ISO 8608 random road.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -112,7 +154,7 @@ impl Iso8608Spec {
             invalid(
                 join(prefix, "class"),
                 &self.class,
-                "one of A, B, C, D, E, F, G, H",
+                format!("one of {}", CLASSES.join(", ")),
             )
         })
     }

@@ -7,7 +7,8 @@
 //! A [`RoadSpec`] is the description a user writes (flags, TOML, Python). It is validated
 //! once by [`RoadSpec::build`], which returns a [`BuiltRoad`]; [`BuiltRoad::with_road`]
 //! hands the concrete road type to generic code, so the hot loop is compiled once per road
-//! kind with no dispatch per evaluation. New kinds of road are new variants of both enums.
+//! kind with no dispatch per evaluation. New kinds of road are new variants of both enums,
+//! and new entries of [`KINDS`], the registry of kinds and their fields.
 
 mod bump;
 mod chirp;
@@ -15,17 +16,47 @@ pub mod iso8608;
 mod pothole;
 pub mod profile;
 mod ramp;
+mod registry;
 mod sine;
 mod step;
 
-pub use bump::{Bump, BumpShape, BumpSpec};
-pub use chirp::{Chirp, ChirpSpec, Sweep};
+pub use bump::{Bump, BumpShape, BumpSpec, SHAPES};
+pub use chirp::{Chirp, ChirpSpec, Sweep, SWEEPS};
 pub use iso8608::{Iso8608, Iso8608Spec, RandomProfile, Synthesis};
 pub use pothole::PotholeSpec;
 pub use profile::{Profile, ProfileSpec};
 pub use ramp::{Ramp, RampSpec};
+pub use registry::{Domain, RoadField, RoadKind, NONE, REQUIRED};
 pub use sine::{Sine, SineSpec};
 pub use step::{Step, StepSpec};
+
+/// Every kind of road with its fields, in the order of [`RoadSpec`]'s variants.
+pub const KINDS: &[RoadKind] = &[
+    sine::KIND,
+    step::KIND,
+    bump::KIND,
+    pothole::KIND,
+    ramp::KIND,
+    chirp::KIND,
+    iso8608::KIND,
+    profile::KIND,
+];
+
+/// The kind called `name`.
+pub fn kind(name: &str) -> Option<&'static RoadKind> {
+    KINDS.iter().find(|k| k.name == name)
+}
+
+/// Every kind with its fields, as a reference for help texts: for each kind a line with
+/// its name and description, then one line per field with its unit, default and
+/// documentation. See [`RoadKind::example`] for a kind's one-line form.
+pub fn fields_text() -> String {
+    registry::render(KINDS)
+}
+
+const KIND_NAMES: [&str; KINDS.len()] = registry::names(KINDS, false);
+const NAMES_WITH_DEFAULTS: [&str; registry::count_with_defaults(KINDS)] =
+    registry::names(KINDS, true);
 
 use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
@@ -91,7 +122,7 @@ impl<'de> Deserialize<'de> for RoadSpec {
         // A TOML table as the intermediate: unlike JSON values it keeps NaN and
         // infinities, which validation must see to name them.
         use toml::Value;
-        let kinds = Self::KINDS.join(", ");
+        let kinds = KIND_NAMES.join(", ");
         let mut table = toml::Table::deserialize(d)?;
         let kind = match table.remove("type") {
             Some(Value::String(k)) => k,
@@ -242,10 +273,28 @@ impl RoadSpec {
         }
     }
 
-    /// The names accepted by `type`.
-    pub const KINDS: &'static [&'static str] = &[
-        "sine", "step", "bump", "pothole", "ramp", "chirp", "iso8608", "profile",
-    ];
+    /// The names accepted by `type` (those of [`KINDS`]).
+    pub const KINDS: &'static [&'static str] = &KIND_NAMES;
+
+    /// The kinds that can be built from their name alone, every field at its default
+    /// (all but the measured profile, which needs its file): those [`RoadSpec::default_of`]
+    /// gives a road of.
+    pub const KINDS_WITH_DEFAULTS: &'static [&'static str] = &NAMES_WITH_DEFAULTS;
+
+    /// The road of kind `kind` with every field at its default; `None` for a kind with
+    /// a required field (a profile) and for an unknown name.
+    pub fn default_of(kind: &str) -> Option<Self> {
+        Some(match kind {
+            "sine" => Self::Sine(SineSpec::default()),
+            "step" => Self::Step(StepSpec::default()),
+            "bump" => Self::Bump(BumpSpec::default()),
+            "pothole" => Self::Pothole(PotholeSpec::default()),
+            "ramp" => Self::Ramp(RampSpec::default()),
+            "chirp" => Self::Chirp(ChirpSpec::default()),
+            "iso8608" => Self::Iso8608(Iso8608Spec::default()),
+            _ => return None,
+        })
+    }
 
     /// Validate the description and build the road. `field` prefixes error field names.
     pub fn build(&self, field: &str) -> Result<BuiltRoad, Error> {

@@ -1,9 +1,24 @@
 //! A pothole: a bump's negative, crossed at a constant speed.
 
-use super::bump::{describe, BumpShape, BumpSpec};
+use super::bump::{describe, BumpShape, BumpSpec, DISTANCE, LENGTH, SHAPE, SPEED, TIME};
+use super::registry::{RoadField, RoadKind};
 use super::Bump;
 use crate::error::Error;
 use serde::{Deserialize, Serialize};
+
+/// The pothole in the registry of kinds.
+pub(super) const KIND: RoadKind = RoadKind {
+    name: "pothole",
+    description: "a pothole: a bump's negative",
+    fields: &[
+        RoadField::number("depth", "m", "0.05", "depth d (> 0)"),
+        LENGTH,
+        SPEED,
+        DISTANCE,
+        TIME,
+        SHAPE,
+    ],
+};
 
 /// Description of a pothole of depth d: the road dips by d with a bump's shape.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

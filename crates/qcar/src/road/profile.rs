@@ -8,11 +8,28 @@
 //! differences, so r and r' are continuous along it; before the first point and after the
 //! last the road is flat at the end values, and r' jumps there (declared discontinuities).
 
+use super::registry::{Domain, RoadField, RoadKind, REQUIRED};
 use super::{join, positive, Road};
 use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+/// The measured profile in the registry of kinds.
+pub(super) const KIND: RoadKind = RoadKind {
+    name: "profile",
+    description: "a measured profile from a CSV file of distance,elevation rows",
+    fields: &[
+        RoadField {
+            name: "file",
+            unit: "",
+            domain: Domain::Path,
+            default: REQUIRED,
+            doc: "CSV file of distance,elevation rows, m",
+        },
+        RoadField::number("speed", "m/s", "10", "vehicle speed (> 0)"),
+    ],
+};
 
 /// Description of a measured-profile road.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,8 +1,28 @@
 //! A ramp: the road rises (or falls) linearly by h over a length L, then stays there.
 
+use super::bump::{DISTANCE, SPEED, TIME};
+use super::registry::{RoadField, RoadKind};
 use super::{finite, join, positive, start_time, Road};
 use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
+
+/// The ramp in the registry of kinds.
+pub(super) const KIND: RoadKind = RoadKind {
+    name: "ramp",
+    description: "a linear ramp up (or down) to a new level",
+    fields: &[
+        RoadField::number(
+            "height",
+            "m",
+            "0.1",
+            "change of elevation h (non-zero; negative for a descent)",
+        ),
+        RoadField::number("length", "m", "2", "length L of the change (> 0)"),
+        SPEED,
+        DISTANCE,
+        TIME,
+    ],
+};
 
 /// Description of a ramp.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

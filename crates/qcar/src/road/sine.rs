@@ -1,10 +1,28 @@
 //! The sine road `A sin(w t)`.
 
+use super::registry::{RoadField, RoadKind, NONE};
 use super::{finite, join, positive, Road};
 use crate::error::{invalid, Error};
 use crate::simd::lanes::Lanes;
 use crate::simd::trig;
 use serde::{Deserialize, Serialize};
+
+/// The sine road in the registry of kinds.
+pub(super) const KIND: RoadKind = RoadKind {
+    name: "sine",
+    description: "A sin(w t), w given as omega or as 2 pi speed / wavelength",
+    fields: &[
+        RoadField::number("amplitude", "m", "0.15", "amplitude A"),
+        RoadField::number(
+            "omega",
+            "rad/s",
+            "30",
+            "angular frequency w (the default without speed and wavelength)",
+        ),
+        RoadField::number("speed", "m/s", NONE, "vehicle speed v, with wavelength"),
+        RoadField::number("wavelength", "m", NONE, "road wavelength, with speed"),
+    ],
+};
 
 /// Description of a sine road. The angular frequency is given either directly
 /// (`omega`) or as a speed over a wavelength (`w = 2 pi v / lambda`), not both.

@@ -1,8 +1,19 @@
 //! The step road: height h from time t0 on.
 
+use super::registry::{RoadField, RoadKind};
 use super::{finite, join, Road};
 use crate::error::{invalid, Error};
 use serde::{Deserialize, Serialize};
+
+/// The step road in the registry of kinds.
+pub(super) const KIND: RoadKind = RoadKind {
+    name: "step",
+    description: "a step of height h at time t0",
+    fields: &[
+        RoadField::number("height", "m", "0.15", "step height h"),
+        RoadField::number("time", "s", "1", "time of the step t0 (>= 0)"),
+    ],
+};
 
 /// Description of a step road.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
