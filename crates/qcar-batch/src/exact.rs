@@ -7,7 +7,7 @@
 
 use crate::forces::LaneForces;
 use crate::metrics::{Accumulator, Outcome, Weighting, BLOCK};
-use crate::rk4::{locate, CacheAligned, Event, System};
+use crate::rk4::{road_events, CacheAligned, Event, System};
 use crate::road::LaneRoad;
 use qcar::model::QuarterCar;
 use qcar::problem::ABSURD_STATE;
@@ -67,20 +67,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     let main = Packed::new(cars, h);
     let h_last = t_end - steps.time(n.saturating_sub(1));
     let last = ((h_last - h).abs() > 1e-12 * h).then(|| Packed::new(cars, h_last));
-    let seg_tol = 1e-12 * t_end.abs().max(t0.abs()).max(1.0);
-    let step_tol = 1e-12 * t_end.abs().max(1.0);
-    let mut events = [Event::None; L];
-    for (i, e) in events.iter_mut().enumerate() {
-        if let Some(d) = sys.road.discontinuity(i, t0, t_end) {
-            if d > t0 + seg_tol && d < t_end - seg_tol {
-                *e = locate(steps, d, step_tol);
-            }
-        }
-    }
-    let event_k = |e: &Event| match *e {
-        Event::None => usize::MAX,
-        Event::Split(k, _) | Event::Clamp(k, _) => k,
-    };
+    let events: [Event; L] = road_events(sys.road, steps);
 
     let mut acc = CacheAligned(Accumulator::<L, BLOCK>::new(weighting));
     let mut y = [Lanes::splat(0.0); 4];
@@ -91,7 +78,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         let t_b = steps.time(k + 1);
         let (r_a, rate_a) = road_a;
         acc.0.push(&sys.sample_at(r_a, rate_a, &y).1);
-        let hit = events.iter().any(|e| event_k(e) == k);
+        let hit = events.iter().any(|e| e.step() == k);
         let road_b = if hit {
             let r = sys.road.at(Lanes::splat(t_b));
             sys.road.resync(&mut cursor, k + 1, t_b);

@@ -250,9 +250,61 @@ pub(crate) enum Event {
     Clamp(usize, f64),
 }
 
-/// Locate discontinuity `d` (already known to lie in `(t0 + tol, t_end - tol)`) on
-/// `steps`, with the tests of [`qcar::solver::Rk4`].
-pub(crate) fn locate(steps: &OutputGrid, d: f64, tol: f64) -> Event {
+impl Event {
+    /// The step the event falls in (`usize::MAX` for none).
+    pub(crate) fn step(&self) -> usize {
+        match *self {
+            Event::None => usize::MAX,
+            Event::Split(k, _) | Event::Clamp(k, _) => k,
+        }
+    }
+}
+
+/// Half-width of the margins at the run's ends, relative to its largest time `max(|t0|,
+/// |t_end|, 1 s)`, within which a road's jump is ignored: it would leave a part of a
+/// step a few rounding errors long, whose stages mean nothing, so the road is taken as
+/// it is at the ends. (The scalar solvers' margins differ: [`qcar::solver::Rk4`] drops
+/// only jumps within a few ulp of an end, `solver::segments`, and
+/// [`qcar::propagator::Exact`] clamps its last step to a jump within [`STEP_TOLERANCE`]
+/// of the end.)
+pub(crate) const END_TOLERANCE: f64 = 1e-12;
+
+/// How close to a step's end a jump counts as on it, relative to `max(|t_end|, 1 s)`: the
+/// tolerance of [`qcar::solver::Rk4`] and [`qcar::propagator::Exact`] (`tol` in
+/// `Rk4::solve_with` and `Exact::solve`), which the kernels share so as to give their
+/// results bit for bit. A jump
+/// within it of a step's end, on either side, clamps that step (its end sees the road's
+/// left limit, the next step starts from the right limit) rather than splitting off a
+/// part of a few rounding errors; a jump further inside splits the step there. It is
+/// some thousands of ulp of `t_end`: more than the rounding of computed step ends and
+/// jump times (`distance / speed`), far less than any step.
+pub(crate) const STEP_TOLERANCE: f64 = 1e-12;
+
+/// Where each lane's road jumps on `steps` (each lane's road has at most one jump), as
+/// the scalar solvers find it: jumps in the margins at the run's ends
+/// ([`END_TOLERANCE`]) are ignored, the others located with [`STEP_TOLERANCE`].
+pub(crate) fn road_events<const L: usize, R: LaneRoad<L>>(
+    road: &R,
+    steps: &OutputGrid,
+) -> [Event; L] {
+    let (t0, t_end) = (steps.start(), steps.end());
+    let end_tol = END_TOLERANCE * t_end.abs().max(t0.abs()).max(1.0);
+    let step_tol = STEP_TOLERANCE * t_end.abs().max(1.0);
+    let mut events = [Event::None; L];
+    for (i, e) in events.iter_mut().enumerate() {
+        if let Some(d) = road.discontinuity(i, t0, t_end) {
+            if d > t0 + end_tol && d < t_end - end_tol {
+                *e = locate(steps, d, step_tol);
+            }
+        }
+    }
+    events
+}
+
+/// Locate discontinuity `d` (already known to lie inside the run, clear of its end
+/// margins) on `steps`, with the tests of [`qcar::solver::Rk4`]: `tol` is
+/// [`STEP_TOLERANCE`] scaled to the run.
+fn locate(steps: &OutputGrid, d: f64, tol: f64) -> Event {
     let n = steps.len() - 1;
     let guess = ((d - steps.start()) / steps.step()).floor();
     let mut k = if guess.is_finite() && guess > 2.0 {
@@ -323,24 +375,10 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     static_load: &[f64; L],
     carry: Carry,
 ) -> Outcome<L> {
-    let (t0, t_end) = (steps.start(), steps.end());
+    let t0 = steps.start();
     let n = steps.len() - 1;
-    // The scalar solver's tolerances (see `solver::segments` and `Rk4::solve_with`).
-    let seg_tol = 1e-12 * t_end.abs().max(t0.abs()).max(1.0);
-    let step_tol = 1e-12 * t_end.abs().max(1.0);
-    let mut events = [Event::None; L];
-    for (i, e) in events.iter_mut().enumerate() {
-        if let Some(d) = sys.road.discontinuity(i, t0, t_end) {
-            if d > t0 + seg_tol && d < t_end - seg_tol {
-                *e = locate(steps, d, step_tol);
-            }
-        }
-    }
-    let event_step = |e: &Event| match *e {
-        Event::None => usize::MAX,
-        Event::Split(k, _) | Event::Clamp(k, _) => k,
-    };
-    let mut next_event = events.iter().map(event_step).min().unwrap_or(usize::MAX);
+    let events: [Event; L] = road_events(sys.road, steps);
+    let mut next_event = events.iter().map(Event::step).min().unwrap_or(usize::MAX);
 
     let mut acc = CacheAligned(Accumulator::<L, HOLD, F::Arith>::new(weighting));
     let mut y = CacheAligned::<State<L>>([Lanes::splat(0.0); 4]);
@@ -415,7 +453,7 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
             sys.road.resync(&mut cursor, k + 1, t_b);
             next_event = events
                 .iter()
-                .map(event_step)
+                .map(Event::step)
                 .filter(|&j| j > k)
                 .min()
                 .unwrap_or(usize::MAX);
