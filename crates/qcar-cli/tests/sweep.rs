@@ -145,7 +145,7 @@ fn map_lists_the_front_and_bad_input_exits_2_naming_the_field() {
         (vec!["--grid", "ms=-1,300"], "grid.ms"),
         (
             vec!["--sample", "lhs", "--n", "10", "--range", "k1=3:1"],
-            "sample.k1",
+            "sample.ranges.k1",
         ),
         (vec!["--grid", "ms=300", "--metrics", "bogus"], "metrics"),
         (vec![], "design"),
@@ -279,7 +279,7 @@ fn every_buildable_road_type_sweeps_and_bad_road_parameters_exit_2() {
                 "--range",
                 "road.seed=0:2.5",
             ],
-            "sample.road.seed",
+            "sample.ranges.road.seed",
             "whole number",
         ),
         (

@@ -19,11 +19,14 @@
 //!
 //! [`QuarterCar::validate`]: qcar::model::QuarterCar::validate
 
-use super::param::{self, Param, Value};
-use super::road::Domain;
-use super::{Design, Plan};
+use crate::cache::RoadCache;
+use crate::design::Design;
+use crate::param::{self, Param};
+use crate::road::Domain;
+use crate::value::Value;
 use qcar::error::{invalid, number, Error};
 use qcar::model::QuarterCar;
+use qcar::road::RoadSpec;
 
 /// Road fields whose allowed values depend on each other: one entry per kind of road
 /// and rule of its `build`. Each rule is monotone in each of its fields (pushing a field
@@ -73,14 +76,28 @@ pub(crate) const COUPLED: &[Coupled] = &[
 /// beyond it, the corners of their box.
 pub const MAX_COMBINATIONS: usize = 1 << 12;
 
-impl Plan {
+/// What a plan's values are checked against: its base case and the run's duration.
+pub(crate) struct Values<'a> {
+    /// The base case's car.
+    pub car: &'a QuarterCar,
+    /// The base case's road.
+    pub road: &'a RoadSpec,
+    /// The design whose values are checked.
+    pub design: &'a Design,
+    /// The cache the cases' roads are built through.
+    pub roads: &'a RoadCache,
+    /// Simulated time, s (roads must stay within floating-point range over it).
+    pub duration: f64,
+}
+
+impl Values<'_> {
     /// Check the design's values against the base case; see the module docs.
-    pub(super) fn check_values(&self) -> Result<(), Error> {
+    pub(crate) fn check(&self) -> Result<(), Error> {
         let params = self.design.params();
         let (section, axes): (&str, Vec<Vec<Value>>) = match &self.design {
             Design::Grid { values, .. } => ("grid", values.clone()),
             Design::Sample { ranges, .. } => (
-                "sample",
+                "sample.ranges",
                 params
                     .iter()
                     .zip(ranges)
@@ -141,7 +158,7 @@ impl Plan {
     /// The kind of road of a row (the base road's, unless the row sets `road.type`).
     fn kind_of(&self, row: &[Value]) -> Result<&'static str, Error> {
         let mut road = self.road.clone();
-        let mut car: QuarterCar = self.car;
+        let mut car: QuarterCar = *self.car;
         for (p, v) in self.design.params().iter().zip(row) {
             if *p == Param::ROAD_TYPE {
                 param::apply(&mut car, &mut road, *p, *v)?;
@@ -211,12 +228,12 @@ impl Plan {
         combination: bool,
     ) -> Result<(), Error> {
         let params = self.design.params();
-        let mut car = self.car;
+        let mut car = *self.car;
         let mut road = self.road.clone();
         param::apply_all(&mut car, &mut road, params, values)
             .and_then(|_| car.validate("vehicle"))
-            .and_then(|_| self.roads().check(&road))
-            .and_then(|_| road.check_horizon("road", self.spec.duration))
+            .and_then(|_| self.roads.check(&road))
+            .and_then(|_| road.check_horizon("road", self.duration))
             .map_err(|e| match e {
                 Error::Invalid {
                     field: inner,

@@ -1,9 +1,10 @@
 //! Designs: which cases a sweep runs. Every design gives the values of case `i` directly
 //! from `i`, so no list of cases is ever held in memory and a sweep can resume anywhere.
 
-use super::chacha::CaseStream;
-use super::param::{Param, Value};
-use super::road::{Domain, RoadField};
+use crate::chacha::CaseStream;
+use crate::param::Param;
+use crate::road::Domain;
+use crate::value::Value;
 use qcar::error::{invalid, Error};
 
 /// How sampled designs place their points.
@@ -134,7 +135,7 @@ impl Design {
                     return Err(invalid("sample.n", n, format!("at most {MAX_CASES} cases")));
                 }
                 for (p, r) in params.iter().zip(ranges) {
-                    let field = format!("sample.{}", p.name());
+                    let field = format!("sample.ranges.{}", p.name());
                     if let Domain::Names(_) = p.domain() {
                         return Err(invalid(
                             field,
@@ -200,25 +201,76 @@ impl Design {
                             (stratum as f64 + u) / *n as f64
                         }
                     };
-                    out.push(
-                        if let Param::Road(RoadField {
-                            domain: Domain::Integer,
-                            ..
-                        }) = p
-                        {
-                            // Whole numbers low..=high, each taking an equal share of [0, 1):
-                            // with n = high - low + 1 cases a Latin hypercube draws each once.
-                            let (lo, hi) = (r[0] as u64, r[1] as u64);
-                            let span = hi - lo + 1;
-                            Value::Int(lo + ((x * span as f64) as u64).min(span - 1))
-                        } else {
-                            Value::Num(r[0] + (r[1] - r[0]) * x)
-                        },
-                    );
+                    out.push(if matches!(p.domain(), Domain::Integer) {
+                        // Whole numbers low..=high, each taking an equal share of [0, 1):
+                        // with n = high - low + 1 cases a Latin hypercube draws each once.
+                        let (lo, hi) = (r[0] as u64, r[1] as u64);
+                        let span = hi - lo + 1;
+                        Value::Int(lo + ((x * span as f64) as u64).min(span - 1))
+                    } else {
+                        Value::Num(r[0] + (r[1] - r[0]) * x)
+                    });
                 }
             }
         }
     }
+}
+
+/// `steps` values from `from` to `to`, both included.
+pub fn linspace(from: f64, to: f64, steps: f64, field: &str) -> Result<Vec<Value>, Error> {
+    if !(from.is_finite() && to.is_finite()) {
+        return Err(invalid(field, format!("{from}..{to}"), "finite ends"));
+    }
+    if !(steps >= 1.0 && steps.fract() == 0.0 && steps <= 1e9) {
+        return Err(invalid(
+            format!("{field}.steps"),
+            steps,
+            "a whole number of values >= 1",
+        ));
+    }
+    if steps == 1.0 {
+        return Ok(vec![Value::Num(from)]);
+    }
+    if from == to {
+        return Err(invalid(
+            field,
+            format!("{from}..{to}"),
+            "distinct ends for more than one value",
+        ));
+    }
+    let n = steps as usize;
+    Ok((0..n)
+        .map(|i| {
+            Value::Num(if i + 1 == n {
+                to
+            } else {
+                from + (to - from) * i as f64 / (n - 1) as f64
+            })
+        })
+        .collect())
+}
+
+/// A sampled design's number of cases `n`, refused (as `sample.n`) when negative.
+pub(crate) fn cases(n: i64) -> Result<usize, Error> {
+    usize::try_from(n).map_err(|_| invalid("sample.n", n, "a number of cases >= 1"))
+}
+
+/// `steps` values of `p` from `from` to `to`, both included (see [`linspace`]), as `p`
+/// takes them: seeds must be whole numbers.
+pub(crate) fn spaced(
+    p: Param,
+    from: f64,
+    to: f64,
+    steps: f64,
+    field: &str,
+) -> Result<Vec<Value>, Error> {
+    linspace(from, to, steps, field)?
+        .into_iter()
+        .map(|x| match x {
+            Value::Num(x) => p.number(x, field),
+            other => Ok(other),
+        })
+        .collect()
 }
 
 /// A uniform number in `[0, 1)` from 64 random bits.
@@ -394,7 +446,7 @@ mod tests {
                     method: Sampling::Random,
                     seed: 0,
                 },
-                "sample.k1",
+                "sample.ranges.k1",
             ),
             (
                 Design::Sample {

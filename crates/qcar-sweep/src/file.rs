@@ -3,7 +3,7 @@
 //! ```toml
 //! metrics = ["aw", "rms_tyre_load", "lift_off"]   # default: every metric
 //!
-//! [base]                 # a scenario, as for `qcar run` (default: the study's car)
+//! [base]                 # a scenario, as in a scenario file (default: the study's car)
 //! duration = 5.0
 //! [base.vehicle]
 //! preset = "car"
@@ -28,9 +28,10 @@
 //! ranges = { c1 = [500.0, 3000.0], "road.speed" = [5.0, 30.0] }
 //! ```
 
-use super::design::{Design, Sampling};
-use super::param::{Param, Value};
-use super::{parse_metrics, Plan};
+use crate::design::{cases, spaced, Design, Sampling};
+use crate::param::Param;
+use crate::plan::{parse_metrics, Plan};
+use crate::value::Value;
 use qcar::error::{invalid, Error};
 use qcar::scenario::Scenario;
 use qcar_batch::Metric;
@@ -145,9 +146,7 @@ impl SweepFile {
             "random" => Sampling::Random,
             other => return Err(invalid("sample.method", other, "lhs or random")),
         };
-        if s.n < 0 {
-            return Err(invalid("sample.n", s.n, "a number of cases >= 1"));
-        }
+        let n = cases(s.n)?;
         let seed = s.seed.unwrap_or(0);
         if seed < 0 {
             return Err(invalid("sample.seed", seed, "an integer >= 0"));
@@ -155,7 +154,7 @@ impl SweepFile {
         let mut params = Vec::new();
         let mut ranges = Vec::new();
         for (name, v) in &s.ranges {
-            let field = format!("sample.{name}");
+            let field = format!("sample.ranges.{name}");
             params.push(Param::parse_for(
                 name,
                 "sample.ranges",
@@ -173,7 +172,7 @@ impl SweepFile {
         Ok(Design::Sample {
             params,
             ranges,
-            n: s.n as usize,
+            n,
             method,
             seed: seed as u64,
         })
@@ -219,13 +218,7 @@ fn grid_values(p: Param, v: &toml::Value, field: &str) -> Result<Vec<Value>, Err
                     "a list of values or { from, to, steps }",
                 ));
             };
-            linspace(from, to, steps, field)?
-                .into_iter()
-                .map(|x| match x {
-                    Value::Num(x) => p.number(x, field),
-                    other => Ok(other),
-                })
-                .collect()
+            spaced(p, from, to, steps, field)
         }
         other => Err(invalid(
             field,
@@ -233,38 +226,4 @@ fn grid_values(p: Param, v: &toml::Value, field: &str) -> Result<Vec<Value>, Err
             "a list of values or { from, to, steps }",
         )),
     }
-}
-
-/// `steps` values from `from` to `to`, both included.
-pub fn linspace(from: f64, to: f64, steps: f64, field: &str) -> Result<Vec<Value>, Error> {
-    if !(from.is_finite() && to.is_finite()) {
-        return Err(invalid(field, format!("{from}..{to}"), "finite ends"));
-    }
-    if !(steps >= 1.0 && steps.fract() == 0.0 && steps <= 1e9) {
-        return Err(invalid(
-            format!("{field}.steps"),
-            steps,
-            "a whole number of values >= 1",
-        ));
-    }
-    if steps == 1.0 {
-        return Ok(vec![Value::Num(from)]);
-    }
-    if from == to {
-        return Err(invalid(
-            field,
-            format!("{from}..{to}"),
-            "distinct ends for more than one value",
-        ));
-    }
-    let n = steps as usize;
-    Ok((0..n)
-        .map(|i| {
-            Value::Num(if i + 1 == n {
-                to
-            } else {
-                from + (to - from) * i as f64 / (n - 1) as f64
-            })
-        })
-        .collect())
 }

@@ -1,4 +1,4 @@
-//! A sweep's identity, so that `--resume` can tell whether a file was written by the same
+//! A sweep's identity, so that resuming can tell whether a file was written by the same
 //! sweep.
 //!
 //! The rows of a file show the design's values but not the base case: a resumed sweep
@@ -29,7 +29,9 @@
 //! The record stored in a file ([`Fingerprint::record`]) is JSON holding the hash and the
 //! description, so a refusal can name what differs.
 
-use super::{Design, Plan, Sampling, Value};
+use crate::design::{Design, Sampling};
+use crate::plan::Plan;
+use crate::value::Value;
 use qcar::model::ModelKind;
 use qcar::road::{BuiltRoad, RoadSpec};
 use serde_json::{json, Map, Value as Json};

@@ -2,36 +2,55 @@
 //! type, numbers, class, seed, shape and sweep law), each by name, and how a value is
 //! applied to a base case.
 
-use super::road::{self, Domain, RoadField, ROAD_FIELDS};
+use crate::road::{self, Domain, RoadField};
+use crate::value::{Value, MAX_EXACT};
 use qcar::error::{invalid, Error};
 use qcar::model::{QuarterCar, PARAMETERS};
 use qcar::road::RoadSpec;
-use std::fmt;
+use std::hash::{Hash, Hasher};
 
-pub use super::road::SWEPT_ROAD_TYPES;
+pub use crate::road::SWEPT_ROAD_TYPES;
 
-/// Largest whole number a seed written as a float (or drawn from a sampled range) may
-/// take: 2^53, below which every integer is exact in an `f64`.
-pub const MAX_EXACT: u64 = 1 << 53;
-
-/// A parameter a sweep varies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// A parameter a sweep varies. Two parameters are the same when their names are.
+#[derive(Debug, Clone, Copy)]
 #[non_exhaustive]
 pub enum Param {
     /// A [`QuarterCar`] field, by its name in [`PARAMETERS`].
     Car(&'static str),
-    /// A road field, from [`ROAD_FIELDS`] (`road.type` among them).
+    /// A road field, as [`road::road_field`] gives it (`road.type` among them).
     Road(&'static RoadField),
+}
+
+impl PartialEq for Param {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Param::Car(a), Param::Car(b)) => a == b,
+            (Param::Road(a), Param::Road(b)) => a.name == b.name,
+            _ => false,
+        }
+    }
+}
+
+impl Eq for Param {}
+
+impl Hash for Param {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        self.is_road().hash(state);
+        match self {
+            Param::Car(n) => n.hash(state),
+            Param::Road(f) => f.name.hash(state),
+        }
+    }
 }
 
 impl Param {
     /// `road.type`.
-    pub const ROAD_TYPE: Param = Param::Road(&ROAD_FIELDS[0]);
+    pub const ROAD_TYPE: Param = Param::Road(&road::TYPE);
 
     /// Look a name up: a car parameter (`c1`) or a road field (`road.speed` or `speed`,
     /// `road.type`, `road.seed`, ...). An unknown name is an error whose field is
-    /// `section` (where the name was written: `--grid`, `grid`, `list.params`...) and
-    /// which lists the known names.
+    /// `section` (where the name was written: `grid`, `list.params`, `sample.ranges`)
+    /// and which lists the known names.
     pub fn parse(name: &str, section: &str) -> Result<Param, Error> {
         Self::parse_for(name, section, None)
     }
@@ -59,7 +78,7 @@ impl Param {
             .map(|p| p.name)
             .collect::<Vec<_>>()
             .join(", ");
-        let roads = ROAD_FIELDS
+        let roads = road::road_fields()
             .iter()
             .map(|r| format!("road.{}", r.name))
             .collect::<Vec<_>>()
@@ -82,7 +101,11 @@ impl Param {
         PARAMETERS
             .iter()
             .map(|p| p.name.to_string())
-            .chain(ROAD_FIELDS.iter().map(|r| format!("road.{}", r.name)))
+            .chain(
+                road::road_fields()
+                    .iter()
+                    .map(|r| format!("road.{}", r.name)),
+            )
             .collect()
     }
 
@@ -122,7 +145,7 @@ impl Param {
                     Err(invalid(field, v, self.allowed()))
                 }
             }
-            Domain::Names(_) => Err(invalid(field, v, self.allowed())),
+            _ => Err(invalid(field, v, self.allowed())),
         }
     }
 
@@ -141,7 +164,7 @@ impl Param {
         match self.domain() {
             Domain::Names(names) => names
                 .iter()
-                .find(|&&n| n == v || (*self == road_class() && n.eq_ignore_ascii_case(v)))
+                .find(|&&n| n == v || (self.is_class() && n.eq_ignore_ascii_case(v)))
                 .map(|&n| Value::Name(n))
                 .ok_or_else(|| invalid(field, v, self.allowed())),
             _ => Err(invalid(field, v, self.allowed())),
@@ -175,6 +198,7 @@ impl Param {
                 .parse::<f64>()
                 .map(Value::Num)
                 .map_err(|_| invalid(field, text, self.allowed())),
+            _ => Err(invalid(field, text, self.allowed())),
         }
     }
 
@@ -195,39 +219,10 @@ impl Param {
     }
 }
 
-fn road_class() -> Param {
-    Param::Road(road::road_field("class").unwrap_or(&ROAD_FIELDS[0]))
-}
-
-/// A value of a parameter.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[non_exhaustive]
-pub enum Value {
-    /// A number in the parameter's SI unit.
-    Num(f64),
-    /// A whole number (a seed).
-    Int(u64),
-    /// A name (road type, class, shape, sweep law), from the parameter's list.
-    Name(&'static str),
-}
-
-impl fmt::Display for Value {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Value::Num(v) => write!(f, "{v}"),
-            Value::Int(v) => write!(f, "{v}"),
-            Value::Name(n) => f.write_str(n),
-        }
-    }
-}
-
-impl From<Value> for qcar::error::Value {
-    fn from(v: Value) -> Self {
-        match v {
-            Value::Int(i) => qcar::error::Value::Integer(i.into()),
-            // As the parameter's own display writes them, in messages too.
-            other => qcar::error::Value::Text(other.to_string()),
-        }
+impl Param {
+    /// `true` for `road.class`, whose names are taken in either case.
+    fn is_class(&self) -> bool {
+        matches!(self, Param::Road(f) if f.name == "class")
     }
 }
 

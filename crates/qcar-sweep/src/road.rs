@@ -1,118 +1,84 @@
-//! The road fields a sweep may vary: which kinds have each field, what values it takes,
-//! and setting one on a [`RoadSpec`].
+//! The road fields a sweep may vary, from the registry of road kinds
+//! ([`qcar::road::KINDS`]): `road.type`, and every field of a kind except a profile's
+//! file; what values each takes, and setting one on a [`RoadSpec`].
 
-use super::param::Value;
+use crate::value::{Value, MAX_EXACT};
 use qcar::error::{invalid, Error};
-use qcar::road::iso8608::CLASSES;
-use qcar::road::{
-    BumpShape, BumpSpec, ChirpSpec, Iso8608Spec, PotholeSpec, RampSpec, RoadSpec, SineSpec,
-    StepSpec, Sweep,
-};
+use qcar::road::{BumpShape, RoadSpec, Sweep, KINDS};
 
-/// What values a parameter takes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum Domain {
-    /// A number in the parameter's SI unit.
-    Number,
-    /// A whole number >= 0 (a seed).
-    Integer,
-    /// One of these names.
-    Names(&'static [&'static str]),
-}
-
-/// A road field by name, with its values and the kinds of road that have it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct RoadField {
-    /// Name, as in the road's TOML table and after `road.` in a sweep.
-    pub name: &'static str,
-    /// Its values.
-    pub domain: Domain,
-    /// The kinds of road that have it.
-    pub kinds: &'static [&'static str],
-}
+pub use qcar::road::{Domain, RoadField};
 
 /// Road kinds `road.type` may take: every kind that can be built from its parameters
 /// alone. A measured `profile` needs its file, so it is not among them (it can be the
 /// base road, whose `road.speed` may vary).
-pub const SWEPT_ROAD_TYPES: &[&str] = &[
-    "sine", "step", "bump", "pothole", "ramp", "chirp", "iso8608",
-];
+pub const SWEPT_ROAD_TYPES: &[&str] = RoadSpec::KINDS_WITH_DEFAULTS;
 
-/// Names of the bump and pothole shapes.
-pub const SHAPES: &[&str] = &["cosine", "half-sine"];
-/// Names of the chirp's sweep laws.
-pub const SWEEPS: &[&str] = &["linear", "exponential"];
+/// `road.type`: the one road field that is no field of a kind.
+pub const TYPE: RoadField = RoadField::names(
+    "type",
+    SWEPT_ROAD_TYPES,
+    "the base road's",
+    "the kind of road: a case of another kind starts from that kind's defaults",
+);
 
-const PLACED: &[&str] = &["bump", "pothole", "ramp"];
-
-/// Every road field a sweep may vary.
-pub const ROAD_FIELDS: &[RoadField] = &[
-    field("type", Domain::Names(SWEPT_ROAD_TYPES), SWEPT_ROAD_TYPES),
-    field("amplitude", Domain::Number, &["sine", "chirp"]),
-    field("omega", Domain::Number, &["sine"]),
-    field(
-        "speed",
-        Domain::Number,
-        &["sine", "bump", "pothole", "ramp", "iso8608", "profile"],
-    ),
-    field("wavelength", Domain::Number, &["sine"]),
-    field("height", Domain::Number, &["step", "bump", "ramp"]),
-    field("time", Domain::Number, &["step", "bump", "pothole", "ramp"]),
-    field("depth", Domain::Number, &["pothole"]),
-    field(
-        "length",
-        Domain::Number,
-        &["bump", "pothole", "ramp", "iso8608"],
-    ),
-    field("distance", Domain::Number, PLACED),
-    field("shape", Domain::Names(SHAPES), &["bump", "pothole"]),
-    field("f_start", Domain::Number, &["chirp"]),
-    field("f_end", Domain::Number, &["chirp"]),
-    field("sweep_time", Domain::Number, &["chirp"]),
-    field("sweep", Domain::Names(SWEEPS), &["chirp"]),
-    field("class", Domain::Names(&CLASSES), &["iso8608"]),
-    field("seed", Domain::Integer, &["iso8608"]),
-    field("n_min", Domain::Number, &["iso8608"]),
-    field("n_max", Domain::Number, &["iso8608"]),
-    field("fade_in", Domain::Number, &["iso8608"]),
-];
-
-const fn field(name: &'static str, domain: Domain, kinds: &'static [&'static str]) -> RoadField {
-    RoadField {
-        name,
-        domain,
-        kinds,
-    }
+/// The fields of the registry a sweep can set: all but paths (a profile's file).
+fn settable() -> impl Iterator<Item = &'static RoadField> {
+    KINDS
+        .iter()
+        .flat_map(|k| k.fields)
+        .filter(|f| f.domain != Domain::Path)
 }
 
-/// The road field called `name` (without `road.`).
+/// The road field called `name` (without `road.`): [`TYPE`], or the registry's first
+/// field of that name (a name has the same values in every kind that has it).
 pub fn road_field(name: &str) -> Option<&'static RoadField> {
-    ROAD_FIELDS.iter().find(|f| f.name == name)
+    if name == TYPE.name {
+        return Some(&TYPE);
+    }
+    settable().find(|f| f.name == name)
+}
+
+/// Every road field a sweep may vary, each name once: [`TYPE`], then the registry's
+/// fields in the order of its kinds.
+pub fn road_fields() -> Vec<&'static RoadField> {
+    let all: Vec<&'static RoadField> = settable().collect();
+    let mut out: Vec<&'static RoadField> = vec![&TYPE];
+    for (i, f) in all.iter().enumerate() {
+        if !all[..i].iter().any(|g| g.name == f.name) {
+            out.push(f);
+        }
+    }
+    out
+}
+
+/// The kinds of road that have the field `name`.
+pub fn kinds_with(name: &str) -> Vec<&'static str> {
+    KINDS
+        .iter()
+        .filter(|k| k.field(name).is_some())
+        .map(|k| k.name)
+        .collect()
+}
+
+/// `true` when roads of kind `kind` have the field `name`.
+fn has(kind: &str, name: &str) -> bool {
+    qcar::road::kind(kind).is_some_and(|k| k.field(name).is_some())
+}
+
+/// The sweepable fields of a road kind, as `road.NAME`.
+fn fields_of(kind: &str) -> Vec<String> {
+    qcar::road::kind(kind)
+        .map(|k| k.fields)
+        .unwrap_or_default()
+        .iter()
+        .filter(|f| f.domain != Domain::Path)
+        .map(|f| format!("road.{}", f.name))
+        .collect()
 }
 
 /// The sweepable parameters of a road kind, as `road.NAME`, comma-separated.
 pub fn parameters_of(kind: &str) -> String {
-    ROAD_FIELDS
-        .iter()
-        .filter(|f| f.name != "type" && f.kinds.contains(&kind))
-        .map(|f| format!("road.{}", f.name))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// The default road of a swept kind (`None` for any other name).
-pub fn default_road(kind: &str) -> Option<RoadSpec> {
-    Some(match kind {
-        "sine" => RoadSpec::Sine(SineSpec::default()),
-        "step" => RoadSpec::Step(StepSpec::default()),
-        "bump" => RoadSpec::Bump(BumpSpec::default()),
-        "pothole" => RoadSpec::Pothole(PotholeSpec::default()),
-        "ramp" => RoadSpec::Ramp(RampSpec::default()),
-        "chirp" => RoadSpec::Chirp(ChirpSpec::default()),
-        "iso8608" => RoadSpec::Iso8608(Iso8608Spec::default()),
-        _ => return None,
-    })
+    fields_of(kind).join(", ")
 }
 
 /// Set field `f` of `road` to `value`. `road.type` replaces the road by the default road
@@ -120,10 +86,10 @@ pub fn default_road(kind: &str) -> Option<RoadSpec> {
 /// field the road's kind does not have is an error naming the kind's parameters.
 pub fn set(road: &mut RoadSpec, f: &RoadField, value: Value) -> Result<(), Error> {
     let name = f.name;
-    if name == "type" {
+    if name == TYPE.name {
         if let Value::Name(kind) = value {
             if road.kind() != kind {
-                if let Some(r) = default_road(kind) {
+                if let Some(r) = RoadSpec::default_of(kind) {
                     *road = r;
                     return Ok(());
                 }
@@ -144,7 +110,7 @@ pub fn set(road: &mut RoadSpec, f: &RoadField, value: Value) -> Result<(), Error
         return Ok(());
     }
     let kind = road.kind();
-    Err(if f.kinds.contains(&kind) {
+    Err(if has(kind, name) {
         // The kind has the field: the value is of the wrong sort (parsing prevents it).
         invalid(format!("road.{name}"), value, describe(&f.domain))
     } else {
@@ -154,7 +120,7 @@ pub fn set(road: &mut RoadSpec, f: &RoadField, value: Value) -> Result<(), Error
             format!(
                 "a parameter of the {kind} road, which has {} (road.{name} belongs to {})",
                 parameters_of(kind),
-                f.kinds.join(", ")
+                kinds_with(name).join(", ")
             ),
         )
     })
@@ -164,9 +130,68 @@ pub fn set(road: &mut RoadSpec, f: &RoadField, value: Value) -> Result<(), Error
 pub fn describe(d: &Domain) -> String {
     match d {
         Domain::Number => "a number".into(),
-        Domain::Integer => format!("a whole number from 0 to {}", super::param::MAX_EXACT),
+        Domain::Integer => format!("a whole number from 0 to {MAX_EXACT}"),
         Domain::Names(n) => format!("one of {}", n.join(", ")),
+        _ => "a value a sweep can vary".into(),
     }
+}
+
+/// The road fields a sweep may vary, kind by kind, for help texts: a line for
+/// `road.type` with the kinds it takes, one per kind with its fields, then the fields
+/// that take names, with their names; wrapped to [`HELP_WIDTH`] columns.
+pub fn parameters_text() -> String {
+    let mut out = String::new();
+    let label = |name: &str| format!("  {name:17}");
+    let note = "(a profile needs its file: make it the base road, profile:file=...; its \
+                road.speed can vary)";
+    let types = SWEPT_ROAD_TYPES.iter().copied().chain(note.split(' '));
+    wrap(&mut out, &label("road.type"), types, 19);
+    for k in KINDS {
+        let fields = fields_of(k.name);
+        wrap(
+            &mut out,
+            &label(k.name),
+            fields.iter().map(String::as_str),
+            19,
+        );
+    }
+    let named: Vec<String> = road_fields()
+        .iter()
+        .filter_map(|f| match f.domain {
+            Domain::Names(_) if f.name == TYPE.name => Some("road.type".to_string()),
+            Domain::Names(n) => Some(format!("road.{} ({})", f.name, n.join(", "))),
+            _ => None,
+        })
+        .collect();
+    let named = format!("{}.", named.join(", "));
+    let words = named.split(' ');
+    wrap(&mut out, "Named values: ", words, 0);
+    out
+}
+
+/// Width of [`parameters_text`]'s lines, in columns.
+pub const HELP_WIDTH: usize = 90;
+
+/// Append `prefix` and `words`, separated by spaces, as lines of at most [`HELP_WIDTH`]
+/// columns (a longer word gets a line of its own), continued after `indent` spaces.
+fn wrap<'a>(out: &mut String, prefix: &str, words: impl Iterator<Item = &'a str>, indent: usize) {
+    let mut line = prefix.to_string();
+    let mut fresh = true;
+    for w in words {
+        if !fresh && line.len() + 1 + w.len() > HELP_WIDTH {
+            out.push_str(&line);
+            out.push('\n');
+            line = " ".repeat(indent);
+            fresh = true;
+        }
+        if !fresh {
+            line.push(' ');
+        }
+        line.push_str(w);
+        fresh = false;
+    }
+    out.push_str(&line);
+    out.push('\n');
 }
 
 /// Sets the field; `false` when the road has no such field or the value is of the wrong
@@ -185,14 +210,13 @@ fn set_field(road: &mut RoadSpec, name: &str, value: Value) -> bool {
         Value::Name(n) => match (road, name) {
             (RoadSpec::Bump(s), "shape") => shape(&mut s.shape, n),
             (RoadSpec::Pothole(s), "shape") => shape(&mut s.shape, n),
-            (RoadSpec::Chirp(s), "sweep") => {
-                s.sweep = match n {
-                    "linear" => Sweep::Linear,
-                    "exponential" => Sweep::Exponential,
-                    _ => return false,
-                };
-                true
-            }
+            (RoadSpec::Chirp(s), "sweep") => match Sweep::from_name(n) {
+                Some(w) => {
+                    s.sweep = w;
+                    true
+                }
+                None => false,
+            },
             (RoadSpec::Iso8608(s), "class") => {
                 s.class = n.to_string();
                 true
@@ -203,12 +227,13 @@ fn set_field(road: &mut RoadSpec, name: &str, value: Value) -> bool {
 }
 
 fn shape(slot: &mut BumpShape, name: &str) -> bool {
-    *slot = match name {
-        "cosine" => BumpShape::Cosine,
-        "half-sine" => BumpShape::HalfSine,
-        _ => return false,
-    };
-    true
+    match BumpShape::from_name(name) {
+        Some(s) => {
+            *slot = s;
+            true
+        }
+        None => false,
+    }
 }
 
 /// Placement of a bump, pothole or ramp: at a distance or at a time.
@@ -279,7 +304,7 @@ fn set_number(road: &mut RoadSpec, name: &str, v: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use qcar::road::ProfileSpec;
+    use qcar::road::{BumpSpec, Iso8608Spec, PotholeSpec, ProfileSpec, RampSpec, SineSpec};
 
     /// A road of each kind with every optional field present.
     fn full(kind: &str) -> RoadSpec {
@@ -309,7 +334,7 @@ mod tests {
                 file: "p.csv".into(),
                 speed: 10.0,
             }),
-            k => default_road(k).expect("a swept kind"),
+            k => RoadSpec::default_of(k).expect("a swept kind"),
         }
     }
 
@@ -318,6 +343,7 @@ mod tests {
             Domain::Number => Value::Num(0.25),
             Domain::Integer => Value::Int(3),
             Domain::Names(n) => Value::Name(n[n.len() - 1]),
+            other => panic!("{other:?} is not swept"),
         }
     }
 
@@ -335,18 +361,18 @@ mod tests {
                 .filter(|k| *k != "file")
                 .collect();
             written.sort_unstable();
-            let mut listed: Vec<&str> = ROAD_FIELDS
+            let mut listed: Vec<&str> = road_fields()
                 .iter()
-                .filter(|f| f.kinds.contains(&kind) || (f.name == "type"))
+                .filter(|f| has(kind, f.name) || (f.name == "type"))
                 .map(|f| f.name)
                 .collect();
             listed.sort_unstable();
             assert_eq!(written, listed, "{kind}");
-            for f in ROAD_FIELDS.iter().filter(|f| f.name != "type") {
+            for f in road_fields().into_iter().filter(|f| f.name != "type") {
                 let mut r = road.clone();
                 let v = sample(&f.domain);
                 let ok = set(&mut r, f, v).is_ok();
-                assert_eq!(ok, f.kinds.contains(&kind), "{kind}.{}", f.name);
+                assert_eq!(ok, has(kind, f.name), "{kind}.{}", f.name);
                 if ok {
                     let toml::Value::Table(t) = toml::Value::try_from(&r).expect("serialises")
                     else {
@@ -399,5 +425,28 @@ mod tests {
         set(&mut r, ty, Value::Name("iso8608")).expect("iso8608");
         assert_eq!(r, RoadSpec::Iso8608(Iso8608Spec::default()));
         assert!(set(&mut r, ty, Value::Name("profile")).is_err());
+    }
+
+    #[test]
+    fn the_help_block_lists_every_kind_and_field_within_the_width() {
+        let text = parameters_text();
+        for line in text.lines() {
+            assert!(line.len() <= HELP_WIDTH, "{line}");
+        }
+        for k in KINDS {
+            assert!(
+                text.contains(&format!("\n  {:17}road.", k.name)),
+                "{}",
+                k.name
+            );
+        }
+        for f in road_fields() {
+            assert!(text.contains(&format!("road.{}", f.name)), "{}", f.name);
+        }
+        assert!(
+            text.starts_with("  road.type        sine step bump"),
+            "{text}"
+        );
+        assert!(text.contains("road.shape (cosine, half-sine)"), "{text}");
     }
 }

@@ -1,7 +1,8 @@
 //! Running a plan: chunks of cases on every core, rows in case order, resumable.
 
-use super::output::{format_rows, Outcome, Rows};
-use super::{Plan, Value};
+use crate::output::{format_rows, Outcome, Rows};
+use crate::plan::Plan;
+use crate::value::Value;
 use qcar::error::Error;
 use qcar::model::Model;
 use qcar::simulation::{Method, Simulation};
@@ -107,7 +108,7 @@ pub fn run_rows(
         );
         sunk?;
         // Cancelled meanwhile: the chunk just computed (perhaps in part) is dropped, for
-        // `--resume` to compute again, and nothing more is started.
+        // a resumed run to compute again, and nothing more is started.
         if opts.cancel.load(Ordering::Relaxed) {
             break;
         }

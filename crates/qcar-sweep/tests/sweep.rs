@@ -326,12 +326,12 @@ fn bad_designs_are_refused_before_any_work_with_the_field_named() {
         ("[grid]\nms = []", "grid.ms"),
         (
             "[sample]\nn = 10\nranges = { k1 = [3.0, 1.0] }",
-            "sample.k1",
+            "sample.ranges.k1",
         ),
         ("[sample]\nn = 0\nranges = { k1 = [1.0, 3.0] }", "sample.n"),
         (
             "[sample]\nn = 10\nranges = { ms = [-1.0, 300.0] }",
-            "sample.ms",
+            "sample.ranges.ms",
         ),
         ("metrics = [\"comfort\"]\n[grid]\nms = [300.0]", "metrics"),
         ("[grid]\n\"road.height\" = [0.1]", "grid.road.height"),
@@ -365,11 +365,11 @@ fn bad_designs_are_refused_before_any_work_with_the_field_named() {
         ),
         (
             "[sample]\nn = 10\nranges = { \"road.class\" = [1, 2] }",
-            "sample.road.class",
+            "sample.ranges.road.class",
         ),
         (
             "[base.road]\ntype = \"iso8608\"\n[sample]\nn = 10\nranges = { \"road.seed\" = [0.5, 3] }",
-            "sample.road.seed",
+            "sample.ranges.road.seed",
         ),
         // Each value is fine with the other axis's first value; the largest length
         // with the highest band edge is not (too fine a grid): found at a corner.
@@ -546,7 +546,7 @@ fn a_combination_breaking_a_rule_on_two_road_fields_is_refused_with_its_values()
         (
             "[base.road]\ntype = \"iso8608\"\n[sample]\nn = 1000\n\
              ranges = { \"road.length\" = [100.0, 1.0e5], \"road.n_max\" = [1.0, 20.0] }",
-            "sample.road.length",
+            "sample.ranges.road.length",
             &["road.length = 100000", "road.n_max = 20"][..],
         ),
     ];

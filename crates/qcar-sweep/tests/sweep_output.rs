@@ -490,7 +490,7 @@ fn resume_refuses_another_seed_naming_the_case_the_parameter_and_both_values() {
         );
         assert!(
             why.ends_with(
-                "its plan record too: `design.sample.seed` is 3 in the file, 4 in this sweep)"
+                "its plan record too: `design.sample.seed` is 3 in the file, 4 in this sweep"
             ),
             "{format:?}: {why}"
         );

@@ -14,9 +14,13 @@
 //! whole file: the previous one until the rename, then the new one. Resuming copies the
 //! target's row groups into the new temporary file one at a time, then appends.
 
-use super::{not_resumable, Cell, Outcome, Rows};
+use super::resume::{not_resumable, Expected};
+use super::rows::{Cell, Outcome, Rows};
+use crate::design::Design;
+use crate::param::Param;
+use crate::plan::Plan;
 use crate::road::Domain;
-use crate::{Design, Plan, Value};
+use crate::value::Value;
 use parquet::basic::{Compression, ConvertedType, LogicalType, Repetition, Type as Physical};
 use parquet::column::reader::ColumnReader;
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
@@ -39,7 +43,7 @@ use std::sync::Arc;
 pub const UNITS_KEY: &str = "qcar.units";
 
 /// Key of the key-value metadata entry holding the record of the plan that wrote the
-/// file, checked by `--resume`.
+/// file, checked when a sweep resumes the file.
 pub const PLAN_KEY: &str = "qcar.plan";
 
 /// A column's type.
@@ -105,7 +109,7 @@ fn schema_of(plan: &Plan) -> Vec<(String, Kind)> {
         let kind = match p.domain() {
             Domain::Number => Kind::Num,
             Domain::Integer => Kind::Int,
-            Domain::Names(_) => Kind::Text,
+            _ => Kind::Text,
         };
         cols.push((p.name(), kind));
     }
@@ -159,7 +163,7 @@ fn parquet_type(columns: &[(String, Kind)]) -> Result<Type, ParquetError> {
 fn units(plan: &Plan) -> String {
     let mut map = serde_json::Map::new();
     for p in plan.design.params() {
-        if let crate::Param::Car(n) = p {
+        if let Param::Car(n) = p {
             if let Some(q) = qcar::model::PARAMETERS.iter().find(|q| q.name == *n) {
                 map.insert(p.name(), q.unit.into());
             }
@@ -233,7 +237,7 @@ impl ParquetWriter {
                     "its metadata holds no plan record ({PLAN_KEY}), so its base scenario \
                      cannot be checked"
                 );
-                let expected = super::Expected::new(plan, record, &missing);
+                let expected = Expected::new(plan, record, &missing);
                 Some((reader, expected))
             }
             false => None,
@@ -463,7 +467,7 @@ fn check_values(
     path: &Path,
     data: &[Data],
     first: usize,
-    expected: &mut super::Expected<'_>,
+    expected: &mut Expected<'_>,
 ) -> Result<(), Error> {
     let rows = match data.first() {
         Some(Data::Int(cases)) => cases.len(),
