@@ -8,10 +8,7 @@ use qcar::scenario::{MethodKind, Scenario};
 use qcar_batch::{Isa, Metric};
 use qcar_present::figure::{Figure, Panel, Series, Style};
 use qcar_present::table::{num, Table};
-use qcar_sweep::output::{self, Cell};
-use qcar_sweep::pareto::StreamingFront;
-use qcar_sweep::road::Domain;
-use qcar_sweep::{Design, Format, Param, Plan, RunOptions, Sampling, SweepFile, Value, Writer};
+use qcar_sweep::{Design, Format, Plan, RunOptions, Sampling, SweepFile, Writer};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
@@ -32,24 +29,15 @@ Examples:
              --grid c1=800,1600 -o rough.csv          20 random roads of each class
   qcar sweep --road iso8608 --sample lhs --n 10000 --range road.seed=0:9999 --range c1=500:3000
 
-Parameters: any vehicle parameter (ms, mus, k1..k4, c1..c3, kt1, kt2, ct) and any field
-of the road, by kind:
-  road.type        sine step bump pothole ramp chirp iso8608 (a profile needs its file: make
-                   it the base road with --road profile:file=...; its road.speed can vary)
-  sine             road.amplitude road.omega road.speed road.wavelength
-  step             road.height road.time
-  bump             road.height road.length road.speed road.distance road.time road.shape
-  pothole          road.depth road.length road.speed road.distance road.time road.shape
-  ramp             road.height road.length road.speed road.distance road.time
-  chirp            road.amplitude road.f_start road.f_end road.sweep_time road.sweep
-  iso8608          road.class road.seed road.speed road.length road.n_min road.n_max
-                   road.fade_in
-  profile          road.speed
-Named values: road.type, road.class (A..H), road.shape (cosine, half-sine), road.sweep
-(linear, exponential), listed as NAME=a,b,... in grids and lists, not sampled. road.seed
-takes whole numbers >= 0; a sampled range LOW:HIGH of seeds draws whole seeds, each
-equally likely. A case whose road lacks a varied field is an error. road.type keeps the
-base road when it is of that kind, else starts from the kind's defaults.
+";
+
+/// After the examples, the road's fields (from the library's registry of road kinds),
+/// then the rest of the help.
+const MORE: &str = "\
+They are listed as NAME=a,b,... in grids and lists, not sampled. road.seed takes whole
+numbers >= 0; a sampled range LOW:HIGH of seeds draws whole seeds, each equally likely. A
+case whose road lacks a varied field is an error. road.type keeps the base road when it is
+of that kind, else starts from the kind's defaults.
 Grid values: NAME=v1,v2,... or NAME=FROM:TO:STEPS. Ranges: NAME=LOW:HIGH.
 Output: one row per case (case, parameters, metrics, status), as CSV, or as Parquet for
 -o FILE.parquet or --format parquet (any other name is CSV). CSV lines are appended as
@@ -70,9 +58,19 @@ are of the clamped force (min_wheel_load is then >= 0); lift_off is 1 when the u
 law's load reached zero, as for `qcar run`. RK4 does not locate the contact changes (about
 second order through them); --check re-runs with DOPRI5, which does.";
 
+/// The help after the flags: examples, the parameters (the road's by kind, from the
+/// library), then designs, output, resume, metrics and tyre.
+fn after_help() -> String {
+    format!(
+        "{EXAMPLES}Parameters: any vehicle parameter (ms, mus, k1..k4, c1..c3, kt1, kt2, ct) \
+         and any field\nof the road, by kind:\n{}{MORE}",
+        qcar_sweep::road::parameters_text()
+    )
+}
+
 /// Arguments of `qcar sweep`.
 #[derive(Debug, clap::Args)]
-#[command(after_help = EXAMPLES, allow_negative_numbers = true)]
+#[command(after_help = after_help(), allow_negative_numbers = true)]
 pub struct Args {
     /// Sweep file (TOML: [base] scenario, metrics, and one of [grid], [list], [sample]).
     #[arg(value_name = "FILE")]
@@ -277,97 +275,43 @@ impl Args {
             ));
         }
         if !self.grid.is_empty() {
-            let mut params = Vec::new();
-            let mut values = Vec::new();
-            for g in &self.grid {
-                let (name, vals) = g.split_once('=').ok_or_else(|| {
-                    input(format!(
-                        "invalid --grid {g:?}: expected NAME=v1,v2,... or NAME=FROM:TO:STEPS"
-                    ))
-                })?;
-                let field = format!("--grid {}", name.trim());
-                let p = Param::parse_for(name.trim(), "--grid", Some(base_kind))?;
-                values.push(grid_values(p, vals.trim(), &field)?);
-                params.push(p);
-            }
-            return Ok(Some(Design::Grid { params, values }));
+            let d = Design::grid_from_text(&self.grid, base_kind).map_err(flag_words)?;
+            return Ok(Some(d));
         }
         if sampled {
             let n = self
                 .n
                 .ok_or_else(|| input("a sampled design needs --n N".into()))?;
-            if n < 0 {
-                return Err(qcar::error::invalid("--n", n, "a number of cases >= 1").into());
-            }
-            let mut params = Vec::new();
-            let mut ranges = Vec::new();
-            for r in &self.range {
-                let (name, span) = r.split_once('=').ok_or_else(|| {
-                    input(format!("invalid --range {r:?}: expected NAME=LOW:HIGH"))
-                })?;
-                let field = format!("--range {}", name.trim());
-                params.push(Param::parse_for(name.trim(), "--range", Some(base_kind))?);
-                let parts: Vec<&str> = span.split(':').collect();
-                let nums: Option<Vec<f64>> = parts.iter().map(|s| s.trim().parse().ok()).collect();
-                match nums.as_deref() {
-                    Some([lo, hi]) => ranges.push([*lo, *hi]),
-                    _ => {
-                        return Err(
-                            qcar::error::invalid(field, span, "LOW:HIGH, two numbers").into()
-                        )
-                    }
-                }
-            }
             let method = match self.sample.unwrap_or(SampleArg::Lhs) {
                 SampleArg::Lhs => Sampling::LatinHypercube,
                 SampleArg::Random => Sampling::Random,
             };
-            return Ok(Some(Design::Sample {
-                params,
-                ranges,
-                n: n as usize,
-                method,
-                seed: self.seed,
-            }));
+            let d = Design::sample_from_text(&self.range, n, method, self.seed, base_kind)
+                .map_err(flag_words)?;
+            return Ok(Some(d));
         }
         Ok(None)
     }
 }
 
-/// `v1,v2,...` or `FROM:TO:STEPS` (numbers; seeds whole), or `name1,name2,...` for a
-/// parameter that takes names (road.type, road.class, road.shape, road.sweep).
-fn grid_values(p: Param, text: &str, field: &str) -> anyhow::Result<Vec<Value>> {
-    if let Domain::Names(_) = p.domain() {
-        return text
-            .split(',')
-            .map(|s| p.parse_value(s, field).map_err(Into::into))
-            .collect();
-    }
-    let parts: Vec<&str> = text.split(':').collect();
-    if parts.len() != 1 && parts.len() != 3 {
-        return Err(qcar::error::invalid(
-            field,
-            text,
-            "values v1,v2,... or a range FROM:TO:STEPS (three numbers)",
-        )
-        .into());
-    }
-    if parts.len() == 3 {
-        let nums: Option<Vec<f64>> = parts.iter().map(|s| s.trim().parse().ok()).collect();
-        return match nums.as_deref() {
-            Some([a, b, n]) => qcar_sweep::linspace(*a, *b, *n, field)?
-                .into_iter()
-                .map(|v| match v {
-                    Value::Num(x) => p.number(x, field).map_err(Into::into),
-                    other => Ok(other),
-                })
-                .collect(),
-            _ => Err(qcar::error::invalid(field, text, "FROM:TO:STEPS, three numbers").into()),
-        };
-    }
-    text.split(',')
-        .map(|s| p.parse_value(s, field).map_err(Into::into))
-        .collect()
+/// An error of a design given by flags, about the flag it came from: the library names
+/// the sweep file's fields (`grid.c1`, `sample.ranges.c1`, `sample.n`), this program its
+/// flags (`--grid c1`, `--range c1`, `--n`).
+fn flag_words(e: qcar::Error) -> qcar::Error {
+    let Some(field) = e.field() else {
+        return e;
+    };
+    let flag = match field {
+        "grid" => "--grid".to_string(),
+        "sample.ranges" => "--range".to_string(),
+        "sample.n" => "--n".to_string(),
+        f => match (f.strip_prefix("grid."), f.strip_prefix("sample.ranges.")) {
+            (Some(name), _) => format!("--grid {name}"),
+            (_, Some(name)) => format!("--range {name}"),
+            _ => return e,
+        },
+    };
+    e.for_field(flag)
 }
 
 pub fn main(args: Args) -> anyhow::Result<u8> {
@@ -593,58 +537,21 @@ fn trade_off_map(
     x: Metric,
     y: Metric,
 ) -> anyhow::Result<String> {
-    let params = plan.design.params().len();
-    let col = |m: Metric| 1 + params + plan.metrics.iter().position(|k| *k == m).unwrap_or(0);
-    let (cx, cy) = (col(x), col(y));
-    let total = plan.design.len();
-    let stride = total.div_ceil(MAP_POINTS).max(1);
-    let mut front = StreamingFront::new();
-    let (mut px, mut py) = (Vec::new(), Vec::new());
-    // The parameter values of rows on the front so far, as text.
-    let mut rows_of_front: std::collections::HashMap<usize, Vec<String>> = Default::default();
-    let mut case = 0;
-    output::read_rows(rows, format, |_, cells| {
-        let i = case;
-        case += 1;
-        let (Some(a), Some(b)) = (
-            cells.get(cx).and_then(Cell::number),
-            cells.get(cy).and_then(Cell::number),
-        ) else {
-            return Ok(());
-        };
-        if i % stride == 0 {
-            px.push(a);
-            py.push(b);
-        }
-        front.push(a, b, i);
-        let values = cells.iter().skip(1).take(params).map(|c| c.to_string());
-        rows_of_front.insert(i, values.collect());
-        if rows_of_front.len() > 4 * MAP_POINTS {
-            // Keep only rows still on the front: bounded memory.
-            let keep: std::collections::HashSet<usize> = front
-                .clone()
-                .into_sorted()
-                .into_iter()
-                .map(|p| p.2)
-                .collect();
-            rows_of_front.retain(|k, _| keep.contains(k));
-        }
-        Ok(())
-    })?;
-    let front = front.into_sorted();
+    let map = qcar_sweep::trade_off(plan, rows, format, x, y, MAP_POINTS)?;
+    let front = &map.front;
     let label = |m: Metric| format!("{} [{}]", m.name(), m.unit());
     let fig = Figure {
         title: format!("trade-off map: {} against {}", y.name(), x.name()),
         panels: vec![Panel {
-            title: format!("{} cases, {} on the Pareto front", total, front.len()),
+            title: format!("{} cases, {} on the Pareto front", map.cases, front.len()),
             x_label: label(x),
             y_label: label(y),
             series: vec![
-                Series::line("cases", px, py).styled(Style::Points),
+                Series::line("cases", map.xs, map.ys).styled(Style::Points),
                 Series::line(
                     "Pareto front",
-                    front.iter().map(|p| p.0).collect(),
-                    front.iter().map(|p| p.1).collect(),
+                    front.iter().map(|p| p.x).collect(),
+                    front.iter().map(|p| p.y).collect(),
                 )
                 .colored(1),
             ],
@@ -660,14 +567,11 @@ fn trade_off_map(
     headers.push(label(x));
     headers.push(label(y));
     let mut t = Table::new(headers);
-    for p in &front {
-        let Some(values) = rows_of_front.get(&p.2) else {
-            continue;
-        };
-        let mut row = vec![p.2.to_string()];
-        row.extend(values.iter().cloned());
-        row.push(num(p.0));
-        row.push(num(p.1));
+    for p in front {
+        let mut row = vec![p.case.to_string()];
+        row.extend(p.values.iter().cloned());
+        row.push(num(p.x));
+        row.push(num(p.y));
         t.row(row);
     }
     Ok(format!(
