@@ -56,11 +56,6 @@ fn worded(q: &qcar::Error) -> Option<String> {
             "invalid --resume = {}: expected a file written by the same sweep ({differs})",
             path.display()
         )),
-        qcar::Error::Invalid {
-            field,
-            value,
-            allowed,
-        } if field == "output" => Some(format!("invalid --out = {value}: expected {allowed}")),
         _ => None,
     }
 }

@@ -342,7 +342,9 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("sweep.{}", format.name())));
     output_file("--out", out_path)?;
-    let (mut out, start) = Writer::create(out_path, format, &plan, args.resume)?;
+    // The writer's only field is its path: --out here.
+    let (mut out, start) =
+        Writer::create(out_path, format, &plan, args.resume).map_err(|e| e.for_field("--out"))?;
 
     let opts = RunOptions {
         isa,
