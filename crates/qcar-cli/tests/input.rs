@@ -207,7 +207,7 @@ fn sweep_flags_out_of_range_are_refused() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert_eq!(err.matches("road.bogus").count(), 1, "{err}");
     assert!(
-        err.contains("a field of the base road (bump): road.speed, road.height"),
+        err.contains("a field of the base road (bump): road.height, road.length, road.speed"),
         "{err}"
     );
 }
