@@ -3,7 +3,7 @@
 //!
 //! A [`Plan`] is a base scenario (the car, road, step and horizon every case starts
 //! from), a [`Design`] (a full grid, a list, or a Latin-hypercube / random sample of
-//! ranges) over named [`Param`]s, and the [`Metric`]s to report. Everything is checked
+//! ranges) over named [`Param`]s, and the [`qcar_batch::Metric`]s to report. Everything is checked
 //! when the plan is made, before any case runs. [`run`] then computes the cases in
 //! chunks, on every core, and hands each chunk's rows, in case order, to a sink: memory
 //! stays bounded whatever the number of cases.
