@@ -50,8 +50,7 @@ row's parameter values those of the design's case, and the same plan (base scena
 design, metrics, method, step), whose record is kept in the Parquet metadata (qcar.plan)
 or, for CSV, in FILE.plan beside it. Anything else is refused, naming what differs, and
 FILE is left as it was.
-Metrics: peak_x1 peak_v1 peak_a1 rms_a1 peak_x2 peak_travel rms_travel peak_tyre_load
-rms_tyre_load min_wheel_load lift_off aw vdv (default: all).
+{METRICS}
 Tyre: --tyre unilateral (or vehicle.tyre = \"unilateral\" in the base scenario) clamps
 the tyre force so the wheel load never goes below zero; it needs --solver rk4. Tyre loads
 are of the clamped force (min_wheel_load is then >= 0); lift_off is 1 when the unclamped
@@ -61,11 +60,32 @@ second order through them); --check re-runs with DOPRI5, which does.";
 /// The help after the flags: examples, the parameters (the road's by kind, from the
 /// library), then designs, output, resume, metrics and tyre.
 fn after_help() -> String {
+    let more = MORE.replace("{METRICS}", &metrics_text());
     format!(
         "{EXAMPLES}Parameters: any vehicle parameter (ms, mus, k1..k4, c1..c3, kt1, kt2, ct) \
-         and any field\nof the road, by kind:\n{}{MORE}",
+         and any field\nof the road, by kind:\n{}{more}",
         qcar_sweep::road::parameters_text()
     )
+}
+
+/// `Metrics: ...` from the engine's list of metrics, wrapped as the rest of the help.
+fn metrics_text() -> String {
+    let words = Metric::ALL
+        .iter()
+        .map(|m| m.name())
+        .chain(["(default: all)."]);
+    let (mut text, mut line) = (String::new(), String::from("Metrics:"));
+    for w in words {
+        if line.len() + 1 + w.len() > 88 {
+            text.push_str(&line);
+            text.push('\n');
+            line = w.to_string();
+        } else {
+            line.push(' ');
+            line.push_str(w);
+        }
+    }
+    text + &line
 }
 
 /// Arguments of `qcar sweep`.
