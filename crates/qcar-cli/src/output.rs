@@ -12,22 +12,12 @@ pub fn writing(what: &str) -> impl FnOnce() -> String + '_ {
     move || format!("writing {what}")
 }
 
-/// Check, before any work, that `path` (given with `flag`) can be written as a file: it
-/// is not a directory, and its nearest existing folder is one (missing folders are made
-/// when the file is written). A failure is an input error naming the flag.
+/// Check, before any work, that `path` (given with `flag`) can be written as a file
+/// ([`qcar::io::target`]: not a directory, inside folders). A failure is an input error
+/// naming the flag.
 pub fn output_file(flag: &str, path: &Path) -> anyhow::Result<()> {
-    if path.as_os_str().is_empty() {
-        return Err(qcar::error::invalid(flag, "\"\"", "a file path").into());
-    }
-    if path.is_dir() {
-        return Err(qcar::error::invalid(
-            flag,
-            path.display(),
-            "a file path (this is a directory)",
-        )
-        .into());
-    }
-    parent_folders(flag, path)
+    qcar::io::target(flag, path)?;
+    Ok(())
 }
 
 /// Check, before any work, that `path` (given with `flag`) can be used as an output
@@ -41,24 +31,7 @@ pub fn output_dir(flag: &str, path: &Path) -> anyhow::Result<()> {
         )
         .into());
     }
-    parent_folders(flag, path)
-}
-
-/// The nearest existing ancestor of `path` must be a directory.
-fn parent_folders(flag: &str, path: &Path) -> anyhow::Result<()> {
-    let existing = path
-        .ancestors()
-        .skip(1)
-        .find(|a| !a.as_os_str().is_empty() && a.exists());
-    match existing {
-        Some(a) if !a.is_dir() => Err(qcar::error::invalid(
-            flag,
-            path.display(),
-            format!("a path inside folders ({} is a file)", a.display()),
-        )
-        .into()),
-        _ => Ok(()),
-    }
+    Ok(qcar::io::inside_folders(flag, path)?)
 }
 
 /// Whether a figure file (given with `flag`) is SVG (`true`) or PNG (`false`), from its

@@ -65,6 +65,12 @@ impl StudyRun {
     /// Validate `spec`, run every case with both methods and gather the evidence.
     pub fn new(spec: StudySpec) -> Result<Self, StudyError> {
         let study = spec.to_study()?;
+        Self::of(spec, study)
+    }
+
+    /// Run `study`, already validated from `spec` ([`StudySpec::to_study`]), and gather
+    /// the evidence.
+    pub fn of(spec: StudySpec, study: Study) -> Result<Self, StudyError> {
         let reported = ReportedValues::embedded()?;
         let results = study.run(&reported)?;
 

@@ -34,20 +34,24 @@ pub fn target(field: &str, path: &Path) -> Result<Target, Error> {
         )),
         Ok(m) if m.is_file() => Ok(Target::File),
         Ok(_) => Ok(Target::Stream),
-        Err(_) => {
-            let existing = path
-                .ancestors()
-                .skip(1)
-                .find(|a| !a.as_os_str().is_empty() && a.exists());
-            match existing {
-                Some(a) if !a.is_dir() => Err(invalid(
-                    field,
-                    path.display(),
-                    format!("a path inside folders ({} is a file)", a.display()),
-                )),
-                _ => Ok(Target::New),
-            }
-        }
+        Err(_) => inside_folders(field, path).map(|()| Target::New),
+    }
+}
+
+/// The nearest existing ancestor of `path` is a directory (missing folders are made
+/// when the file is written), else an [`Error::Invalid`] naming `field`.
+pub fn inside_folders(field: &str, path: &Path) -> Result<(), Error> {
+    let existing = path
+        .ancestors()
+        .skip(1)
+        .find(|a| !a.as_os_str().is_empty() && a.exists());
+    match existing {
+        Some(a) if !a.is_dir() => Err(invalid(
+            field,
+            path.display(),
+            format!("a path inside folders ({} is a file)", a.display()),
+        )),
+        _ => Ok(()),
     }
 }
 

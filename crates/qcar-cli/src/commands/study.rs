@@ -47,8 +47,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
     };
     let study = spec.to_study()?;
     output_dir("--out", &args.out)?;
-    drop(study);
-    let run = StudyRun::new(spec)?;
+    let run = StudyRun::of(spec, study)?;
     let written = run
         .write(&args.out)
         .with_context(writing("the study's files"))?;
