@@ -57,7 +57,7 @@ metrics! {
     PeakTyreLoad => "peak_tyre_load", "N", "peak |dynamic tyre load| (the tyre force Ft from the static load)";
     RmsTyreLoad => "rms_tyre_load", "N", "r.m.s. dynamic tyre load";
     MinWheelLoad => "min_wheel_load", "N", "smallest total wheel load, (ms + mus) g - Ft";
-    LiftOff => "lift_off", "1", "1 when the total wheel load reached zero or below (the tyre left the road), else 0";
+    LiftOff => "lift_off", "1", "1 when the total wheel load reached zero or below at a step (the tyre left the road), else 0";
     Aw => "aw", "m/s^2", "ISO 2631-1 frequency-weighted (Wk) r.m.s. sprung acceleration";
     Vdv => "vdv", "m/s^1.75", "ISO 2631-1 vibration dose value of the Wk-weighted sprung acceleration";
 }
@@ -148,7 +148,9 @@ impl Metrics {
             peak_tyre_load: holding.dynamic_load_peak,
             rms_tyre_load: holding.dynamic_load_rms,
             min_wheel_load: holding.min_total_load,
-            lift_off: !holding.lift_off.is_empty(),
+            // As the engine reads it, at the samples (a single run's located flights may
+            // also hold one shorter than a step).
+            lift_off: holding.min_total_load <= 0.0,
             aw: a_w,
             vdv,
         })

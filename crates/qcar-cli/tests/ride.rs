@@ -198,9 +198,33 @@ fn modes_frf_and_road_write_their_files() {
         svg.to_str().unwrap(),
     ]);
     assert!(out.contains("bins within the scatter"), "{out}");
-    assert!(std::fs::read_to_string(&road)
-        .unwrap()
-        .starts_with("distance [m],elevation [m]\n0,"));
+    // The road as runs cross it (faded in over the default 5 m) beside the synthesised
+    // profile: w(x) = (1 - cos(pi x / 5)) / 2 below 5 m, 1 beyond.
+    let rows = std::fs::read_to_string(&road).unwrap();
+    let mut lines = rows.lines();
+    assert_eq!(
+        lines.next(),
+        Some("distance [m],elevation [m],untapered elevation [m]")
+    );
+    let (mut faded, mut whole) = (0, 0);
+    for line in lines {
+        let v: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        let w = if v[0] >= 5.0 {
+            1.0
+        } else {
+            0.5 * (1.0 - (std::f64::consts::PI * v[0] / 5.0).cos())
+        };
+        assert!(
+            (v[1] - w * v[2]).abs() <= 1e-15 + 1e-12 * v[2].abs(),
+            "{line}"
+        );
+        if v[0] < 5.0 {
+            faded += 1;
+        } else {
+            whole += 1;
+        }
+    }
+    assert!(faded > 100 && whole > 10 * faded, "{faded} {whole}");
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
     // Same seed, same file.
     let again = d.join("again.csv");
@@ -215,4 +239,47 @@ fn modes_frf_and_road_write_their_files() {
         std::fs::read(&road).unwrap(),
         std::fs::read(&again).unwrap()
     );
+}
+
+#[test]
+fn road_checks_every_value_before_writing_and_names_the_flag_at_fault() {
+    let d = temp_dir("road-checks");
+    let csv = d.join("road.csv");
+    let c = csv.to_str().unwrap();
+    for seg in ["0", "-1", "nan", "inf", "1e300", "1e-9"] {
+        let flag = format!("--segment={seg}");
+        rejects(
+            &["road", "--road", "iso8608:length=100", &flag, "--csv", c],
+            &["--segment"],
+        );
+        assert!(!csv.exists(), "{seg}: the CSV was written before the check");
+    }
+    rejects(
+        &["road", "--road", "step", "--duration=1e12", "--csv", c],
+        &["--duration", "1000000000000"],
+    );
+    rejects(
+        &["road", "--road", "step", "--step=1e-12", "--csv", c],
+        &["--step", "a step of at least"],
+    );
+    rejects(
+        &["road", "--road", "step", "--segment=10", "--csv", c],
+        &["--segment", "ISO 8608"],
+    );
+    rejects(
+        &["road", "--road", "iso8608", "--duration=2", "--csv", c],
+        &["--duration"],
+    );
+    assert!(!csv.exists());
+    ok(&[
+        "road",
+        "--road",
+        "step",
+        "--duration=2",
+        "--step=0.5",
+        "--csv",
+        c,
+        "-q",
+    ]);
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 6);
 }

@@ -98,9 +98,9 @@ struct RawStudy {
     duration: f64,
     #[serde(default)]
     output_step: Option<f64>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "qcar::input::table")]
     solver: SolverSpec,
-    #[serde(default = "default_reference")]
+    #[serde(default = "default_reference", deserialize_with = "qcar::input::table")]
     reference: SolverSpec,
     vehicles: Vec<toml::Table>,
     roads: Vec<toml::Table>,

@@ -4,7 +4,7 @@ use std::fmt;
 
 /// Largest whole number a seed written as a float (or drawn from a sampled range) may
 /// take: 2^53, below which every integer is exact in an `f64`.
-pub const MAX_EXACT: u64 = 1 << 53;
+pub const MAX_EXACT: u64 = qcar::road::iso8608::MAX_SEED;
 
 /// A value of a parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]

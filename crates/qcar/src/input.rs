@@ -23,3 +23,25 @@ pub fn read_text(path: &Path, max_bytes: u64) -> std::io::Result<String> {
     }
     Ok(text)
 }
+
+/// Deserialise a struct only from a table (a map), for `#[serde(deserialize_with)]` on
+/// table fields. Serde's derived structs also accept a sequence, filling the fields in
+/// order, so that without this `vehicle = ["bus"]` in a TOML file would be read as
+/// `[vehicle] preset = "bus"` and `solver = []` as the default solver.
+pub fn table<'de, D, T>(deserializer: D) -> Result<T, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: serde::Deserialize<'de>,
+{
+    struct OnlyMap<T>(std::marker::PhantomData<T>);
+    impl<'de, T: serde::Deserialize<'de>> serde::de::Visitor<'de> for OnlyMap<T> {
+        type Value = T;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a table")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<T, A::Error> {
+            T::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+        }
+    }
+    deserializer.deserialize_map(OnlyMap(std::marker::PhantomData))
+}

@@ -3,7 +3,6 @@
 
 use crate::error::{invalid, Error};
 use crate::response::{Response, Signal};
-use crate::road::RandomProfile;
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -224,12 +223,20 @@ pub fn write_csv(r: &Response, w: &mut impl Write) -> std::io::Result<()> {
     Ok(())
 }
 
-/// Write an ISO 8608 profile as CSV: a header `distance [m],elevation [m]`, then one row
-/// per grid point.
-pub fn write_profile_csv(p: &RandomProfile, w: &mut impl Write) -> std::io::Result<()> {
-    writeln!(w, "distance [m],elevation [m]")?;
+/// Write an ISO 8608 road's spatial profile as CSV, one row per synthesis grid point:
+/// `distance [m]`, `elevation [m]` as runs cross the road (the fade-in taper applied,
+/// [`Iso8608::at_distance`](crate::road::iso8608::Iso8608::at_distance)), and
+/// `untapered elevation [m]`, the synthesised profile whose PSD is checked against the
+/// class line. The two columns differ over the first `fade_in` metres only.
+pub fn write_profile_csv(
+    road: &crate::road::iso8608::Iso8608,
+    w: &mut impl Write,
+) -> std::io::Result<()> {
+    writeln!(w, "distance [m],elevation [m],untapered elevation [m]")?;
+    let p = &road.profile;
     for (j, v) in p.values.iter().enumerate() {
-        writeln!(w, "{},{v}", j as f64 * p.dx)?;
+        let x = j as f64 * p.dx;
+        writeln!(w, "{x},{},{v}", road.at_distance(x).0)?;
     }
     Ok(())
 }

@@ -162,6 +162,7 @@ impl Exact {
                 rejected: 0,
                 rhs_evals: 0,
             },
+            events: Vec::new(),
         })
     }
 }

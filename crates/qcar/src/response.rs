@@ -79,6 +79,10 @@ pub struct Response {
     pub solver: String,
     /// Work the solver did.
     pub stats: SolverStats,
+    /// Where the wheel left or met the road, s, ascending, as the solver located them
+    /// (a unilateral tyre's contact changes); `None` when the run located none (a
+    /// bilateral tyre, or a response assembled from samples alone).
+    pub contact_changes: Option<Vec<f64>>,
 }
 
 /// Peak, extremes and r.m.s. of one signal.
@@ -120,7 +124,15 @@ impl Response {
             road,
             solver,
             stats,
+            contact_changes: None,
         }
+    }
+
+    /// This response with the contact changes its solver located
+    /// ([`Response::contact_changes`]).
+    pub fn with_contact_changes(mut self, times: Vec<f64>) -> Self {
+        self.contact_changes = Some(times);
+        self
     }
 
     /// The samples of one signal.

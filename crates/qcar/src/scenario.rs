@@ -45,13 +45,13 @@ pub struct Scenario {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub output_step: Option<f64>,
     /// The vehicle.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::input::table")]
     pub vehicle: VehicleSpec,
     /// The road.
     #[serde(default)]
     pub road: RoadSpec,
     /// The solver.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::input::table")]
     pub solver: SolverSpec,
 }
 
@@ -556,6 +556,7 @@ impl Scenario {
                 ));
             }
             let steps = self.duration / m.step;
+            crate::solver::whole_steps("solver.step", m.step, self.duration)?;
             if steps > m.max_steps as f64 {
                 return Err(invalid(
                     "solver.step",
@@ -689,5 +690,59 @@ mod tests {
                 .expect("applies"),
             Scenario::default()
         );
+    }
+
+    #[test]
+    fn a_table_written_as_an_array_or_a_value_is_refused() {
+        // Serde's derived structs would read ["bus"] as the first field (the preset).
+        for text in [
+            r#"vehicle = ["bus"]"#,
+            r#"solver = ["dopri5"]"#,
+            "solver = []",
+            "solver = 3",
+            r#"road = ["sine"]"#,
+        ] {
+            let e = Scenario::from_toml(text, "test")
+                .expect_err(text)
+                .to_string();
+            assert!(
+                e.contains("expected a table") || e.contains("invalid type"),
+                "{text}: {e}"
+            );
+        }
+        assert_eq!(
+            scenario("[vehicle]\npreset = \"bus\"")
+                .vehicle
+                .preset
+                .as_deref(),
+            Some("bus")
+        );
+    }
+
+    #[test]
+    fn a_fixed_step_method_is_refused_a_duration_that_is_not_whole_steps() {
+        for method in ["rk4", "exact"] {
+            let text = format!("[solver]\nmethod = \"{method}\"\nstep = 0.003");
+            match scenario(&text).to_simulation() {
+                Err(Error::Invalid { field, allowed, .. }) => {
+                    assert_eq!(field, "solver.step");
+                    let allowed = allowed.to_string();
+                    assert!(allowed.contains("1666.667"), "{allowed}");
+                    assert!(allowed.contains("4.998 or 5.001 s"), "{allowed}");
+                }
+                other => panic!("{method}: {other:?}"),
+            }
+            let whole = format!("duration = 4.998\n{text}");
+            assert!(scenario(&whole).to_simulation().is_ok(), "{method}");
+        }
+        // 5 / 0.005 is 1000 to rounding: whole.
+        assert!(scenario("[solver]\nstep = 0.005").to_simulation().is_ok());
+        assert!(scenario("duration = 0.3\n[solver]\nstep = 0.1")
+            .to_simulation()
+            .is_ok());
+        // DOPRI5 chooses its own steps.
+        assert!(scenario("duration = 1.2345\n[solver]\nmethod = \"dopri5\"")
+            .to_simulation()
+            .is_ok());
     }
 }

@@ -6,7 +6,7 @@ use crate::problem::{QuarterCarProblem, State};
 use crate::propagator::Exact;
 use crate::response::{Response, Signal};
 use crate::road::{BuiltRoad, Road, RoadVisitor};
-use crate::solver::{Dopri5, OutputGrid, Rk4, SolveError, Solver, Trajectory};
+use crate::solver::{Dopri5, OutputGrid, Rk4, SolveError, Trajectory};
 
 /// A solver choice with its options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -113,8 +113,12 @@ impl Simulation {
         }
         let y0: State = [0.0; 4];
         let result = match self.method {
-            Method::Rk4(m) => m.solve(problem, y0, &grid),
-            Method::Dopri5(m) => m.solve(problem, y0, &grid),
+            Method::Rk4(m) => with_events(grid.len(), |sink, on_event| {
+                m.solve_with_events(problem, y0, &grid, sink, on_event)
+            }),
+            Method::Dopri5(m) => with_events(grid.len(), |sink, on_event| {
+                m.solve_with_events(problem, y0, &grid, sink, on_event)
+            }),
             Method::Exact(m) => {
                 if self.model.kind != ModelKind::Linear {
                     return Err(invalid(
@@ -127,14 +131,71 @@ impl Simulation {
             }
         };
         result.map_err(|e| match e {
-            SolveError::Diverged { t, state } if state.len() == 4 => Error::Diverged {
-                t,
-                state: [state[0], state[1], state[2], state[3]],
-                bound: crate::problem::ABSURD_STATE,
-            },
+            SolveError::Diverged { t, state } if state.len() == 4 => {
+                road_at_fault(problem.road(), &grid, t).unwrap_or(Error::Diverged {
+                    t,
+                    state: [state[0], state[1], state[2], state[3]],
+                    bound: crate::problem::ABSURD_STATE,
+                })
+            }
             other => Error::Solve(other),
         })
     }
+}
+
+/// The solution of `solve(sink, on_event)` over `samples` output times, with the events
+/// the solver located.
+fn with_events(
+    samples: usize,
+    solve: impl FnOnce(
+        &mut dyn FnMut(f64, &State),
+        &mut dyn FnMut(f64, &State),
+    ) -> Result<crate::solver::SolverStats, SolveError>,
+) -> Result<Trajectory<4>, SolveError> {
+    // Reserve up front, but never more than a modest amount before the solver has
+    // checked its step budget.
+    let reserve = samples.min(1 << 20);
+    let (mut t, mut y) = (Vec::with_capacity(reserve), Vec::with_capacity(reserve));
+    let mut events = Vec::new();
+    let stats = solve(
+        &mut |ti, yi| {
+            t.push(ti);
+            y.push(*yi);
+        },
+        &mut |te, _| events.push(te),
+    )?;
+    Ok(Trajectory {
+        t,
+        y,
+        stats,
+        events,
+    })
+}
+
+/// The road as the cause of a divergence at `t_end`: its elevation or rate, at an output
+/// time up to `t_end` or at `t_end` itself, beyond the bound the car's state is held to
+/// (the car would follow it there), or not finite. `None` when the road stayed within it,
+/// so that the car itself diverged.
+fn road_at_fault<R: Road>(road: &R, grid: &OutputGrid, t_end: f64) -> Option<Error> {
+    let bound = crate::problem::ABSURD_STATE;
+    (0..grid.len())
+        .map(|i| grid.time(i))
+        .take_while(|&t| t <= t_end)
+        .chain([t_end])
+        .find_map(|t| {
+            let (r, rate) = road.sample(t);
+            let within = r.abs() <= bound && rate.abs() <= bound;
+            (!within).then(|| {
+                invalid(
+                    "road",
+                    format!("elevation {r:e} m, rate {rate:e} m/s at t = {t} s"),
+                    format!(
+                        "a road within |elevation| <= {bound} m and |rate| <= {bound} m/s \
+                         (the bound beyond which a run is declared diverged)"
+                    ),
+                )
+            })
+        })
 }
 
 /// Code to run with a simulation's concrete problem; see [`Simulation::with_problem`].
@@ -234,22 +295,29 @@ fn assemble<F: ForceLaw, R: Road>(
             static_load - p.tyre_force,
         ];
         if !row.iter().all(|v| v.is_finite()) {
-            return Err(Error::Diverged {
-                t,
-                state: *y,
-                bound: crate::problem::ABSURD_STATE,
-            });
+            return Err(
+                road_at_fault(problem.road(), &sim.grid(), t).unwrap_or(Error::Diverged {
+                    t,
+                    state: *y,
+                    bound: crate::problem::ABSURD_STATE,
+                }),
+            );
         }
         for (c, v) in cols.iter_mut().zip(row) {
             c.push(v);
         }
     }
-    Ok(Response::new(
+    let response = Response::new(
         traj.t,
         cols,
         sim.model,
         sim.road_description.clone(),
         sim.method.describe(),
         traj.stats,
-    ))
+    );
+    Ok(if F::CAN_LEAVE_ROAD {
+        response.with_contact_changes(traj.events)
+    } else {
+        response
+    })
 }

@@ -73,3 +73,37 @@ fn frequency_responses_of_a_huge_tyre_are_refused_not_nan() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_road_beyond_the_state_bound_is_named_as_the_cause_of_a_divergence() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let file = dir.join(format!("qcar-finite-{}-huge.csv", std::process::id()));
+    std::fs::write(&file, "0,0\n1,1e308\n2,0\n").unwrap();
+    let roads = [
+        format!(
+            "type = \"profile\"\nfile = {:?}\nspeed = 1.0",
+            file.display().to_string()
+        ),
+        "type = \"sine\"\namplitude = 1e300".to_string(),
+        "type = \"step\"\nheight = 1e10".to_string(),
+    ];
+    for road in &roads {
+        for method in ["rk4", "dopri5"] {
+            let text = format!("[road]\n{road}\n[solver]\nmethod = \"{method}\"");
+            let s = Scenario::from_toml(&text, "test").unwrap();
+            match s.to_simulation().unwrap().run() {
+                Err(Error::Invalid { field, allowed, .. }) => {
+                    assert_eq!(field, "road", "{road}");
+                    assert!(allowed.to_string().contains("1000 m"), "{allowed}");
+                }
+                other => panic!("{road} {method}: {other:?}"),
+            }
+        }
+    }
+    // A car that diverges on an ordinary road (RK4 far past its stability limit) is
+    // still a divergence.
+    let s = Scenario::from_toml("[solver]\nstep = 0.05", "test").unwrap();
+    let e = s.to_simulation().unwrap().run().unwrap_err();
+    assert!(matches!(e, Error::Diverged { .. }), "{e}");
+    std::fs::remove_file(file).ok();
+}

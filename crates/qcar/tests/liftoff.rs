@@ -242,3 +242,73 @@ fn tyre_contact_is_read_from_scenarios_and_rejected_when_unknown() {
     );
     assert!(Scenario::from_toml("[vehicle]\ntyre = \"sticky\"", "t").is_err());
 }
+
+/// The flights of a unilateral car over `road` for `duration` s, by `solver` (a TOML
+/// `[solver]` body) with output every `output_step` s.
+fn flights(road: &str, duration: f64, output_step: f64, solver: &str) -> Vec<(f64, f64)> {
+    let s = Scenario::from_toml(
+        &format!("duration = {duration}\noutput_step = {output_step}\n[vehicle]\ntyre = \"unilateral\"\n[road]\n{road}\n[solver]\n{solver}"),
+        "test",
+    )
+    .unwrap();
+    road_holding(&s.to_simulation().unwrap().run().unwrap())
+        .lift_off
+        .iter()
+        .map(|f| (f.start, f.end))
+        .collect()
+}
+
+const ROUGH: &str = "type = \"iso8608\"\nclass = \"D\"\nspeed = 25.0\nlength = 500.0\nseed = 42";
+
+#[test]
+fn flights_are_timed_by_the_solver_not_the_output_samples() {
+    // The first lift-off on the study's sine road against the exact linear solution, at
+    // a 5 ms output step: the solvers' located events, not the samples.
+    let exact = first_lift_off_exact();
+    let sine = "type = \"sine\"";
+    for (solver, out, within) in [
+        ("method = \"dopri5\"", 0.005, 1e-7),
+        ("method = \"rk4\"\nstep = 0.001", 0.005, 1e-8),
+        ("method = \"rk4\"\nstep = 0.0001", 0.005, 1e-10),
+    ] {
+        let f = flights(sine, 1.0, out, solver);
+        assert_eq!(f.len(), 5, "{solver}: {f:?}");
+        assert!(
+            (f[0].0 - exact).abs() < within,
+            "{solver}: {} vs {exact}",
+            f[0].0
+        );
+    }
+    // The same flights whatever the output step.
+    assert_eq!(
+        flights(sine, 1.0, 0.005, "method = \"dopri5\""),
+        flights(sine, 1.0, 0.0005, "method = \"dopri5\"")
+    );
+
+    // The rough road: 45 flights, the shortest 0.37 ms, every one counted at a 5 ms
+    // output step and timed against a DOPRI5 reference at rtol 1e-10.
+    let reference = flights(
+        ROUGH,
+        20.0,
+        0.005,
+        "method = \"dopri5\"\nrtol = 1e-10\natol = 1e-13",
+    );
+    assert_eq!(reference.len(), 45);
+    let shortest = reference
+        .iter()
+        .map(|f| f.1 - f.0)
+        .fold(f64::INFINITY, f64::min);
+    assert!(shortest < 0.005, "{shortest}");
+    for (solver, out, within) in [
+        ("method = \"dopri5\"", 0.005, 1e-7),
+        ("method = \"rk4\"\nstep = 0.001", 0.005, 5e-5),
+        ("method = \"rk4\"\nstep = 0.0002", 0.001, 5e-6),
+    ] {
+        let f = flights(ROUGH, 20.0, out, solver);
+        assert_eq!(f.len(), reference.len(), "{solver}");
+        for (a, b) in f.iter().zip(&reference) {
+            let off = (a.0 - b.0).abs().max((a.1 - b.1).abs());
+            assert!(off < within, "{solver}: {a:?} vs {b:?}");
+        }
+    }
+}

@@ -179,6 +179,29 @@ fn measured_profile_is_relative_to_its_first_point_and_interpolates_its_rows() {
 }
 
 #[test]
+fn a_byte_order_mark_is_not_part_of_the_first_row() {
+    for (name, text) in [
+        ("bom-data", "\u{feff}0,1.0\n1,1.1\n2,1.3\n"),
+        (
+            "bom-header",
+            "\u{feff}distance,elevation\n0,1.0\n1,1.1\n2,1.3\n",
+        ),
+    ] {
+        let p = temp_file(name, text);
+        let r = road(&format!(
+            "type = \"profile\"\nfile = {:?}\nspeed = 1.0",
+            p.display().to_string()
+        ))
+        .unwrap();
+        // Three rows read: relative to the first elevation, 1.0.
+        for (x, y) in [(0.0, 0.0), (1.0, 0.1), (2.0, 0.3)] {
+            assert!((r.elevation(x) - y).abs() < 1e-12, "{name}: x = {x}");
+        }
+        std::fs::remove_file(p).ok();
+    }
+}
+
+#[test]
 fn measured_profile_errors_name_the_line() {
     let cases = [
         ("unsorted", "0,0\n1,0.1\n0.5,0.2\n", ":3", "sorted"),
@@ -187,6 +210,8 @@ fn measured_profile_errors_name_the_line() {
         ("inf", "0,0\ninf,0.1\n", ":2", "not finite"),
         ("text", "0,0\n1,abc\n", ":2", "not a number"),
         ("columns", "0,0\n1,0.1,7\n", ":2", "2 columns"),
+        // A first row with one number is data with a typo, not a header.
+        ("typo", "0,O.05\n1,0.1\n2,0.2\n", ":1", "not a number"),
     ];
     for (name, text, line, words) in cases {
         let p = temp_file(name, text);
@@ -229,6 +254,8 @@ fn bad_road_values_are_rejected_with_the_field_named() {
             "road.distance",
         ),
         ("type = \"pothole\"\ndepth = 0.0", "road.depth"),
+        // Seeds stop at 2^53, however they are written.
+        ("type = \"iso8608\"\nseed = 9007199254740993", "road.seed"),
         ("type = \"pothole\"\nspeed = 0.0", "road.speed"),
         ("type = \"ramp\"\nheight = 0.0", "road.height"),
         ("type = \"ramp\"\nlength = -2.0", "road.length"),

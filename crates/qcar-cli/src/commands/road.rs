@@ -19,6 +19,9 @@ An ISO 8608 road is written as its spatial profile (distance, elevation) and its
 PSD estimate is checked against the class line; any other road is written as elevation
 and rate against time.";
 
+/// Most samples written for a road other than ISO 8608.
+const MAX_SAMPLES: usize = 10_000_000;
+
 /// Arguments of `qcar road`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = EXAMPLES)]
@@ -26,15 +29,16 @@ pub struct Args {
     /// Road: TYPE[:key=value,...].
     #[arg(long, value_name = "ROAD", default_value = "iso8608")]
     road: String,
-    /// Welch segment length for the PSD check, m. Default: an eighth of the profile.
+    /// Welch segment length for the PSD check, m (ISO 8608 only). Default: an eighth of
+    /// the profile.
     #[arg(long, value_name = "M")]
     segment: Option<f64>,
-    /// Time span written for roads other than ISO 8608, s.
-    #[arg(long, default_value_t = 5.0, value_name = "S")]
-    duration: f64,
-    /// Time step written for roads other than ISO 8608, s.
-    #[arg(long, default_value_t = 0.001, value_name = "S")]
-    step: f64,
+    /// Time span written for roads other than ISO 8608, s. Default: 5.
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Time step written for roads other than ISO 8608, s. Default: 0.001.
+    #[arg(long, value_name = "S")]
+    step: Option<f64>,
     /// Write the road to this CSV file.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
@@ -58,13 +62,20 @@ pub fn main(args: Args) -> anyhow::Result<()> {
     }
     let spec = parse_road(&args.road)?;
     let road = spec.build("road")?;
+    // Everything is checked before the first byte of any output is written.
     match (&spec, &road) {
         (RoadSpec::Iso8608(_), BuiltRoad::Iso8608(r)) => {
-            let p = &r.profile;
-            if let Some(path) = &args.csv {
-                qcar::io::write_atomic(path, |w| qcar::io::write_profile_csv(p, w))
-                    .with_context(writing("--csv"))?;
+            for (flag, given) in [("--duration", args.duration), ("--step", args.step)] {
+                if let Some(v) = given {
+                    return Err(qcar::error::invalid(
+                        flag,
+                        v,
+                        "no value for an ISO 8608 road, which is written as its spatial profile",
+                    )
+                    .into());
+                }
             }
+            let p = &r.profile;
             let seg = args.segment.unwrap_or(p.length / 8.0);
             if !(seg.is_finite() && seg > 0.0 && seg <= p.length) {
                 return Err(qcar::error::invalid(
@@ -81,6 +92,10 @@ pub fn main(args: Args) -> anyhow::Result<()> {
                     "a segment long enough that ten estimate bins fit below 0.8 n_max",
                 )
             })?;
+            if let Some(path) = &args.csv {
+                qcar::io::write_atomic(path, |w| qcar::io::write_profile_csv(r, w))
+                    .with_context(writing("--csv"))?;
+            }
             if !args.quiet {
                 print!("{}", render_check(&spec.describe(), p, &check));
             }
@@ -89,29 +104,48 @@ pub fn main(args: Args) -> anyhow::Result<()> {
             }
         }
         _ => {
-            for (v, name) in [(args.duration, "--duration"), (args.step, "--step")] {
+            if let Some(seg) = args.segment {
+                return Err(qcar::error::invalid(
+                    "--segment",
+                    seg,
+                    "no value for this road (the PSD check is made for ISO 8608 roads only)",
+                )
+                .into());
+            }
+            let (duration, step) = (args.duration.unwrap_or(5.0), args.step.unwrap_or(0.001));
+            for (v, name) in [(duration, "--duration"), (step, "--step")] {
                 if !(v.is_finite() && v > 0.0) {
                     return Err(qcar::error::invalid(name, v, "a finite time > 0 s").into());
                 }
             }
-            let n = (args.duration / args.step).ceil() as usize;
-            if n > 10_000_000 {
-                return Err(qcar::error::invalid(
-                    "--step",
-                    args.step,
-                    "a step giving at most 10^7 samples",
-                )
-                .into());
+            let n = (duration / step).ceil();
+            if n > MAX_SAMPLES as f64 {
+                // The flag given is at fault: a long span at the default step, or a fine
+                // step over the default span; when both are given, the span.
+                let (flag, value, allowed) = if args.step.is_some() && args.duration.is_none() {
+                    (
+                        "--step",
+                        step,
+                        format!("a step of at least {duration} s / {MAX_SAMPLES}"),
+                    )
+                } else {
+                    (
+                        "--duration",
+                        duration,
+                        format!("a span of at most {MAX_SAMPLES} steps of {step} s"),
+                    )
+                };
+                return Err(qcar::error::invalid(flag, value, allowed).into());
             }
-            let t: Vec<f64> = (0..=n)
-                .map(|i| (i as f64 * args.step).min(args.duration))
+            let t: Vec<f64> = (0..=n as usize)
+                .map(|i| (i as f64 * step).min(duration))
                 .collect();
             let rs: Vec<(f64, f64)> = t.iter().map(|&ti| road.sample(ti)).collect();
             if let Some(path) = &args.csv {
                 qcar::io::write_atomic(path, |w| qcar::io::write_road_csv(&t, &rs, w))
                     .with_context(writing("--csv"))?;
             }
-            let jumps = road.discontinuities(0.0, args.duration);
+            let jumps = road.discontinuities(0.0, duration);
             let (lo, hi) = rs
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (r, _)| {
@@ -123,7 +157,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
                     "elevation       {} to {} m over {} s",
                     num(lo),
                     num(hi),
-                    num(args.duration)
+                    num(duration)
                 );
                 let j: Vec<String> = jumps.iter().map(|v| format!("{v:.4}")).collect();
                 println!(

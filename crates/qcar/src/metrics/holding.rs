@@ -44,8 +44,11 @@ pub struct RoadHolding {
     pub dynamic_load_peak_time: f64,
     /// Smallest total tyre load, static - Ft, N (negative: the tyre would have to pull).
     pub min_total_load: f64,
-    /// Intervals where the wheel is off the road (total load <= 0), s, with ends found by
-    /// linear interpolation between output samples.
+    /// Intervals where the wheel is off the road (total load <= 0), s. Under a unilateral
+    /// tyre their ends are the contact changes the solver located
+    /// ([`Response::contact_changes`]); otherwise (a bilateral tyre, where the load would
+    /// have to go negative) they are found by linear interpolation between output
+    /// samples.
     pub lift_off: Vec<Interval>,
     /// Total time off the road, s.
     pub lift_off_time: f64,
@@ -58,10 +61,19 @@ pub fn road_holding(r: &Response) -> RoadHolding {
     let total = r.get(Signal::TyreLoad);
     let lift_off = match r.model.tyre {
         TyreContact::Bilateral => intervals_at_or_below_zero(&r.time, total),
-        // The clamped load is exactly 0 all through a flight, which would place its ends
-        // only to within an output step; the unclamped law's load crosses zero smoothly
-        // at the contact changes, so interpolate that instead.
-        TyreContact::Unilateral => intervals_at_or_below_zero(&r.time, &unclamped_load(r)),
+        TyreContact::Unilateral => {
+            let load = unclamped_load(r);
+            match &r.contact_changes {
+                // The solver's located contact changes: every flight, timed as
+                // accurately as the solution.
+                Some(changes) => flights(&r.time, &load, changes),
+                // The clamped load is exactly 0 all through a flight, which would
+                // place its ends only to within an output step; the unclamped law's
+                // load crosses zero smoothly at the contact changes, so interpolate
+                // that instead.
+                None => intervals_at_or_below_zero(&r.time, &load),
+            }
+        }
     };
     RoadHolding {
         static_load: fz,
@@ -108,6 +120,30 @@ fn unclamped_load(r: &Response) -> Vec<f64> {
     r.model
         .with_tyre(TyreContact::Bilateral)
         .with_forces(Raw(r))
+}
+
+/// The flights between located contact changes: the wheel is off the road from the
+/// start when the first sample's `load` is <= 0, and each change in `changes` (ascending)
+/// turns contact over; a flight still on at the end of `t` ends there.
+fn flights(t: &[f64], load: &[f64], changes: &[f64]) -> Vec<Interval> {
+    let (Some(&t0), Some(&t_end)) = (t.first(), t.last()) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    let mut start = (load[0] <= 0.0).then_some(t0);
+    for &c in changes {
+        match start.take() {
+            Some(s) => out.push(Interval { start: s, end: c }),
+            None => start = Some(c),
+        }
+    }
+    if let Some(s) = start {
+        out.push(Interval {
+            start: s,
+            end: t_end,
+        });
+    }
+    out
 }
 
 /// The intervals where `y(t) <= 0`, merged over consecutive samples; each end is placed

@@ -41,6 +41,10 @@ pub fn class_gd_n0(class: usize) -> f64 {
 }
 
 /// The ISO 8608 road in the registry of kinds.
+/// Largest seed: 2^53, so that every seed is also exact as a double (a sweep's value,
+/// a JSON number, a Python float).
+pub const MAX_SEED: u64 = 1 << 53;
+
 pub(super) const KIND: RoadKind = RoadKind {
     name: "iso8608",
     description: "an ISO 8608 random road of class A-H",
@@ -214,6 +218,13 @@ impl Iso8608Spec {
                     "length * n_max <= {} (a grid of at most {MAX_GRID} points)",
                     MAX_GRID as f64 / POINTS_PER_WAVELENGTH
                 ),
+            ));
+        }
+        if self.seed > MAX_SEED {
+            return Err(invalid(
+                join(prefix, "seed"),
+                self.seed,
+                format!("a whole number from 0 to {MAX_SEED} (2^53)"),
             ));
         }
         let fade_in = self.fade_in;
@@ -518,17 +529,27 @@ impl Road for Iso8608 {
     }
     #[inline(always)]
     fn sample(&self, t: f64) -> (f64, f64) {
-        let x = self.speed * t;
+        let (r, slope) = self.at_distance(self.speed * t);
+        (r, self.speed * slope)
+    }
+}
+
+impl Iso8608 {
+    /// The road as a run crosses it at distance `x`, m: the elevation `w(x) h(x)`, m,
+    /// and its slope, m/m, where `h` is the synthesised profile and `w` the fade-in
+    /// taper, `w = (1 - cos(pi x / fade_in)) / 2` for `0 <= x < fade_in` and 1 beyond.
+    #[inline(always)]
+    pub fn at_distance(&self, x: f64) -> (f64, f64) {
         let (h, dh) = self.profile.at(x);
         if x >= self.fade_in {
-            (h, self.speed * dh)
+            (h, dh)
         } else if x <= 0.0 {
             (0.0, 0.0)
         } else {
             let (s, c) = (PI * x / self.fade_in).sin_cos();
             let w = 0.5 * (1.0 - c);
             let dw = 0.5 * PI / self.fade_in * s;
-            (w * h, self.speed * (dw * h + w * dh))
+            (w * h, dw * h + w * dh)
         }
     }
 }

@@ -1,8 +1,9 @@
 //! A measured road profile: a CSV file of distance and elevation, crossed at a speed.
 //!
 //! The file holds one `distance,elevation` pair per line (metres), distances strictly
-//! increasing; blank lines and lines starting with `#` are skipped, and a first line that
-//! is not numeric is taken as a header. The road is the profile relative to its first
+//! increasing; blank lines and lines starting with `#` are skipped, a UTF-8 byte-order
+//! mark is dropped, and a first line none of whose cells is a number is taken as a header
+//! (one with a number and a typo, `0,O.05`, is an error naming the line). The road is the profile relative to its first
 //! elevation (measured profiles carry arbitrary offsets, and the car starts at rest at
 //! zero), interpolated with C1 cubic Hermite polynomials whose slopes are central
 //! differences, so r and r' are continuous along it; before the first point and after the
@@ -84,6 +85,8 @@ pub fn parse_profile(text: &str, origin: &Path) -> Result<(Vec<f64>, Vec<f64>), 
     let mut x: Vec<f64> = Vec::new();
     let mut y: Vec<f64> = Vec::new();
     let mut seen_data_or_header = false;
+    // A byte-order mark (spreadsheets write one) is not part of the first cell.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (i, raw) in text.lines().enumerate() {
         let line_no = i + 1;
         let line = raw.trim();
@@ -92,8 +95,10 @@ pub fn parse_profile(text: &str, origin: &Path) -> Result<(Vec<f64>, Vec<f64>), 
         }
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         let nums: Vec<Result<f64, _>> = cells.iter().map(|c| c.parse::<f64>()).collect();
-        if !seen_data_or_header && nums.iter().any(Result::is_err) {
-            seen_data_or_header = true; // a header
+        // A header names columns: no cell of it is a number. A first row with one
+        // number and one typo (`0,O.05`) is data with an error, reported below.
+        if !seen_data_or_header && nums.iter().all(Result::is_err) {
+            seen_data_or_header = true;
             continue;
         }
         seen_data_or_header = true;

@@ -160,6 +160,8 @@ impl Solver for Dopri5 {
 
 /// Time resolution of located events relative to `max(1, |t|)`, s.
 const EVENT_TOL: f64 = 1e-13;
+/// Points per step at which the switching function is probed for a change of sign.
+const EVENT_PROBES: usize = 4;
 /// A root closer than this (relative to `max(1, |t|)`) to the start of a step is the
 /// event just handled, seen again through rounding: it is not located a second time.
 const EVENT_GAP: f64 = 1e-10;
@@ -167,10 +169,12 @@ const EVENT_GAP: f64 = 1e-10;
 impl Dopri5 {
     /// Like [`Solver::solve_with`], and for problems with [`OdeProblem::HAS_EVENTS`]
     /// also locates every sign change of the switching function: on an accepted step
-    /// whose ends differ in sign, the crossing is found by bisection on the dense output,
+    /// where it changes sign between quarter-step probes of the dense output, the first
+    /// crossing is found by bisection there,
     /// the step is redone to end exactly there (so no stage straddles the change of form),
     /// `on_event(t, y)` is called, and integration restarts from the event with a fresh
-    /// step-size history.
+    /// step-size history. A change of sign across a jump of the input is reported at the
+    /// jump.
     pub fn solve_with_events<const N: usize, P, S, E>(
         &self,
         p: &P,
@@ -214,6 +218,8 @@ impl Dopri5 {
         sink(t0, &y);
         next_out += 1;
 
+        // Sign of the switching function where the last segment ended (its left limit).
+        let mut was_positive: Option<bool> = None;
         for seg in bounds.windows(2) {
             let (a, b) = (seg[0], seg[1]);
             let last_segment = b == t_end;
@@ -234,6 +240,10 @@ impl Dopri5 {
             } else {
                 1.0
             };
+            if P::HAS_EVENTS && was_positive.is_some_and(|w| w != (g0 > 0.0)) {
+                // The sign changed across the input's jump at the segment's start.
+                on_event(t, &y);
+            }
             let mut to_event = false;
             let mut h_resume = 0.0;
             while t < b {
@@ -343,10 +353,26 @@ impl Dopri5 {
                             p.switch(tt, &p.input(tt), yy)
                         };
                         g1 = g(1.0, &y_new);
-                        if g0 * g1 < 0.0 {
+                        // The first sign change among quarter-step probes of the dense
+                        // output, so that a flight shorter than the step is seen.
+                        let mut bracket = None;
+                        let mut below = 0.0;
+                        for j in 1..=EVENT_PROBES {
+                            let theta = j as f64 / EVENT_PROBES as f64;
+                            let gj = if j == EVENT_PROBES {
+                                g1
+                            } else {
+                                g(theta, &dense(theta))
+                            };
+                            if g0 * gj < 0.0 {
+                                bracket = Some((below, theta));
+                                break;
+                            }
+                            below = theta;
+                        }
+                        if let Some((mut lo, mut hi)) = bracket {
                             // Bisection on the dense output for the crossing.
                             let scale = t.abs().max(1.0);
-                            let (mut lo, mut hi) = (0.0, 1.0);
                             while (hi - lo) * h > EVENT_TOL * scale {
                                 let mid = 0.5 * (lo + hi);
                                 if g(mid, &dense(mid)) * g0 > 0.0 {
@@ -388,7 +414,10 @@ impl Dopri5 {
                             to_event = false;
                             fac_old = 1e-4;
                             h = h_resume.max(h);
-                            g1 = p.switch(t, &p.input(t.min(t_max)), &y);
+                            // Past the crossing by definition: at the event itself g is
+                            // zero to rounding and may still carry the old sign, which
+                            // would report the same crossing again on the next step.
+                            g1 = -g0.signum() * f64::MIN_POSITIVE;
                         }
                         g0 = g1;
                     }
@@ -399,6 +428,7 @@ impl Dopri5 {
                     to_event = false; // the shorter step no longer ends on the event
                 }
             }
+            was_positive = Some(g0 > 0.0);
         }
         Ok(stats)
     }

@@ -152,7 +152,12 @@ pub trait Solver {
             t.push(ti);
             y.push(*yi);
         })?;
-        Ok(Trajectory { t, y, stats })
+        Ok(Trajectory {
+            t,
+            y,
+            stats,
+            events: Vec::new(),
+        })
     }
 }
 
@@ -249,6 +254,10 @@ pub struct Trajectory<const N: usize> {
     pub y: Vec<[f64; N]>,
     /// Work done.
     pub stats: SolverStats,
+    /// Times where the problem's switching function changed sign, located by the solver
+    /// (for a quarter car, where the wheel left or met the road), ascending; empty for
+    /// problems without events or when solved without locating them.
+    pub events: Vec<f64>,
 }
 
 /// Boundaries of the smooth segments of `[t0, t_end]`: `t0`, the discontinuities strictly
@@ -319,4 +328,29 @@ pub(crate) fn axpy<const N: usize>(y: &[f64; N], h: f64, k: &[f64; N]) -> [f64; 
         o[i] += h * k[i];
     }
     o
+}
+
+/// Check that fixed steps of `step` cover `duration` whole: a partial last step would
+/// not be the step an output states. `field` names the step in the error, which
+/// suggests the nearest steps and durations that fit. The slack is the output grid's
+/// (1e-9 relative), so 5 s / 0.005 s counts as 1000 steps.
+pub fn whole_steps(field: &str, step: f64, duration: f64) -> Result<(), crate::Error> {
+    let steps = duration / step;
+    if (steps - steps.round()).abs() <= 1e-9 * steps {
+        return Ok(());
+    }
+    let six_digits = |x: f64| -> f64 { format!("{x:.5e}").parse().unwrap_or(x) };
+    let (lo, hi) = (steps.floor().max(1.0), steps.ceil());
+    Err(crate::error::invalid(
+        field,
+        step,
+        format!(
+            "a step that divides duration = {duration} s into whole steps ({steps:.3} here): \
+             e.g. {} s ({hi} steps) or {} s ({lo} steps), or a duration of {} or {} s",
+            six_digits(duration / hi),
+            six_digits(duration / lo),
+            six_digits(lo * step),
+            six_digits(hi * step),
+        ),
+    ))
 }

@@ -242,8 +242,35 @@ impl Solver for Rk4 {
         p: &P,
         y0: [f64; N],
         grid: &OutputGrid,
-        mut sink: S,
+        sink: S,
     ) -> Result<SolverStats, SolveError> {
+        self.solve_with_events(p, y0, grid, sink, |_, _| {})
+    }
+}
+
+impl Rk4 {
+    /// Like [`Solver::solve_with`], and for problems with [`OdeProblem::HAS_EVENTS`]
+    /// also locates every sign change of the switching function, calling
+    /// `on_event(t, y)` at each in time order. RK4 steps straight through the changes
+    /// (its steps stay on the grid); each step's crossings are found on its cubic
+    /// Hermite interpolant (from the states and right-hand sides at both ends), probed
+    /// at quarter steps and bisected to 1e-13 s, so an event is placed to the accuracy of
+    /// the solution itself, and a change of sign at a jump of the road is placed at the
+    /// jump. A flight shorter than a quarter step between two probes of the same sign is
+    /// not seen. The extra right-hand sides are counted in the statistics.
+    pub fn solve_with_events<const N: usize, P, S, E>(
+        &self,
+        p: &P,
+        y0: [f64; N],
+        grid: &OutputGrid,
+        mut sink: S,
+        mut on_event: E,
+    ) -> Result<SolverStats, SolveError>
+    where
+        P: OdeProblem<N>,
+        S: FnMut(f64, &[f64; N]),
+        E: FnMut(f64, &[f64; N]),
+    {
         check_grid(grid)?;
         let h = self.step;
         check("step", h, h.is_finite() && h > 0.0, "a finite step > 0")?;
@@ -289,6 +316,7 @@ impl Solver for Rk4 {
             }
         };
         let full_tol = 1e-9 * h;
+        let mut scan = EventScan::new(p, t0, &y);
         sink(t0, &y);
         for k in 0..n {
             let t_a = steps.time(k);
@@ -297,7 +325,11 @@ impl Solver for Rk4 {
             // Split the step at discontinuities strictly inside it.
             while seg + 1 < bounds.len() && bounds[seg] < t_b - tol {
                 let td = bounds[seg];
+                let y_a = y;
                 (y, _) = Self::step(p, t, td, &y, &u, td.next_down());
+                if P::HAS_EVENTS {
+                    scan.piece(p, (t, &y_a), (td, &y), td.next_down(), &mut on_event);
+                }
                 t = td;
                 u = p.input(t); // the right limit, after the jump
                 seg += 1;
@@ -312,12 +344,16 @@ impl Solver for Rk4 {
             } else {
                 (t_b, t_b)
             };
+            let (t_piece, y_a) = (t, y);
             // Full steps clear of any jump take the folded form; the rest their stages.
             (y, u) = if P::AFFINE && t == t_a && !at_jump && (t_b - t_a - h).abs() <= full_tol {
                 Self::folded_step(p, &folded, t, t_b, &y, &u, t_max)
             } else {
                 Self::step(p, t, t_b, &y, &u, t_max)
             };
+            if P::HAS_EVENTS && within(&y, bound) {
+                scan.piece(p, (t_piece, &y_a), (t_b, &y), t_max, &mut on_event);
+            }
             if at_jump {
                 seg += 1;
                 u = p.input(t_right);
@@ -337,8 +373,92 @@ impl Solver for Rk4 {
         Ok(SolverStats {
             steps: n + splits,
             rejected: 0,
-            rhs_evals: 4 * (n + splits),
+            rhs_evals: 4 * (n + splits) + scan.rhs_evals,
         })
+    }
+}
+
+/// Probes per step for [`EventScan`]: a quarter step apart.
+const EVENT_PROBES: usize = 4;
+/// Time resolution of located events relative to `max(1, |t|)`, s (as DOPRI5's).
+const EVENT_TOL: f64 = 1e-13;
+
+/// Where a fixed-step solution's switching function changes sign: carried from step to
+/// step, so that a change across a jump of the input (between one step's left limit and
+/// the next step's right limit) is seen too.
+struct EventScan {
+    /// Whether the switching function was > 0 where the last piece ended.
+    positive: bool,
+    /// Right-hand sides evaluated for the interpolants.
+    rhs_evals: usize,
+}
+
+impl EventScan {
+    fn new<const N: usize, P: OdeProblem<N>>(p: &P, t0: f64, y0: &[f64; N]) -> Self {
+        let positive = !P::HAS_EVENTS || p.switch(t0, &p.input(t0), y0) > 0.0;
+        Self {
+            positive,
+            rhs_evals: 0,
+        }
+    }
+
+    /// Scan one piece of a step, from `(ta, ya)` to `(tb, yb)`, whose stages read the
+    /// input at most at `t_max` (the left limit of a jump at `tb`).
+    fn piece<const N: usize, P: OdeProblem<N>>(
+        &mut self,
+        p: &P,
+        (ta, ya): (f64, &[f64; N]),
+        (tb, yb): (f64, &[f64; N]),
+        t_max: f64,
+        on_event: &mut impl FnMut(f64, &[f64; N]),
+    ) {
+        let h = tb - ta;
+        if h <= 0.0 {
+            return;
+        }
+        let at = |theta: f64| (ta + theta * h).min(t_max);
+        let g = |theta: f64, y: &[f64; N]| {
+            let t = at(theta);
+            p.switch(t, &p.input(t), y)
+        };
+        // A sign change at the piece's start: a jump of the input between pieces.
+        if (g(0.0, ya) > 0.0) != self.positive {
+            self.positive = !self.positive;
+            on_event(ta, ya);
+        }
+        let fa = p.rhs(ta, ya);
+        let fb = p.rhs_with(at(1.0), &p.input(at(1.0)), yb);
+        self.rhs_evals += 2;
+        let dense = |theta: f64| -> [f64; N] {
+            let (t2, t3) = (theta * theta, theta * theta * theta);
+            let (h00, h10) = (2.0 * t3 - 3.0 * t2 + 1.0, t3 - 2.0 * t2 + theta);
+            let (h01, h11) = (3.0 * t2 - 2.0 * t3, t3 - t2);
+            std::array::from_fn(|i| h00 * ya[i] + h * (h10 * fa[i] + h11 * fb[i]) + h01 * yb[i])
+        };
+        let scale = ta.abs().max(1.0);
+        let mut lo_theta = 0.0;
+        for j in 1..=EVENT_PROBES {
+            let theta = j as f64 / EVENT_PROBES as f64;
+            let y_j = if j == EVENT_PROBES { *yb } else { dense(theta) };
+            if (g(theta, &y_j) > 0.0) == self.positive {
+                lo_theta = theta;
+                continue;
+            }
+            // Bisection on the interpolant for the crossing.
+            let (mut lo, mut hi) = (lo_theta, theta);
+            while (hi - lo) * h > EVENT_TOL * scale {
+                let mid = 0.5 * (lo + hi);
+                if (g(mid, &dense(mid)) > 0.0) == self.positive {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let mid = 0.5 * (lo + hi);
+            on_event(ta + mid * h, &dense(mid));
+            self.positive = !self.positive;
+            lo_theta = theta;
+        }
     }
 }
 
