@@ -22,22 +22,30 @@ Examples:
   qcar run --set k1=25000 --set c1=1800 --solver dopri5 --rtol 1e-9 --csv car.csv
   qcar run --config scenarios/car-sine.toml --json summary.json
   qcar run --road bump:height=0.1,speed=10 --tyre unilateral --solver dopri5
-  qcar run --road iso8608:class=D,speed=25,seed=7 --duration 20 --solver dopri5
+  qcar run --road iso8608:class=D,speed=25,seed=7 --duration 20 --solver dopri5";
 
-Flags override the scenario file. Road parameters go after the road type:
-  sine:amplitude=0.15,omega=30    or   sine:speed=9.5,wavelength=2
-  step:height=0.15,time=1
-  bump:shape=half-sine,height=0.05,length=0.5,speed=5,distance=4   (or time=0.5)
-  pothole:depth=0.05,...   ramp:height=0.1,length=2,speed=5   chirp:f_start=0.5,f_end=20
-  iso8608:class=C,speed=20,length=250,seed=1   profile:file=road.csv,speed=10
-
+const RIDE: &str = "\
 After the signal table comes a ride section: ISO 2631-1 comfort (a_w, crest factor,
 VDV, MTVV, reaction, whether the basic method suffices), dynamic tyre load and wheel
 lift-off, suspension working space and the body's settling; --json includes it.";
 
+/// The help's closing text: the examples, every road kind with its defaults (from the
+/// registry of road kinds), and what the ride section holds.
+fn after_help() -> String {
+    let roads: Vec<String> = qcar::road::KINDS
+        .iter()
+        .map(|k| format!("  {}", k.example()))
+        .collect();
+    format!(
+        "{EXAMPLES}\n\nFlags override the scenario file. Road parameters go after the road \
+         type;\neach kind at its defaults (`qcar sweep --help` lists every field):\n{}\n\n{RIDE}",
+        roads.join("\n")
+    )
+}
+
 /// Arguments of `qcar run`.
 #[derive(Debug, clap::Args)]
-#[command(after_help = EXAMPLES, allow_negative_numbers = true)]
+#[command(after_help = after_help(), allow_negative_numbers = true)]
 pub struct Args {
     /// Scenario file (TOML); flags given too override it.
     #[arg(long, short, value_name = "FILE")]

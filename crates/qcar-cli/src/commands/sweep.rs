@@ -53,9 +53,10 @@ FILE is left as it was.
 {METRICS}
 Tyre: --tyre unilateral (or vehicle.tyre = \"unilateral\" in the base scenario) clamps
 the tyre force so the wheel load never goes below zero; it needs --solver rk4. Tyre loads
-are of the clamped force (min_wheel_load is then >= 0); lift_off is 1 when the unclamped
-law's load reached zero, as for `qcar run`. RK4 does not locate the contact changes (about
-second order through them); --check re-runs with DOPRI5, which does.";
+are of the clamped force (min_wheel_load is then >= 0); lift_off is 1 when the wheel load
+reached zero at a step (`qcar run` also finds a flight shorter than a step). RK4 steps
+through the contact changes (about second order there); --check re-runs with DOPRI5,
+which stops on each.";
 
 /// The help after the flags: examples, the parameters (the road's by kind, from the
 /// library), then designs, output, resume, metrics and tyre.
