@@ -42,6 +42,7 @@ mod metrics;
 mod rk4;
 mod road;
 mod target;
+pub mod yardstick;
 
 pub use dispatch::Isa;
 pub use metrics::{Metric, Metrics, Weighting};

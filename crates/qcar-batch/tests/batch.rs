@@ -627,3 +627,68 @@ fn the_kernels_instruction_set_is_reported() {
         }
     }
 }
+
+#[test]
+fn the_yardstick_computes_what_the_engine_computes() {
+    use qcar_batch::yardstick::{Yardstick, LANES};
+    for (name, kind) in [("car", ModelKind::Linear), ("car-nl", ModelKind::Nonlinear)] {
+        let car = preset(name).unwrap().car;
+        let road = Sine {
+            amplitude: 0.15,
+            omega: 30.0,
+        };
+        // A whole group and a short one.
+        let cars: Vec<QuarterCar> = (0..LANES + 5)
+            .map(|i| {
+                let f = 0.8 + 0.4 * i as f64 / (LANES + 5) as f64;
+                QuarterCar {
+                    k1: car.k1 * f,
+                    c1: car.c1 * (2.0 - f),
+                    ..car
+                }
+            })
+            .collect();
+        let yard = Yardstick {
+            kind,
+            ..Yardstick::default()
+        };
+        let got = yard.run(&cars, &road).unwrap();
+        assert_eq!(got.len(), cars.len());
+        let spec = BatchSpec {
+            kind,
+            weighted: false,
+            ..BatchSpec::default()
+        };
+        for (c, g) in cars.iter().zip(&got) {
+            let case = Case {
+                car: *c,
+                road: BuiltRoad::Sine(road),
+            };
+            let want = scalar(&spec, &case).unwrap();
+            // Unfused and in another order than the single run: rounding apart.
+            assert_close(
+                g,
+                &want,
+                car.static_wheel_load(),
+                1e-9,
+                &format!("{name} yardstick"),
+            );
+            assert_eq!(g.lift_off, want.lift_off);
+        }
+    }
+    // Its limits are refused, not run.
+    let car = QuarterCar {
+        ct: 100.0,
+        ..preset("car").unwrap().car
+    };
+    let road = Sine {
+        amplitude: 0.15,
+        omega: 30.0,
+    };
+    assert!(Yardstick::default().run(&[car], &road).is_err());
+    let uneven = Yardstick {
+        step: 0.003,
+        ..Yardstick::default()
+    };
+    assert!(uneven.run(&[preset("car").unwrap().car], &road).is_err());
+}

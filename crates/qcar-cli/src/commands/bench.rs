@@ -5,6 +5,7 @@ use super::vehicle::{ModelArg, TyreArg};
 use clap::ValueEnum;
 use qcar::model::{preset, ModelKind, QuarterCar, TyreContact};
 use qcar::road::{BuiltRoad, Sine};
+use qcar_batch::yardstick::Yardstick;
 use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Isa};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -101,7 +102,20 @@ pub fn main(a: Args) -> anyhow::Result<()> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.threads)
         .build()?;
+    // The yardstick (the plain lock-step loop, `qcar_batch::yardstick`) does the same
+    // work where it can: RK4's unweighted metrics of the bilateral tyre.
+    let yardstick = (!weighted && tyre == TyreContact::Bilateral).then(|| Yardstick {
+        kind,
+        step: BatchSpec::default().step,
+        duration: BatchSpec::default().duration,
+    });
+    let cars: Vec<QuarterCar> = cases.iter().map(|c| c.car).collect();
+    let road = Sine {
+        amplitude: 0.15,
+        omega: 30.0,
+    };
     let mut times = Vec::with_capacity(a.repeat.max(1));
+    let mut yard_times = Vec::with_capacity(a.repeat.max(1));
     let mut peak = 0.0f64;
     for _ in 0..a.repeat.max(1) {
         let t0 = Instant::now();
@@ -124,18 +138,35 @@ pub fn main(a: Args) -> anyhow::Result<()> {
         });
         times.push(t0.elapsed().as_secs_f64());
         peak = peak.max(p);
+        // Alternating with the engine, so that both see the same interference.
+        if let Some(y) = &yardstick {
+            let t0 = Instant::now();
+            pool.install(|| {
+                cars.par_chunks(qcar_sweep::SLICE)
+                    .with_max_len(1)
+                    .try_for_each(|c| y.run(c, &road).map(|_| ()))
+            })?;
+            yard_times.push(t0.elapsed().as_secs_f64());
+        }
     }
+    yard_times.sort_by(f64::total_cmp);
+    let yard_rate = yard_times.first().map(|t| a.cases as f64 / t);
     // The fastest repetition is the machine's speed with the least interference from
     // other work; the median says how typical that is on a shared machine.
     // `times` is not empty: at least one repetition runs.
     times.sort_by(f64::total_cmp);
     let best = times[0];
     let median = times[times.len() / 2];
+    let rate = a.cases as f64 / best;
+    let json_number = |v: Option<f64>| v.map_or("null".to_string(), |v| v.to_string());
     println!(
-        "{{\"cases\": {}, \"seconds\": {best}, \"cases_per_s\": {}, \"median_cases_per_s\": {}, \"repeat\": {}, \"isa\": \"{}\", \"threads\": {}, \"model\": \"{}\", \"method\": \"{}\", \"tyre\": \"{}\", \"metrics\": \"{}\", \"peak_a1\": {peak}}}",
+        "{{\"cpu\": {:?}, \"cases\": {}, \"seconds\": {best}, \"cases_per_s\": {}, \"median_cases_per_s\": {}, \"yardstick_cases_per_s\": {}, \"ratio_to_yardstick\": {}, \"repeat\": {}, \"isa\": \"{}\", \"threads\": {}, \"model\": \"{}\", \"method\": \"{}\", \"tyre\": \"{}\", \"metrics\": \"{}\", \"peak_a1\": {peak}}}",
+        cpu_model(),
         a.cases,
-        a.cases as f64 / best,
+        rate,
         a.cases as f64 / median,
+        json_number(yard_rate),
+        json_number(yard_rate.map(|y| rate / y)),
         times.len(),
         batch.kernel_isa().name(),
         a.threads,
@@ -145,4 +176,17 @@ pub fn main(a: Args) -> anyhow::Result<()> {
         if weighted { "all" } else { "unweighted" }
     );
     Ok(())
+}
+
+/// The CPU's model name, as the kernel reports it (`unknown` where it does not).
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|text| {
+            text.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, name)| name.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
 }
