@@ -85,12 +85,20 @@ pub struct SampleTable {
 }
 
 impl SweepFile {
-    /// Parse a sweep file; `origin` prefixes error messages.
+    /// Parse a sweep file; `origin` prefixes error messages. Every key outside `[base]`
+    /// must be one the file can hold, and every value of the kind its key takes (a
+    /// table, an array, a number, a name): anything else is an [`Error::Invalid`] naming
+    /// the key's path (`grid.c1.by`) and what is allowed there, so that a misspelt key
+    /// is never dropped unread. `[base]` is a scenario, read as a scenario file is.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, Error> {
-        toml::from_str(text).map_err(|e| Error::Parse {
+        let parse = |e: toml::de::Error| Error::Parse {
             origin: origin.to_string(),
             message: e.to_string().trim_end().to_string(),
-        })
+        };
+        shape(&text.parse::<toml::Table>().map_err(parse)?)?;
+        // Parsed again into the structure (the files are small), so that an error in
+        // `[base]` keeps its line and column.
+        toml::from_str(text).map_err(parse)
     }
 
     /// The design this file describes.
@@ -192,6 +200,131 @@ impl SweepFile {
     }
 }
 
+/// The keys a sweep file, its design tables and a grid range may hold.
+const FILE_KEYS: &[&str] = &["metrics", "base", "grid", "list", "sample"];
+const LIST_KEYS: &[&str] = &["params", "rows"];
+const SAMPLE_KEYS: &[&str] = &["method", "n", "seed", "ranges"];
+const RANGE_KEYS: &[&str] = &["from", "to", "steps"];
+
+/// Check the keys and the kinds of values of a sweep file (see
+/// [`SweepFile::from_toml`]); the values themselves are checked with the design.
+fn shape(file: &toml::Table) -> Result<(), Error> {
+    keys(file, "", FILE_KEYS, "a key of a sweep file")?;
+    if let Some(m) = file.get("metrics") {
+        strings(m, "metrics", "an array of metric names")?;
+    }
+    if let Some(b) = file.get("base") {
+        table(b, "base", "a table: the base scenario")?;
+    }
+    if let Some(g) = file.get("grid") {
+        for (name, axis) in table(g, "grid", "a table of axes, NAME = values")? {
+            let field = format!("grid.{name}");
+            match axis {
+                toml::Value::Array(_) => {}
+                toml::Value::Table(t) => keys(
+                    t,
+                    &field,
+                    RANGE_KEYS,
+                    "a key of a grid range { from, to, steps }",
+                )?,
+                other => {
+                    return Err(invalid(
+                        field,
+                        other.to_string(),
+                        "a list of values or { from, to, steps }",
+                    ))
+                }
+            }
+        }
+    }
+    if let Some(l) = file.get("list") {
+        let l = table(l, "list", "a table with params and rows")?;
+        keys(l, "list", LIST_KEYS, "a key of [list]")?;
+        if let Some(p) = l.get("params") {
+            strings(p, "list.params", "an array of parameter names")?;
+        }
+        if let Some(rows) = l.get("rows") {
+            let rows = array(
+                rows,
+                "list.rows",
+                "an array of rows, each an array of values",
+            )?;
+            for (i, r) in rows.iter().enumerate() {
+                array(
+                    r,
+                    &format!("list.rows[{i}]"),
+                    "an array of values, one per parameter",
+                )?;
+            }
+        }
+    }
+    if let Some(s) = file.get("sample") {
+        let s = table(s, "sample", "a table with method, n, seed and ranges")?;
+        keys(s, "sample", SAMPLE_KEYS, "a key of [sample]")?;
+        let kinds = [
+            (
+                "method",
+                "lhs or random",
+                toml::Value::is_str as fn(&toml::Value) -> bool,
+            ),
+            ("n", "a whole number of cases", toml::Value::is_integer),
+            ("seed", "a whole number", toml::Value::is_integer),
+        ];
+        for (key, allowed, is) in kinds {
+            if let Some(v) = s.get(key).filter(|v| !is(v)) {
+                return Err(invalid(format!("sample.{key}"), v.to_string(), allowed));
+            }
+        }
+        if let Some(r) = s.get("ranges") {
+            table(r, "sample.ranges", "a table of ranges, NAME = [low, high]")?;
+        }
+    }
+    Ok(())
+}
+
+/// Refuse a key of `t` (at `path`) that is not among `allowed`.
+fn keys(t: &toml::Table, path: &str, allowed: &[&str], what: &str) -> Result<(), Error> {
+    match t.keys().find(|k| !allowed.contains(&k.as_str())) {
+        Some(k) => {
+            let field = match path {
+                "" => k.clone(),
+                p => format!("{p}.{k}"),
+            };
+            Err(invalid(
+                field,
+                t[k].to_string(),
+                format!("{what}: {}", allowed.join(", ")),
+            ))
+        }
+        None => Ok(()),
+    }
+}
+
+fn table<'a>(v: &'a toml::Value, field: &str, allowed: &str) -> Result<&'a toml::Table, Error> {
+    v.as_table()
+        .ok_or_else(|| invalid(field, v.to_string(), allowed))
+}
+
+fn array<'a>(v: &'a toml::Value, field: &str, allowed: &str) -> Result<&'a [toml::Value], Error> {
+    v.as_array()
+        .map(Vec::as_slice)
+        .ok_or_else(|| invalid(field, v.to_string(), allowed))
+}
+
+/// An array of strings at `field`; an element that is not one is named by its index.
+fn strings(v: &toml::Value, field: &str, allowed: &str) -> Result<(), Error> {
+    for (i, x) in array(v, field, allowed)?.iter().enumerate() {
+        if !x.is_str() {
+            return Err(invalid(
+                format!("{field}[{i}]"),
+                x.to_string(),
+                "a name (a string)",
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn number(v: &toml::Value) -> Option<f64> {
     v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
 }
@@ -210,8 +343,17 @@ fn grid_values(p: Param, v: &toml::Value, field: &str) -> Result<Vec<Value>, Err
     match v {
         toml::Value::Array(a) => a.iter().map(|x| value(p, x, field)).collect(),
         toml::Value::Table(t) => {
-            let get = |k: &str| t.get(k).and_then(number);
-            let (Some(from), Some(to), Some(steps)) = (get("from"), get("to"), get("steps")) else {
+            let get = |k: &str| {
+                t.get(k)
+                    .map(|x| {
+                        number(x).ok_or_else(|| {
+                            invalid(format!("{field}.{k}"), x.to_string(), "a number")
+                        })
+                    })
+                    .transpose()
+            };
+            let (Some(from), Some(to), Some(steps)) = (get("from")?, get("to")?, get("steps")?)
+            else {
                 return Err(invalid(
                     field,
                     v.to_string(),
@@ -225,5 +367,114 @@ fn grid_values(p: Param, v: &toml::Value, field: &str) -> Result<Vec<Value>, Err
             other.to_string(),
             "a list of values or { from, to, steps }",
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The field and allowed text of the error reading `text` gives.
+    fn refusal(text: &str) -> (String, String) {
+        match SweepFile::from_toml(text, "t") {
+            Err(Error::Invalid { field, allowed, .. }) => (field, allowed.to_string()),
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn unknown_keys_and_values_of_the_wrong_kind_are_refused_by_their_path() {
+        for (text, field, allowed) in [
+            (
+                "[grid]\nc1 = { from = 1.0, to = 2.0, steps = 3, by = 1 }",
+                "grid.c1.by",
+                "from, to, steps",
+            ),
+            (
+                "[grid]\nc1 = { from = 1.0, to = \"x\", steps = 3 }",
+                "grid.c1.to",
+                "a number",
+            ),
+            ("[grid]\nc1 = 5", "grid.c1", "a list of values"),
+            ("grid = [1, 2]", "grid", "a table of axes"),
+            ("[[grid]]\nc1 = [1]", "grid", "a table of axes"),
+            (
+                "metric = [\"aw\"]\n[grid]\nc1 = [1]",
+                "metric",
+                "metrics, base, grid",
+            ),
+            (
+                "metrics = { aw = 1 }",
+                "metrics",
+                "an array of metric names",
+            ),
+            ("metrics = [\"aw\", 1]", "metrics[1]", "a name"),
+            ("base = 1", "base", "a table"),
+            (
+                "[list]\nparams = [\"c1\"]\nrows = [[1.0]]\ncolumns = 1",
+                "list.columns",
+                "params, rows",
+            ),
+            (
+                "[list]\nparams = [\"c1\"]\nrows = { a = 1 }",
+                "list.rows",
+                "an array of rows",
+            ),
+            (
+                "[list]\nparams = [\"c1\"]\nrows = [{ c1 = 1.0 }]",
+                "list.rows[0]",
+                "an array of values",
+            ),
+            (
+                "[list]\nparams = \"c1\"\nrows = [[1.0]]",
+                "list.params",
+                "an array",
+            ),
+            (
+                "[sample]\nn = 5\nsead = 1\nranges = { c1 = [1.0, 2.0] }",
+                "sample.sead",
+                "method, n, seed, ranges",
+            ),
+            (
+                "[sample]\nn = 5.5\nranges = { c1 = [1.0, 2.0] }",
+                "sample.n",
+                "a whole number",
+            ),
+            (
+                "[sample]\nn = 5\nmethod = 1\nranges = { c1 = [1.0, 2.0] }",
+                "sample.method",
+                "lhs or random",
+            ),
+            (
+                "[sample]\nn = 5\nranges = [[1.0, 2.0]]",
+                "sample.ranges",
+                "a table of ranges",
+            ),
+            (
+                "[sample]\nn = 5\nranges = { c1 = { low = 1.0, high = 2.0 } }",
+                "sample.ranges.c1",
+                "a range",
+            ),
+        ] {
+            let (f, a) = match SweepFile::from_toml(text, "t").and_then(|f| f.design()) {
+                Err(Error::Invalid { field, allowed, .. }) => (field, allowed.to_string()),
+                other => panic!("{text}: {other:?}"),
+            };
+            assert_eq!(f, field, "{text}");
+            assert!(a.contains(allowed), "{text}: {a}");
+        }
+        // Known keys of every table still read.
+        let ok = "metrics = [\"aw\"]\n[base]\nduration = 1.0\n[grid]\nc1 = { from = 1.0, to = 2.0, steps = 2 }";
+        assert_eq!(
+            SweepFile::from_toml(ok, "t")
+                .and_then(|f| f.design())
+                .map(|d| d.len())
+                .ok(),
+            Some(2)
+        );
+        assert_eq!(
+            refusal("[grid]\nc1 = { from = 1, to = 2, steps = 2, step = 1 }").0,
+            "grid.c1.step"
+        );
     }
 }
