@@ -12,6 +12,9 @@
 //!   axis (the corners of their box) are checked instead, which suffices because every
 //!   coupled rule is monotone in each of its fields (see [`COUPLED`]).
 //!
+//! An evenly spaced axis longer than [`MAX_COMBINATIONS`] is checked at its two ends
+//! only (see [`checked`]).
+//!
 //! A sampled design is checked the same way with the ends of its ranges as the axes:
 //! every value it can draw lies in the box whose corners are checked, and by the same
 //! monotonicity a draw inside breaks a rule only if a corner does. A list is checked row
@@ -20,7 +23,7 @@
 //! [`QuarterCar::validate`]: qcar::model::QuarterCar::validate
 
 use crate::cache::RoadCache;
-use crate::design::Design;
+use crate::design::{Axis, Design};
 use crate::param::{self, Param};
 use crate::road::Domain;
 use crate::value::Value;
@@ -95,7 +98,7 @@ impl Values<'_> {
     pub(crate) fn check(&self) -> Result<(), Error> {
         let params = self.design.params();
         let (section, axes): (&str, Vec<Vec<Value>>) = match &self.design {
-            Design::Grid { values, .. } => ("grid", values.clone()),
+            Design::Grid { values, .. } => ("grid", values.iter().map(checked).collect()),
             Design::Sample { ranges, .. } => (
                 "sample.ranges",
                 params
@@ -267,6 +270,20 @@ impl Values<'_> {
                 }
                 other => other,
             })
+    }
+}
+
+/// The values of a grid axis that are checked: every one, except on an evenly spaced
+/// axis of more than [`MAX_COMBINATIONS`] values, whose two ends only (its values lie
+/// between them, and each rule on one field is a range: a sign, finiteness, bounds;
+/// seeds have been checked to be whole when the axis was made). A grid of a billion
+/// steps is thus checked in the time of a small one.
+fn checked(axis: &Axis) -> Vec<Value> {
+    match axis {
+        Axis::Spaced { steps, .. } if *steps as usize > MAX_COMBINATIONS => {
+            vec![axis.get(0), axis.get(axis.len() - 1)]
+        }
+        _ => axis.iter().collect(),
     }
 }
 

@@ -27,7 +27,7 @@ pub enum Design {
         /// Parameters, in column order.
         params: Vec<Param>,
         /// Values of each parameter.
-        values: Vec<Vec<Value>>,
+        values: Vec<Axis>,
     },
     /// Cases given one by one.
     List {
@@ -51,8 +51,88 @@ pub enum Design {
     },
 }
 
-/// Largest number of cases a design may have.
+/// Largest number of cases a design may have, and of values a grid axis may have:
+/// 2^40 (about 1.1e12), far more than a sweep can run (some 300 000 cases a second a
+/// core), few enough that every case number is exact as a double and fits the `case`
+/// column (INT64) and a `usize` of a 64-bit machine. Nothing is held per case or per
+/// grid value, so the limit is one of counting, not of memory.
 pub const MAX_CASES: u64 = 1 << 40;
+
+/// The values of one grid axis: a list as written, or evenly spaced numbers each
+/// computed from its index when asked for, so that an axis of a billion steps takes no
+/// more memory than one of three.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Axis {
+    /// Values as given.
+    Values(Vec<Value>),
+    /// `steps` (at least 2) values from `from` to `to`, both included (see [`linspace`]).
+    Spaced {
+        /// First value.
+        from: f64,
+        /// Last value.
+        to: f64,
+        /// Number of values.
+        steps: u64,
+        /// Whole numbers (seeds): each value is a [`Value::Int`], else a [`Value::Num`].
+        whole: bool,
+    },
+}
+
+impl Axis {
+    /// Number of values.
+    pub fn len(&self) -> usize {
+        match self {
+            Axis::Values(v) => v.len(),
+            // At most MAX_CASES (see `linspace`).
+            Axis::Spaced { steps, .. } => *steps as usize,
+        }
+    }
+
+    /// `true` when the axis has no value.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Value `i` (`i < len()`).
+    ///
+    /// # Panics
+    /// A list of values panics for `i >= len()`, as a slice index would.
+    pub fn get(&self, i: usize) -> Value {
+        match self {
+            Axis::Values(v) => v[i],
+            Axis::Spaced {
+                from,
+                to,
+                steps,
+                whole,
+            } => {
+                // The last value is `to` itself, not the sum's rounding of it.
+                let x = if i as u64 + 1 >= *steps {
+                    *to
+                } else {
+                    from + (to - from) * i as f64 / (steps - 1) as f64
+                };
+                match whole {
+                    // `spaced` has checked that every value is a whole number >= 0.
+                    true => Value::Int(x as u64),
+                    false => Value::Num(x),
+                }
+            }
+        }
+    }
+
+    /// The values in order.
+    pub fn iter(&self) -> impl Iterator<Item = Value> + '_ {
+        (0..self.len()).map(|i| self.get(i))
+    }
+}
+
+impl From<Vec<Value>> for Axis {
+    fn from(v: Vec<Value>) -> Self {
+        Axis::Values(v)
+    }
+}
 
 impl Design {
     /// The parameters, in column order.
@@ -67,7 +147,7 @@ impl Design {
     /// Number of cases.
     pub fn len(&self) -> usize {
         match self {
-            Design::Grid { values, .. } => values.iter().map(Vec::len).product(),
+            Design::Grid { values, .. } => values.iter().map(Axis::len).product(),
             Design::List { rows, .. } => rows.len(),
             Design::Sample { n, .. } => *n,
         }
@@ -177,7 +257,7 @@ impl Design {
                 let mut rest = i;
                 out.resize(values.len(), Value::Num(0.0));
                 for (slot, v) in out.iter_mut().zip(values).rev() {
-                    *slot = v[rest % v.len()];
+                    *slot = v.get(rest % v.len());
                     rest /= v.len();
                 }
             }
@@ -216,20 +296,22 @@ impl Design {
     }
 }
 
-/// `steps` values from `from` to `to`, both included.
-pub fn linspace(from: f64, to: f64, steps: f64, field: &str) -> Result<Vec<Value>, Error> {
+/// `steps` values from `from` to `to`, both included: value `i` is `from + (to - from)
+/// * i / (steps - 1)`, the last `to` itself. The values are computed when asked for
+/// ([`Axis::get`]), never stored; `steps` is at most [`MAX_CASES`].
+pub fn linspace(from: f64, to: f64, steps: f64, field: &str) -> Result<Axis, Error> {
     if !(from.is_finite() && to.is_finite()) {
         return Err(invalid(field, format!("{from}..{to}"), "finite ends"));
     }
-    if !(steps >= 1.0 && steps.fract() == 0.0 && steps <= 1e9) {
+    if !(steps >= 1.0 && steps.fract() == 0.0 && steps <= MAX_CASES as f64) {
         return Err(invalid(
             format!("{field}.steps"),
             steps,
-            "a whole number of values >= 1",
+            format!("a whole number of values from 1 to {MAX_CASES}"),
         ));
     }
     if steps == 1.0 {
-        return Ok(vec![Value::Num(from)]);
+        return Ok(Axis::Values(vec![Value::Num(from)]));
     }
     if from == to {
         return Err(invalid(
@@ -238,16 +320,12 @@ pub fn linspace(from: f64, to: f64, steps: f64, field: &str) -> Result<Vec<Value
             "distinct ends for more than one value",
         ));
     }
-    let n = steps as usize;
-    Ok((0..n)
-        .map(|i| {
-            Value::Num(if i + 1 == n {
-                to
-            } else {
-                from + (to - from) * i as f64 / (n - 1) as f64
-            })
-        })
-        .collect())
+    Ok(Axis::Spaced {
+        from,
+        to,
+        steps: steps as u64,
+        whole: false,
+    })
 }
 
 /// A sampled design's number of cases `n`, refused (as `sample.n`) when negative.
@@ -256,21 +334,45 @@ pub(crate) fn cases(n: i64) -> Result<usize, Error> {
 }
 
 /// `steps` values of `p` from `from` to `to`, both included (see [`linspace`]), as `p`
-/// takes them: seeds must be whole numbers.
-pub(crate) fn spaced(
-    p: Param,
-    from: f64,
-    to: f64,
-    steps: f64,
-    field: &str,
-) -> Result<Vec<Value>, Error> {
-    linspace(from, to, steps, field)?
-        .into_iter()
-        .map(|x| match x {
-            Value::Num(x) => p.number(x, field),
-            other => Ok(other),
-        })
-        .collect()
+/// takes them: seeds must be whole numbers, each of them, the first that is not named
+/// in the error.
+pub(crate) fn spaced(p: Param, from: f64, to: f64, steps: f64, field: &str) -> Result<Axis, Error> {
+    let axis = linspace(from, to, steps, field)?;
+    if p.domain() != Domain::Integer {
+        return Ok(axis);
+    }
+    let Axis::Spaced {
+        from, to, steps, ..
+    } = axis
+    else {
+        return Ok(Axis::Values(vec![p.number(from, field)?]));
+    };
+    p.number(from, field)?;
+    p.number(to, field)?;
+    // With whole ends and a whole step whose products stay below 2^53 every value is
+    // computed exactly, so whole; otherwise each is looked at (without being stored).
+    let (span, gaps) = (to - from, (steps - 1) as f64);
+    let exact = span % gaps == 0.0 && (span * gaps).abs() < (1u64 << 53) as f64;
+    let whole = Axis::Spaced {
+        from,
+        to,
+        steps,
+        whole: true,
+    };
+    if !exact {
+        let numbers = Axis::Spaced {
+            from,
+            to,
+            steps,
+            whole: false,
+        };
+        for x in numbers.iter() {
+            if let Value::Num(x) = x {
+                p.number(x, field)?;
+            }
+        }
+    }
+    Ok(whole)
 }
 
 /// A uniform number in `[0, 1)` from 64 random bits.
@@ -326,8 +428,8 @@ mod tests {
         let d = Design::Grid {
             params: vec![Param::Car("k1"), Param::Car("c1")],
             values: vec![
-                vec![Value::Num(1.0), Value::Num(2.0)],
-                vec![Value::Num(10.0), Value::Num(20.0), Value::Num(30.0)],
+                vec![Value::Num(1.0), Value::Num(2.0)].into(),
+                vec![Value::Num(10.0), Value::Num(20.0), Value::Num(30.0)].into(),
             ],
         };
         d.validate().unwrap();
@@ -427,7 +529,7 @@ mod tests {
             (
                 Design::Grid {
                     params: vec![Param::Car("k1")],
-                    values: vec![vec![]],
+                    values: vec![vec![].into()],
                 },
                 "grid.k1",
             ),
@@ -471,6 +573,86 @@ mod tests {
                 Err(Error::Invalid { field: f, .. }) => assert_eq!(f, field),
                 other => panic!("{d:?}: {other:?}"),
             }
+        }
+    }
+
+    #[test]
+    fn spaced_axes_are_the_values_a_stored_list_had_and_take_no_memory() {
+        // The values as they were computed into a list before axes were lazy.
+        let stored = |from: f64, to: f64, n: usize| -> Vec<f64> {
+            (0..n)
+                .map(|i| match i + 1 == n {
+                    true => to,
+                    false => from + (to - from) * i as f64 / (n - 1) as f64,
+                })
+                .collect()
+        };
+        for (from, to, n) in [
+            (500.0, 3000.0, 6),
+            (0.1, 0.7, 7),
+            (1e4, 3e4, 5),
+            (-1.0, 1.0, 1001),
+            (3.0, -2.5, 17),
+        ] {
+            let a = linspace(from, to, n as f64, "f").expect("axis");
+            let got: Vec<f64> = a.iter().map(|v| num(&v)).collect();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&stored(from, to, n)), "{from}:{to}:{n}");
+        }
+        // A billion steps: an axis of a few words, its values computed when asked for.
+        let big = linspace(1.0, 2.0, 1e9, "grid.c1").expect("axis");
+        assert!(std::mem::size_of_val(&big) <= 64);
+        assert_eq!(big.len(), 1_000_000_000);
+        assert_eq!(big.get(999_999_999), Value::Num(2.0));
+        assert_eq!(
+            big.get(500_000_000),
+            Value::Num(1.0 + 500_000_000.0 / 999_999_999.0)
+        );
+        let d = Design::grid_from_text(["c1=1:2:1000000000", "k1=1,2"], "sine").expect("grid");
+        d.validate().expect("valid");
+        assert_eq!(d.len(), 2_000_000_000);
+        // Counts are bounded by what the case column holds, and the error says so.
+        let too_many = format!("c1=1:2:{}", MAX_CASES + 1);
+        match Design::grid_from_text([too_many.as_str()], "sine") {
+            Err(Error::Invalid { field, allowed, .. }) => {
+                assert_eq!(field, "grid.c1.steps");
+                assert!(
+                    allowed.to_string().contains(&MAX_CASES.to_string()),
+                    "{allowed}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        let product =
+            Design::grid_from_text(["c1=1:2:1000000", "k1=1:2:1000000", "ms=1,2"], "sine")
+                .expect("axes");
+        match product.validate() {
+            Err(Error::Invalid { field, allowed, .. }) => {
+                assert_eq!(field, "grid");
+                assert!(
+                    allowed.to_string().contains(&MAX_CASES.to_string()),
+                    "{allowed}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn spaced_seeds_are_whole_numbers_or_the_first_that_is_not_is_named() {
+        let seeds = Design::grid_from_text(["road.seed=0:1000000000000:1000001"], "iso8608")
+            .expect("whole steps");
+        let mut v = Vec::new();
+        seeds.case(1, &mut v);
+        assert_eq!(v, [Value::Int(1_000_000)]);
+        seeds.case(1_000_000, &mut v);
+        assert_eq!(v, [Value::Int(1_000_000_000_000)]);
+        match Design::grid_from_text(["road.seed=0:10:4"], "iso8608") {
+            Err(Error::Invalid { field, value, .. }) => {
+                assert_eq!(field, "grid.road.seed");
+                assert_eq!(value.to_string(), "3.3333333333333335");
+            }
+            other => panic!("{other:?}"),
         }
     }
 }

@@ -28,7 +28,7 @@
 //! ranges = { c1 = [500.0, 3000.0], "road.speed" = [5.0, 30.0] }
 //! ```
 
-use crate::design::{cases, spaced, Design, Sampling};
+use crate::design::{cases, spaced, Axis, Design, Sampling};
 use crate::param::Param;
 use crate::plan::{parse_metrics, Plan};
 use crate::value::Value;
@@ -339,9 +339,13 @@ fn value(p: Param, v: &toml::Value, field: &str) -> Result<Value, Error> {
 }
 
 /// Grid values: an array, or `{ from, to, steps }` (evenly spaced, both ends included).
-fn grid_values(p: Param, v: &toml::Value, field: &str) -> Result<Vec<Value>, Error> {
+fn grid_values(p: Param, v: &toml::Value, field: &str) -> Result<Axis, Error> {
     match v {
-        toml::Value::Array(a) => a.iter().map(|x| value(p, x, field)).collect(),
+        toml::Value::Array(a) => a
+            .iter()
+            .map(|x| value(p, x, field))
+            .collect::<Result<Vec<_>, _>>()
+            .map(Axis::Values),
         toml::Value::Table(t) => {
             let get = |k: &str| {
                 t.get(k)

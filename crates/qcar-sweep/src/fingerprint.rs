@@ -15,7 +15,10 @@
 //!   points is the same road, and an edited file another);
 //! - `solver` (method and step), `duration`, `metrics` (in column order);
 //! - `design`: its kind, parameters and size, a sampled design's ranges, method and seed,
-//!   and a hash of a grid's or list's values (a long list would make a large record).
+//!   and a hash of a grid's or list's values (a long list would make a large record);
+//!   an evenly spaced grid axis of more than [`MAX_HASHED`] values by its `from`, `to`
+//!   and `steps` instead (`spaced`), which give its values exactly, so that a sweep of a
+//!   billion steps does not spend seconds hashing them before its first case.
 //!
 //! The output path, the number of threads and the instruction set are not in it: they do
 //! not change a row. Values are taken as resolved, not as written, so a base parameter
@@ -29,7 +32,7 @@
 //! The record stored in a file ([`Fingerprint::record`]) is JSON holding the hash and the
 //! description, so a refusal can name what differs.
 
-use crate::design::{Design, Sampling};
+use crate::design::{Axis, Design, Sampling};
 use crate::plan::Plan;
 use crate::value::Value;
 use qcar::model::ModelKind;
@@ -160,10 +163,14 @@ fn road(spec: &RoadSpec, built: &BuiltRoad) -> Json {
     j
 }
 
+/// Most values of an evenly spaced grid axis hashed one by one into a plan's record;
+/// a longer axis is described by its ends and number of steps.
+pub const MAX_HASHED: u64 = 1 << 16;
+
 /// The design's description (see the module docs).
 fn design(d: &Design) -> Json {
     let params: Vec<String> = d.params().iter().map(|p| p.name()).collect();
-    let digest = |values: &mut dyn Iterator<Item = &Value>| {
+    let digest = |values: &mut dyn Iterator<Item = Value>| {
         let mut h = Fnv::new();
         for v in values {
             match v {
@@ -185,15 +192,35 @@ fn design(d: &Design) -> Json {
         format!("{:016x}", h.0)
     };
     match d {
-        Design::Grid { values, .. } => json!({"grid": {
-            "params": params,
-            "sizes": values.iter().map(Vec::len).collect::<Vec<_>>(),
-            "values_fnv1a64": digest(&mut values.iter().flatten()),
-        }}),
+        Design::Grid { values, .. } => {
+            let long = |a: &Axis| matches!(a, Axis::Spaced { steps, .. } if *steps > MAX_HASHED);
+            let mut grid = json!({
+                "params": params,
+                "sizes": values.iter().map(Axis::len).collect::<Vec<_>>(),
+                "values_fnv1a64": digest(&mut values.iter().filter(|a| !long(a)).flat_map(Axis::iter)),
+            });
+            let spaced: Vec<Json> = params
+                .iter()
+                .zip(values)
+                .filter_map(|(p, a)| match a {
+                    Axis::Spaced {
+                        from, to, steps, ..
+                    } if long(a) => {
+                        Some(json!({"param": p, "from": from, "to": to, "steps": steps}))
+                    }
+                    _ => None,
+                })
+                .collect();
+            // Only when there is one: every other grid's record stays as it was.
+            if !spaced.is_empty() {
+                grid["spaced"] = spaced.into();
+            }
+            json!({ "grid": grid })
+        }
         Design::List { rows, .. } => json!({"list": {
             "params": params,
             "rows": rows.len(),
-            "values_fnv1a64": digest(&mut rows.iter().flatten()),
+            "values_fnv1a64": digest(&mut rows.iter().flatten().copied()),
         }}),
         Design::Sample {
             ranges,

@@ -44,7 +44,7 @@ pub mod tradeoff;
 pub mod value;
 
 pub use cache::RoadCache;
-pub use design::{linspace, Design, Sampling};
+pub use design::{linspace, Axis, Design, Sampling};
 pub use file::SweepFile;
 pub use fingerprint::Fingerprint;
 pub use output::{resume_point, Format, Outcome, Rows, Writer};

@@ -4,10 +4,9 @@
 //! that is not of the form or names no parameter, `grid.NAME` or `sample.ranges.NAME`
 //! for its values, `sample.n` for the number of cases.
 
-use crate::design::{cases, spaced, Design, Sampling};
+use crate::design::{cases, spaced, Axis, Design, Sampling};
 use crate::param::Param;
 use crate::road::Domain;
-use crate::value::Value;
 use qcar::error::{invalid, Error};
 
 impl Design {
@@ -91,8 +90,13 @@ fn numbers(text: &str) -> Option<Vec<f64>> {
 
 /// `v1,v2,...` or `FROM:TO:STEPS` (numbers; seeds whole), or `name1,name2,...` for a
 /// parameter that takes names.
-fn axis_values(p: Param, text: &str, field: &str) -> Result<Vec<Value>, Error> {
-    let list = || text.split(',').map(|s| p.parse_value(s, field)).collect();
+fn axis_values(p: Param, text: &str, field: &str) -> Result<Axis, Error> {
+    let list = || {
+        text.split(',')
+            .map(|s| p.parse_value(s, field))
+            .collect::<Result<Vec<_>, _>>()
+            .map(Axis::Values)
+    };
     if let Domain::Names(_) = p.domain() {
         return list();
     }
@@ -113,6 +117,7 @@ fn axis_values(p: Param, text: &str, field: &str) -> Result<Vec<Value>, Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::value::Value;
 
     fn field_of(r: Result<Design, Error>) -> String {
         match r {
@@ -129,9 +134,10 @@ mod tests {
             panic!("{d:?}")
         };
         assert_eq!(params, &[Param::Car("c1"), Param::ROAD_TYPE]);
+        let values: Vec<Vec<Value>> = values.iter().map(|a| a.iter().collect()).collect();
         assert_eq!(
             values,
-            &[
+            [
                 vec![Value::Num(500.0), Value::Num(1000.0), Value::Num(1500.0)],
                 vec![Value::Name("sine"), Value::Name("step")],
             ]

@@ -607,3 +607,32 @@ fn an_exponential_chirp_may_sweep_between_equal_frequencies_inside_a_grid() {
         .expect("the (2, 2) case");
     assert_eq!(tone.last().map(String::as_str), Some("ok"), "{tone:?}");
 }
+
+#[test]
+fn a_grid_of_billions_of_cases_is_planned_at_once_in_bounded_memory() {
+    let t0 = std::time::Instant::now();
+    let plan = SweepFile::from_toml(
+        "metrics = [\"aw\"]\n[grid]\nc1 = { from = 1.0, to = 2.0, steps = 1000000000 }\nk1 = [1.0e4, 2.0e4]",
+        "t",
+    )
+    .and_then(|f| f.to_plan())
+    .expect("valid");
+    assert_eq!(plan.design.len(), 2_000_000_000);
+    // The long axis is recorded by its ends and steps, not hashed value by value.
+    let record = plan.fingerprint().record();
+    assert!(
+        record.contains(r#""spaced":[{"from":1.0,"param":"c1","steps":1000000000,"to":2.0}]"#),
+        "{record}"
+    );
+    let mut values = Vec::new();
+    let case = plan.case(1_999_999_999, &mut values).expect("case");
+    assert_eq!(case.car.c1, 2.0);
+    assert_eq!(values[1], sweep::Value::Num(2.0e4));
+    // Storing the axis took 24 GB and minutes; now it is a few words and no time.
+    assert!(t0.elapsed().as_secs() < 20, "{:?}", t0.elapsed());
+    // A short grid's record is what it was: its values hashed, no `spaced`.
+    let small = SweepFile::from_toml("[grid]\nc1 = { from = 1.0, to = 2.0, steps = 3 }", "t")
+        .and_then(|f| f.to_plan())
+        .expect("valid");
+    assert!(!small.fingerprint().record().contains("spaced"));
+}
