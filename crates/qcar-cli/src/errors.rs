@@ -38,7 +38,7 @@ fn library<'a>(e: &'a (dyn StdError + 'static)) -> Option<&'a qcar::Error> {
 }
 
 /// Input errors (bad values, unreadable or unparsable input files, an output that
-/// cannot be resumed) exit with 2; failures while computing or writing exit with 1.
+/// cannot be resumed or that another sweep is writing) exit with 2; failures while computing or writing exit with 1.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     for c in e.chain() {
         if library(c).is_some_and(qcar::Error::is_input) || c.downcast_ref::<InputError>().is_some()
@@ -55,6 +55,12 @@ fn worded(q: &qcar::Error) -> Option<String> {
         qcar::Error::NotResumable { path, differs } => Some(format!(
             "invalid --resume = {}: expected a file written by the same sweep ({differs})",
             path.display()
+        )),
+        qcar::Error::InUse { path, pid } => Some(format!(
+            "{} is being written by another qcar sweep{}: wait for it to end, or write to \
+             another file (-o)",
+            path.display(),
+            pid.map(|p| format!(" (process {p})")).unwrap_or_default()
         )),
         _ => None,
     }

@@ -76,8 +76,11 @@ fn resume_after_interruption_yields_exactly_the_uninterrupted_file() {
         .stderr(Stdio::null())
         .spawn()
         .expect("spawns");
+    // The rows go to a temporary file beside the target until the run stops.
+    let tmp = d.join(format!(".part.csv.qcar-{}.tmp", child.id()));
     let t0 = Instant::now();
-    while std::fs::metadata(&part).map(|m| m.len()).unwrap_or(0) < 10_000
+    while std::fs::metadata(&tmp).map(|m| m.len()).unwrap_or(0) < 10_000
+        && !part.exists()
         && t0.elapsed() < Duration::from_secs(60)
     {
         std::thread::sleep(Duration::from_millis(5));
@@ -728,4 +731,152 @@ fn rows_can_go_to_a_device() {
     let text = String::from_utf8_lossy(&out.stderr);
     assert!(text.contains("2 of 2 cases"), "{text}");
     assert!(text.contains("rows in /dev/null"), "{text}");
+}
+
+/// Wait (up to a minute) until `ready()`.
+fn wait_for(mut ready: impl FnMut() -> bool) {
+    let t0 = Instant::now();
+    while !ready() {
+        assert!(t0.elapsed() < Duration::from_secs(60), "timed out");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn size(p: &Path) -> u64 {
+    std::fs::metadata(p).map(|m| m.len()).unwrap_or(0)
+}
+
+/// The resident memory of process `pid`, in kB (0 where /proc is missing).
+fn resident_kb(pid: u32) -> u64 {
+    std::fs::read_to_string(format!("/proc/{pid}/status"))
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmRSS:"))
+                .and_then(|l| l.split_whitespace().nth(1).and_then(|k| k.parse().ok()))
+        })
+        .unwrap_or(0)
+}
+
+/// A grid of a billion cases (two billion with its second axis), far more than a test
+/// runs: stopped by Ctrl-C.
+const HUGE: &[&str] = &[
+    "sweep",
+    "--duration",
+    "0.05",
+    "--grid",
+    "c1=1:2:1000000000",
+    "--grid",
+    "k1=1e4,2e4",
+    "--metrics",
+    "peak_travel",
+    "--quiet",
+];
+
+/// Start the [`HUGE`] sweep into `out` (a CSV file in a folder of its own) and wait
+/// until its temporary file beside `out` holds some rows; returns the process and that
+/// file.
+fn huge_sweep(out: &Path) -> (std::process::Child, PathBuf) {
+    let child = qcar()
+        .args(HUGE)
+        .arg("-o")
+        .arg(out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawns");
+    let name = out.file_name().expect("a file").to_string_lossy();
+    let tmp = out.with_file_name(format!(".{name}.qcar-{}.tmp", child.id()));
+    wait_for(|| size(&tmp) > 20_000);
+    (child, tmp)
+}
+
+#[test]
+fn a_billion_step_grid_starts_at_once_and_a_second_sweep_on_its_output_is_refused() {
+    let d = dir("huge");
+    let out = d.join("s.csv");
+    std::fs::write(&out, "the previous result\n").expect("write");
+    // Rows stream into a temporary file beside the target, which stays as it was.
+    let (mut child, tmp) = huge_sweep(&out);
+    assert_eq!(
+        std::fs::read_to_string(&out).expect("read"),
+        "the previous result\n"
+    );
+    // Storing the axis took 24 GB (an abort); computing each value takes nothing.
+    let rss = resident_kb(child.id());
+    assert!(rss < 400_000, "resident {rss} kB");
+
+    // A second sweep on the same output, in either format and with --resume, is
+    // refused at once, naming the file and the process writing it.
+    for extra in [&[][..], &["--resume"], &["--format", "parquet"]] {
+        let second = qcar()
+            .args(HUGE)
+            .arg("-o")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .expect("runs");
+        assert_eq!(second.status.code(), Some(2), "{extra:?}");
+        let err = String::from_utf8_lossy(&second.stderr);
+        assert!(
+            err.contains(&format!(
+                "{} is being written by another qcar sweep (process {})",
+                out.display(),
+                child.id()
+            )),
+            "{extra:?}: {err}"
+        );
+    }
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let status = child.wait().expect("waits");
+    assert_eq!(status.code(), Some(130));
+    // Ctrl-C moves the finished rows into place: each case once, in order, resumable.
+    let text = std::fs::read_to_string(&out).expect("read");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("case,c1,k1,peak_travel,status"));
+    let mut n = 0;
+    for (i, line) in lines.enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f[0], i.to_string());
+        let c1: f64 = f[1].parse().expect("c1");
+        assert_eq!(c1, 1.0 + (i / 2) as f64 / 999_999_999.0);
+        n += 1;
+    }
+    assert!(n > 0);
+    assert!(!tmp.exists());
+    // The lock went with the run.
+    assert!(!d.join(".s.csv.lock").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_fresh_sweep_killed_midway_leaves_the_previous_file_and_record_as_they_were() {
+    let d = dir("killed");
+    let out = d.join("s.csv");
+    // The previous result, whole, with its record.
+    succeeds(
+        qcar()
+            .args(["sweep", "--grid", "c1=500:3000:6", "--quiet", "-o"])
+            .arg(&out),
+    );
+    let (rows, record) = (
+        std::fs::read(&out).expect("read"),
+        std::fs::read(d.join("s.csv.plan")).expect("read"),
+    );
+    let (mut child, _) = huge_sweep(&out);
+    child.kill().expect("kills");
+    child.wait().expect("waits");
+    assert_eq!(std::fs::read(&out).expect("read"), rows);
+    assert_eq!(std::fs::read(d.join("s.csv.plan")).expect("read"), record);
+    // The next sweep on it removes what the killed one left.
+    succeeds(
+        qcar()
+            .args(["sweep", "--grid", "c1=500:3000:6", "--quiet", "-o"])
+            .arg(&out),
+    );
+    assert_eq!(std::fs::read(&out).expect("read"), rows);
+    assert!(temporaries(&d).is_empty(), "{:?}", temporaries(&d));
+    let _ = std::fs::remove_dir_all(&d);
 }

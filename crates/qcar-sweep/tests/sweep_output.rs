@@ -100,12 +100,14 @@ fn as_csv(path: &Path, format: Format) -> String {
     text
 }
 
+/// No temporary file is left in `d`, nor a lock file (writers remove theirs when
+/// dropped).
 fn no_temporary_files(d: &Path) {
     let left: Vec<_> = std::fs::read_dir(d)
         .expect("dir")
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".tmp"))
+        .filter(|n| n.ends_with(".tmp") || n.ends_with(".lock"))
         .collect();
     assert!(left.is_empty(), "{left:?}");
 }
@@ -810,4 +812,133 @@ fn a_failing_sink_stops_the_run_with_its_error_and_progress_counts_the_rows_hand
     cancelled.cancel.store(true, Ordering::Relaxed);
     let p = sweep::run_rows(&a, 0, &cancelled, |_, _| panic!("no rows")).expect("runs");
     assert_eq!((p.done, p.cancelled), (0, true));
+}
+
+/// One chunk of `plan`'s rows, cases `0..n`.
+fn first_rows(plan: &Plan, n: usize) -> qcar_sweep::Rows {
+    let mut out = None;
+    let opts = RunOptions {
+        chunk: n,
+        ..RunOptions::default()
+    };
+    let cancel = opts.cancel.clone();
+    sweep::run_rows(plan, 0, &opts, |rows, _| {
+        out.get_or_insert_with(|| rows.clone());
+        cancel.store(true, Ordering::Relaxed);
+        Ok(())
+    })
+    .expect("runs");
+    out.expect("a chunk")
+}
+
+#[test]
+fn a_second_writer_of_an_output_is_refused_at_once_naming_it() {
+    let d = dir("lock");
+    let a = plan(SAMPLED);
+    for (name, format) in [("s.csv", Format::Csv), ("s.parquet", Format::Parquet)] {
+        let path = d.join(name);
+        let (first, _) = Writer::create(&path, format, &a, false).expect("opens");
+        for resume in [false, true] {
+            match Writer::create(&path, format, &a, resume) {
+                Err(qcar::Error::InUse { path: p, pid }) => {
+                    assert_eq!(p, path);
+                    assert_eq!(pid, Some(std::process::id()));
+                }
+                other => panic!("{name}: {other:?}"),
+            }
+        }
+        first.finish().expect("closes");
+        // Released with the writer.
+        let (again, _) = Writer::create(&path, format, &a, true).expect("free again");
+        again.finish().expect("closes");
+    }
+    // A CSV's plan record is locked with it: a sweep writing its rows to that record is
+    // refused too.
+    let csv = d.join("s.csv");
+    let (first, _) = Writer::create(&csv, Format::Csv, &a, false).expect("opens");
+    let record = output::plan_path(&csv);
+    assert!(matches!(
+        Writer::create(&record, Format::Csv, &a, false),
+        Err(qcar::Error::InUse { .. })
+    ));
+    drop(first);
+    no_temporary_files(&d);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_fresh_csv_replaces_the_previous_file_only_when_it_closes() {
+    let d = dir("fresh");
+    let a = plan(SAMPLED);
+    let path = d.join("s.csv");
+    std::fs::write(&path, "the previous result\n").expect("write");
+    std::fs::write(output::plan_path(&path), "its record\n").expect("write");
+    let rows = first_rows(&a, 7);
+    let (mut w, start) = Writer::create(&path, Format::Csv, &a, false).expect("opens");
+    assert_eq!(start, 0);
+    w.write(&rows).expect("writes");
+    // Until it is closed the previous file and its record are there, whole.
+    assert_eq!(
+        std::fs::read_to_string(&path).expect("read"),
+        "the previous result\n"
+    );
+    assert_eq!(
+        std::fs::read_to_string(output::plan_path(&path)).expect("read"),
+        "its record\n"
+    );
+    // Dropped without closing (a failure on the way): still the previous file.
+    drop(w);
+    assert_eq!(
+        std::fs::read_to_string(&path).expect("read"),
+        "the previous result\n"
+    );
+    no_temporary_files(&d);
+    // Closed (at the end, or on Ctrl-C): the new rows and record, which resume.
+    let (mut w, _) = Writer::create(&path, Format::Csv, &a, false).expect("opens");
+    w.write(&rows).expect("writes");
+    w.finish().expect("closes");
+    let text = std::fs::read_to_string(&path).expect("read");
+    assert_eq!(text.lines().count(), 8);
+    assert_eq!(
+        std::fs::read_to_string(output::plan_path(&path)).expect("read"),
+        a.fingerprint().record() + "\n"
+    );
+    let (w, start) = Writer::create(&path, Format::Csv, &a, true).expect("resumes");
+    assert_eq!(start, 7);
+    w.finish().expect("closes");
+    no_temporary_files(&d);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_plan_record_that_cannot_be_written_leaves_the_previous_file_untouched() {
+    let d = dir("full");
+    let a = plan(SAMPLED);
+    let path = d.join("s.csv");
+    std::fs::write(&path, "the previous result\n").expect("write");
+    // The record's writes fail as on a full disk.
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink("/dev/full", output::plan_path(&path)).expect("link");
+        let e = Writer::create(&path, Format::Csv, &a, false).expect_err("no space");
+        assert!(
+            matches!(&e, qcar::Error::Io { source, .. } if source.raw_os_error() == Some(28)),
+            "{e:?}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(&path).expect("read"),
+            "the previous result\n"
+        );
+        no_temporary_files(&d);
+        std::fs::remove_file(output::plan_path(&path)).expect("unlink");
+    }
+    // A folder in the record's place: refused, the rows' file untouched as well.
+    std::fs::create_dir(output::plan_path(&path)).expect("dir");
+    assert!(Writer::create(&path, Format::Csv, &a, false).is_err());
+    assert_eq!(
+        std::fs::read_to_string(&path).expect("read"),
+        "the previous result\n"
+    );
+    no_temporary_files(&d);
+    let _ = std::fs::remove_dir_all(&d);
 }

@@ -65,6 +65,15 @@ pub enum Error {
         /// What differs between it and this run.
         differs: String,
     },
+    /// An output that another run is writing (it holds the output's lock): two runs
+    /// writing one file would mix or lose their results.
+    #[error("{} is being written by another run{}", path.display(), pid.map(|p| format!(" (process {p})")).unwrap_or_default())]
+    InUse {
+        /// The output.
+        path: PathBuf,
+        /// The process writing it, when it could be read from the lock.
+        pid: Option<u32>,
+    },
     /// Reading or writing a file failed.
     // The cause is the error's source, so it is not repeated in the message.
     #[error("file {}", path.display())]
@@ -78,11 +87,15 @@ pub enum Error {
 
 impl Error {
     /// `true` for errors in what was given (values, files that do not parse, outputs
-    /// that cannot be continued), as opposed to failures while computing or writing.
+    /// that cannot be continued or that another run is writing), as opposed to failures
+    /// while computing or writing.
     pub fn is_input(&self) -> bool {
         matches!(
             self,
-            Error::Invalid { .. } | Error::Parse { .. } | Error::NotResumable { .. }
+            Error::Invalid { .. }
+                | Error::Parse { .. }
+                | Error::NotResumable { .. }
+                | Error::InUse { .. }
         )
     }
 

@@ -1,15 +1,22 @@
-//! CSV output: a header line, then one line per case, streamed into the target.
+//! CSV output: a header line, then one line per case.
 //!
-//! The rows go straight into the output file rather than through a temporary file: the
-//! point is that an interrupted sweep leaves its finished rows on disk, whole lines
-//! only, to be resumed. Each chunk is written with one call and flushed.
+//! A fresh sweep writes its rows into a temporary file beside the target
+//! ([`qcar::io::temporary_path`]), renamed onto the target when the run ends or stops
+//! (Ctrl-C, a failure): until then the target is the file that was there, and a hard
+//! kill leaves it so. A resumed sweep appends to the target itself, each chunk with one
+//! call and flushed, so that whatever stops it the file holds its finished rows, whole
+//! lines but perhaps the last, to be resumed again. The plan record beside the file is
+//! written before any row, and the output and its record are locked for the whole run
+//! ([`Lock`]).
 
+use super::lock::Lock;
 use super::number::push_number;
 use super::resume::{not_resumable, Expected};
 use super::rows::{Cell, Outcome, Rows};
 use crate::plan::Plan;
 use crate::value::Value;
 use qcar::error::Error;
+use qcar::io::{Staged, Target};
 use qcar_batch::Metric;
 use std::fmt::Write as _;
 use std::fs::File;
@@ -22,25 +29,56 @@ pub struct CsvWriter {
     file: File,
     /// The target is a regular file (not a device or a pipe, which cannot be synced).
     regular: bool,
+    /// The target (the file a symbolic link points to).
     path: PathBuf,
+    /// A fresh sweep's rows until [`CsvWriter::finish`] renames them onto the target,
+    /// with its plan record, staged to be renamed just before.
+    fresh: Option<(PathBuf, Staged)>,
     metrics: Vec<Metric>,
     text: String,
+    /// Held until the writer is dropped; `None` for a device or a pipe.
+    _lock: Option<Lock>,
 }
 
 impl CsvWriter {
-    /// Open `path` for `plan`'s rows: a new file with its header, or with `resume` an
-    /// existing file of the same sweep, with a last row cut off mid-line dropped. Returns
-    /// the writer and the first case still to run.
+    /// Open `path` for `plan`'s rows: a new file with its header (in a temporary file
+    /// beside it until [`CsvWriter::finish`]), or with `resume` an existing file of the
+    /// same sweep, with a last row cut off mid-line dropped. Returns the writer and the
+    /// first case still to run. An output another sweep is writing is an
+    /// [`Error::InUse`]; a device or a pipe (`-o /dev/null`) is written as it is,
+    /// without lock, record or temporary file.
     pub fn create(path: &Path, plan: &Plan, resume: bool) -> Result<(Self, usize), Error> {
         let io = |source| Error::Io {
             path: path.to_path_buf(),
             source,
         };
         let header = plan.header();
-        let start = if resume && path.is_file() {
+        let metrics = plan.metrics.clone();
+        if qcar::io::target("output", path)? == Target::Stream {
+            let mut file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(io)?;
+            file.write_all(header.as_bytes()).map_err(io)?;
+            let w = Self {
+                file,
+                regular: false,
+                path: path.to_path_buf(),
+                fresh: None,
+                metrics,
+                text: String::new(),
+                _lock: None,
+            };
+            return Ok((w, 0));
+        }
+        // A link is written by way of the file it points to.
+        let resolved = std::fs::canonicalize(path).ok().filter(|p| p.is_file());
+        let target = resolved.as_deref().unwrap_or(path);
+        let sidecar = plan_path(path);
+        let lock = Lock::acquire(&[target, &sidecar])?;
+        if resume && target.is_file() {
             // Every check comes before anything is changed: a refused file is left as
             // it was.
-            let sidecar = plan_path(path);
             let record = match sidecar.is_file() {
                 true => Some(qcar::io::read_text(&sidecar, MAX_RECORD_BYTES).map_err(
                     |source| Error::Io {
@@ -56,52 +94,56 @@ impl CsvWriter {
             );
             let mut expected = Expected::new(plan, record.as_deref(), &missing);
             let (rows, keep) = scan(path, &header, Some(&mut expected))?;
+            // Not even a header: nothing to keep, nothing to check; written afresh.
             if keep > 0 {
-                // Not even a header: nothing to keep, nothing to check.
                 expected.finish(path)?;
+                let file = std::fs::OpenOptions::new()
+                    .append(true)
+                    .open(target)
+                    .map_err(io)?;
+                file.set_len(keep).map_err(io)?;
+                let w = Self {
+                    file,
+                    regular: true,
+                    path: target.to_path_buf(),
+                    fresh: None,
+                    metrics,
+                    text: String::new(),
+                    _lock: Some(lock),
+                };
+                return Ok((w, rows));
             }
-            let f = std::fs::OpenOptions::new()
-                .write(true)
-                .open(path)
-                .map_err(io)?;
-            f.set_len(keep).map_err(io)?;
-            rows
-        } else {
-            0
-        };
-        // Rows are streamed straight into the file rather than written atomically: the
-        // point is that an interrupted sweep leaves its finished rows, whole lines only,
-        // to be resumed. Missing folders are made, as for every other output.
-        if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        }
+        // The plan record first: a disk too full for it stops the run before a byte of
+        // rows is written, and the previous file is left as it was.
+        let mut record = Staged::default();
+        let text = plan.fingerprint().record() + "\n";
+        record.write(&sidecar, |w| w.write_all(text.as_bytes()))?;
+        // Missing folders are made, as for every other output.
+        if let Some(d) = target.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(d).map_err(io)?;
         }
-        let mut file = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(path)
-            .map_err(io)?;
-        // A device or a pipe (-o /dev/null) is written to as it is; only a file is cut.
-        let regular = file.metadata().map(|m| m.is_file()).unwrap_or(false);
-        if start == 0 && regular {
-            file.set_len(0).map_err(io)?;
-        }
-        if !regular || file.metadata().map_err(io)?.len() == 0 {
-            file.write_all(header.as_bytes()).map_err(io)?;
-        }
-        // The plan record beside a file (not a device), written after the old rows are
-        // gone: a crash in between leaves no rows beside an old record, never old rows
-        // beside a new one.
-        if regular && start == 0 {
-            qcar::io::write_text(&plan_path(path), &(plan.fingerprint().record() + "\n"))?;
+        qcar::io::remove_stale_temporaries(target);
+        let tmp = qcar::io::temporary_path(target);
+        let tmp_io = |source| Error::Io {
+            path: tmp.clone(),
+            source,
+        };
+        let mut file = File::create(&tmp).map_err(tmp_io)?;
+        if let Err(e) = file.write_all(header.as_bytes()) {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(tmp_io(e));
         }
         let w = Self {
             file,
-            regular,
-            path: path.to_path_buf(),
-            metrics: plan.metrics.clone(),
+            regular: true,
+            path: target.to_path_buf(),
+            fresh: Some((tmp, record)),
+            metrics,
             text: String::new(),
+            _lock: Some(lock),
         };
-        Ok((w, start))
+        Ok((w, 0))
     }
 
     /// Append `rows` with one write, and flush.
@@ -117,16 +159,32 @@ impl CsvWriter {
             })
     }
 
-    /// Close the file, synced to the disk if it is a regular file (every row has been
-    /// written to it already).
-    pub fn finish(self) -> Result<(), Error> {
+    /// Close the file, synced to the disk if it is a regular file; a fresh sweep's
+    /// plan record and then its rows are renamed onto their targets. The target then
+    /// holds every row written (all of them, or those a resumed run can continue).
+    pub fn finish(mut self) -> Result<(), Error> {
         if !self.regular {
             return Ok(());
         }
-        self.file.sync_all().map_err(|source| Error::Io {
-            path: self.path,
+        let fresh = self.fresh.take();
+        let synced = self.file.sync_all().map_err(|source| Error::Io {
+            path: fresh.as_ref().map_or(&self.path, |f| &f.0).clone(),
             source,
-        })
+        });
+        let Some((tmp, record)) = fresh else {
+            return synced;
+        };
+        super::rename_onto(&tmp, &self.path, synced.and_then(|()| record.commit()))
+    }
+}
+
+impl Drop for CsvWriter {
+    /// A fresh sweep's writer dropped without [`CsvWriter::finish`] (an error on the
+    /// way) removes its temporary files; the target and its record are left as they were.
+    fn drop(&mut self) {
+        if let Some((tmp, _record)) = self.fresh.take() {
+            let _ = std::fs::remove_file(tmp);
+        }
     }
 }
 

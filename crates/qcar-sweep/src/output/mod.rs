@@ -6,12 +6,14 @@
 //! (`ok`, or `diverged at t = ... s` with the metrics left empty).
 
 mod csv;
+mod lock;
 mod number;
 mod parquet;
 mod resume;
 mod rows;
 
 pub use self::csv::{format_rows, plan_path, resume_point, CsvWriter};
+pub use self::lock::{lock_path, Lock};
 pub use self::number::push_number;
 pub use self::parquet::{ParquetWriter, PLAN_KEY, UNITS_KEY};
 pub use self::rows::{Cell, Outcome, Rows};
@@ -130,4 +132,19 @@ pub fn read_rows(
         Format::Csv => csv::read_rows(path, visit),
         Format::Parquet => parquet::read_rows(path, visit),
     }
+}
+
+/// Once `written` (a temporary file's last writes) succeeded, rename the temporary file
+/// `tmp` onto `target`; on any failure remove it, leaving the target as it was.
+fn rename_onto(tmp: &Path, target: &Path, written: Result<(), Error>) -> Result<(), Error> {
+    let renamed = written.and_then(|()| {
+        std::fs::rename(tmp, target).map_err(|source| Error::Io {
+            path: target.to_path_buf(),
+            source,
+        })
+    });
+    if renamed.is_err() {
+        let _ = std::fs::remove_file(tmp);
+    }
+    renamed
 }

@@ -14,6 +14,7 @@
 //! whole file: the previous one until the rename, then the new one. Resuming copies the
 //! target's row groups into the new temporary file one at a time, then appends.
 
+use super::lock::Lock;
 use super::resume::{not_resumable, Expected};
 use super::rows::{Cell, Outcome, Rows};
 use crate::design::Design;
@@ -192,6 +193,8 @@ pub struct ParquetWriter {
     path: PathBuf,
     kinds: Vec<Kind>,
     metrics: Vec<Metric>,
+    /// Held until the writer is dropped (see [`Lock`]).
+    _lock: Lock,
 }
 
 impl std::fmt::Debug for ParquetWriter {
@@ -215,8 +218,17 @@ impl ParquetWriter {
     /// Open a temporary file beside `path` for `plan`'s rows; with `resume` and an
     /// existing `path`, check it is the same sweep's (same columns and types, cases
     /// 0, 1, 2, ...) and copy its rows first. Returns the writer and the first case
-    /// still to run.
+    /// still to run. An output another sweep is writing is an [`Error::InUse`].
     pub fn create(path: &Path, plan: &Plan, resume: bool) -> Result<(Self, usize), Error> {
+        // The file is written beside the target and renamed onto it, which must not
+        // replace a device or a pipe (-o /dev/null).
+        if path.exists() && !path.is_file() {
+            return Err(qcar::error::invalid(
+                "output",
+                path.display(),
+                "a regular file for Parquet output (it is written beside the target and renamed onto it); use CSV for a device or a pipe",
+            ));
+        }
         let columns = schema_of(plan);
         let schema = parquet_type(&columns).map_err(|e| io_error(path, e))?;
         let file_name = path
@@ -224,6 +236,8 @@ impl ParquetWriter {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "sweep.parquet".into());
         let tmp = path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
+        // Before the file is read: another sweep may be writing it.
+        let lock = Lock::acquire(&[path])?;
         let previous = match resume && path.is_file() {
             true => {
                 let reader = open_matching(path, &columns)?;
@@ -254,15 +268,6 @@ impl ParquetWriter {
             }
         }
         let props = props.build();
-        // The file is written beside the target and renamed onto it, which must not
-        // replace a device or a pipe (-o /dev/null).
-        if path.exists() && !path.is_file() {
-            return Err(qcar::error::invalid(
-                "output",
-                path.display(),
-                "a regular file for Parquet output (it is written beside the target and renamed onto it); use CSV for a device or a pipe",
-            ));
-        }
         // Missing folders are made, as for every other output.
         if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(d).map_err(|source| Error::Io {
@@ -282,6 +287,7 @@ impl ParquetWriter {
             path: path.to_path_buf(),
             kinds: columns.iter().map(|c| c.1).collect(),
             metrics: plan.metrics.clone(),
+            _lock: lock,
         };
         let mut start = 0;
         if let Some((reader, mut expected)) = previous {
@@ -410,21 +416,12 @@ impl ParquetWriter {
             path: tmp.clone(),
             source,
         };
-        let result = w
+        let written = w
             .into_inner()
             .map_err(|e| io_error(&tmp, e))
             .and_then(|b| b.into_inner().map_err(|e| io(e.into_error())))
-            .and_then(|f| f.sync_all().map_err(io))
-            .and_then(|_| {
-                std::fs::rename(&tmp, &self.path).map_err(|source| Error::Io {
-                    path: self.path.clone(),
-                    source,
-                })
-            });
-        if result.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        result
+            .and_then(|f| f.sync_all().map_err(io));
+        super::rename_onto(&tmp, &self.path, written)
     }
 }
 
