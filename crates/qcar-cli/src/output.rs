@@ -13,10 +13,10 @@ pub fn writing(what: &str) -> impl FnOnce() -> String + '_ {
 }
 
 /// Check, before any work, that `path` (given with `flag`) can be written as a file
-/// ([`qcar::io::target`]: not a directory, inside folders). A failure is an input error
-/// naming the flag.
+/// ([`qcar::io::writable`]: not a directory, inside folders, in a folder where a file
+/// can be made). A failure is an input error naming the flag.
 pub fn output_file(flag: &str, path: &Path) -> anyhow::Result<()> {
-    qcar::io::target(flag, path)?;
+    qcar::io::writable(flag, path)?;
     Ok(())
 }
 

@@ -880,3 +880,50 @@ fn a_fresh_sweep_killed_midway_leaves_the_previous_file_and_record_as_they_were(
     assert!(temporaries(&d).is_empty(), "{:?}", temporaries(&d));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn every_output_is_checked_before_any_case_runs() {
+    let d = dir("outputs");
+    let out = d.join("s.csv");
+    let sweep = |extra: &[&std::ffi::OsStr]| {
+        qcar()
+            .args(["sweep", "--grid", "c1=500:3000:6", "--quiet", "-o"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .expect("runs")
+    };
+    let refused = |o: std::process::Output, want: &str| {
+        assert_eq!(o.status.code(), Some(2), "{want}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(want), "{want}: {err}");
+        // Nothing was run, nothing written.
+        assert!(!out.exists() && temporaries(&d).is_empty(), "{want}");
+    };
+    // A map in a folder where no file can be made (a read-only file system as root, a
+    // folder without write permission otherwise) was found only after the sweep.
+    let sys = Path::new("/sys/qcar-map.svg");
+    if Path::new("/sys").is_dir() && std::fs::File::create(sys).is_err() {
+        refused(
+            sweep(&["--map".as_ref(), sys.as_os_str()]),
+            "invalid --map = /sys/qcar-map.svg: expected a path where a file can be written",
+        );
+    }
+    // The map onto the rows.
+    let rows_svg = d.join("s.svg");
+    let o = qcar()
+        .args(["sweep", "--grid", "c1=500:3000:6", "--quiet", "-o"])
+        .arg(&rows_svg)
+        .arg("--map")
+        .arg(&rows_svg)
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("a file other than the sweep's rows"), "{err}");
+    assert!(!rows_svg.exists());
+    // The plan record's place taken by a folder.
+    std::fs::create_dir(d.join("s.csv.plan")).expect("dir");
+    refused(sweep(&[]), "invalid --out = ");
+    let _ = std::fs::remove_dir_all(&d);
+}

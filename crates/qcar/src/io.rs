@@ -38,6 +38,42 @@ pub fn target(field: &str, path: &Path) -> Result<Target, Error> {
     }
 }
 
+/// [`target`], and for a file (new or there) that a file can be made in its folder (the
+/// nearest one that exists, where missing folders would be made): a read-only file
+/// system or a folder without write permission is an [`Error::Invalid`] naming `field`,
+/// found before any work rather than when the output is written. A device or a pipe
+/// is not opened (a pipe would wait for its reader).
+pub fn writable(field: &str, path: &Path) -> Result<Target, Error> {
+    let t = target(field, path)?;
+    if t == Target::Stream {
+        return Ok(t);
+    }
+    // A link is replaced by way of the file it points to.
+    let resolved = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    let folder = resolved
+        .ancestors()
+        .skip(1)
+        .find(|a| !a.as_os_str().is_empty() && a.is_dir())
+        .unwrap_or(Path::new("."));
+    // The name of the temporary file an atomic write would make: nothing of anyone's.
+    let probe = folder.join(temporary_path(&resolved).file_name().unwrap_or_default());
+    match OpenOptions::new().write(true).create_new(true).open(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(t)
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(t),
+        Err(e) => Err(invalid(
+            field,
+            path.display(),
+            format!(
+                "a path where a file can be written (no file can be made in {}: {e})",
+                folder.display()
+            ),
+        )),
+    }
+}
+
 /// The nearest existing ancestor of `path` is a directory (missing folders are made
 /// when the file is written), else an [`Error::Invalid`] naming `field`.
 pub fn inside_folders(field: &str, path: &Path) -> Result<(), Error> {

@@ -4,6 +4,7 @@ use super::vehicle::VehicleArgs;
 use super::{apply, parse_road, read_input, read_scenario, InputError};
 use crate::output::{figure_format, output_file, write_figure};
 use clap::ValueEnum;
+use qcar::io::Target;
 use qcar::scenario::{MethodKind, Overrides};
 use qcar_batch::{Isa, Metric};
 use qcar_present::figure::{Figure, Panel, Series, Style};
@@ -333,10 +334,6 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         Some(_) => Some(map_axes(&plan, &args.map_x, &args.map_y)?),
         None => None,
     };
-    if let Some(p) = &args.map {
-        output_file("--map", p)?;
-        figure_format("--map", p)?;
-    }
     if let Some(t) = args.threads {
         if !(1..=MAX_THREADS).contains(&t) {
             return Err(qcar::error::invalid(
@@ -361,7 +358,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("sweep.{}", format.name())));
-    output_file("--out", out_path)?;
+    check_outputs(out_path, format, args.map.as_deref())?;
     // The writer's only field is its path: --out here.
     let (mut out, start) =
         Writer::create(out_path, format, &plan, args.resume).map_err(|e| e.for_field("--out"))?;
@@ -450,6 +447,34 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         }
     }
     Ok(0)
+}
+
+/// Every file the sweep writes, checked before any case runs: its rows (and a CSV's
+/// plan record beside them) and the map, each where a file can be written
+/// ([`output_file`]), the map's format known, and the map none of the others.
+fn check_outputs(out: &Path, format: Format, map: Option<&Path>) -> anyhow::Result<()> {
+    output_file("--out", out)?;
+    // Rows written to a device or a pipe get no record.
+    let record = (format == Format::Csv && qcar::io::target("--out", out)? != Target::Stream)
+        .then(|| qcar_sweep::output::plan_path(out));
+    if let Some(r) = &record {
+        output_file("--out", r)?;
+    }
+    let Some(map) = map else {
+        return Ok(());
+    };
+    output_file("--map", map)?;
+    figure_format("--map", map)?;
+    let same = |a: &Path, b: &Path| std::path::absolute(a).ok() == std::path::absolute(b).ok();
+    if same(map, out) || record.is_some_and(|r| same(map, &r)) {
+        return Err(qcar::error::invalid(
+            "--map",
+            map.display(),
+            "a file other than the sweep's rows (-o) and their plan record",
+        )
+        .into());
+    }
+    Ok(())
 }
 
 fn report_check(plan: &Plan, c: &qcar_sweep::Check) {
