@@ -927,3 +927,46 @@ fn every_output_is_checked_before_any_case_runs() {
     refused(sweep(&[]), "invalid --out = ");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn a_piped_stderr_gets_plain_progress_lines() {
+    let d = dir("progress");
+    // DESIGN without --quiet, one thread (a chunk of 16384 cases), a line at every chunk.
+    let args: Vec<&str> = DESIGN.iter().copied().filter(|a| *a != "--quiet").collect();
+    let out = succeeds(
+        qcar()
+            .args(&args)
+            .args(["--threads", "1", "--progress-every", "0.001", "-o"])
+            .arg(d.join("s.csv")),
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("progress: "))
+        .collect();
+    assert!(lines.len() >= 2, "{err}");
+    for l in &lines {
+        // `progress: D of 200000 cases (P %), R cases/s, ETA E`
+        let rest = l.strip_prefix("progress: ").expect("prefix");
+        let (done, rest) = rest.split_once(" of 200000 cases (").expect(l);
+        assert!(done.parse::<usize>().is_ok_and(|d| d < 200_000), "{l}");
+        assert!(
+            rest.contains(" %), ") && rest.contains(" cases/s, ETA "),
+            "{l}"
+        );
+    }
+    // No terminal bar (no carriage returns or escapes), and the summary still last.
+    assert!(!err.contains('\r') && !err.contains('\u{1b}'), "{err}");
+    assert!(err.contains("200000 of 200000 cases in "), "{err}");
+    // The interval must be a positive time.
+    for bad in ["0", "-1", "nan", "1e300"] {
+        let o = qcar()
+            .args(["sweep", "--grid", "c1=1,2", "--progress-every", bad, "-o"])
+            .arg(d.join("t.csv"))
+            .output()
+            .expect("runs");
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("invalid --progress-every"));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

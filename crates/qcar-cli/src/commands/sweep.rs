@@ -13,7 +13,7 @@ use qcar_sweep::{Design, Format, Plan, RunOptions, Sampling, SweepFile, Writer};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -180,6 +180,103 @@ pub struct Args {
     /// No progress bar or summary.
     #[arg(long, short)]
     quiet: bool,
+    /// Seconds between progress lines when standard error is not a terminal (a log
+    /// file, a pipe); on a terminal a live bar is drawn instead.
+    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    progress_every: f64,
+}
+
+/// How a run's progress is shown on standard error.
+enum Meter {
+    /// `--quiet`.
+    Quiet,
+    /// A terminal: a live bar.
+    Bar(indicatif::ProgressBar),
+    /// Anything else: a plain line every so often, which a log keeps readable.
+    Lines(ProgressLines),
+}
+
+impl Meter {
+    /// The meter for a run from case `start` of `total`: a bar on a terminal, else a
+    /// line every `every`.
+    fn new(start: usize, total: usize, every: Duration) -> Meter {
+        if !std::io::stderr().is_terminal() {
+            let now = Instant::now();
+            return Meter::Lines(ProgressLines {
+                every,
+                start,
+                total,
+                t0: now,
+                last: now,
+            });
+        }
+        let b = indicatif::ProgressBar::new(total as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {human_pos}/{human_len} cases  {per_sec}  elapsed {elapsed}  ETA {eta}",
+        ) {
+            b.set_style(style);
+        }
+        b.set_position(start as u64);
+        b.reset_eta();
+        Meter::Bar(b)
+    }
+
+    /// `done` cases are done (called after each chunk).
+    fn update(&mut self, done: usize) {
+        match self {
+            Meter::Quiet => {}
+            Meter::Bar(b) => b.set_position(done as u64),
+            Meter::Lines(l) => l.update(done),
+        }
+    }
+
+    /// The run is over: the bar is cleared (the summary follows).
+    fn finish(&self) {
+        if let Meter::Bar(b) = self {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// Progress lines: `progress: D of T cases (P %), R cases/s, ETA E`, at most one every
+/// `every` (rows arrive a chunk at a time, so a line waits for a chunk's end).
+struct ProgressLines {
+    every: Duration,
+    /// The first case of this run (a resumed run's rate counts its own cases only).
+    start: usize,
+    total: usize,
+    t0: Instant,
+    last: Instant,
+}
+
+impl ProgressLines {
+    fn update(&mut self, done: usize) {
+        let now = Instant::now();
+        if now.duration_since(self.last) < self.every || done >= self.total {
+            return;
+        }
+        self.last = now;
+        let rate = (done - self.start) as f64 / now.duration_since(self.t0).as_secs_f64();
+        let eta = match rate > 0.0 {
+            true => clock((self.total - done) as f64 / rate),
+            false => "unknown".into(),
+        };
+        eprintln!(
+            "progress: {done} of {} cases ({:.1} %), {rate:.0} cases/s, ETA {eta}",
+            self.total,
+            100.0 * done as f64 / self.total as f64
+        );
+    }
+}
+
+/// A duration in seconds as `1 h 02 min`, `3 min 05 s` or `12 s`.
+fn clock(secs: f64) -> String {
+    let s = secs.round().min(1e12) as u64;
+    match (s / 3600, s / 60 % 60, s % 60) {
+        (0, 0, s) => format!("{s} s"),
+        (0, m, s) => format!("{m} min {s:02} s"),
+        (h, m, _) => format!("{h} h {m:02} min"),
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -334,6 +431,16 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         Some(_) => Some(map_axes(&plan, &args.map_x, &args.map_y)?),
         None => None,
     };
+    let every = Duration::try_from_secs_f64(args.progress_every)
+        .ok()
+        .filter(|d| !d.is_zero())
+        .ok_or_else(|| {
+            qcar::error::invalid(
+                "--progress-every",
+                args.progress_every,
+                "a number of seconds > 0",
+            )
+        })?;
     if let Some(t) = args.threads {
         if !(1..=MAX_THREADS).contains(&t) {
             return Err(qcar::error::invalid(
@@ -373,25 +480,14 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
     let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::Relaxed));
 
     let total = plan.design.len();
-    let bar = if !args.quiet && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(total as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{bar:40} {human_pos}/{human_len} cases  {per_sec}  elapsed {elapsed}  ETA {eta}",
-        ) {
-            b.set_style(style);
-        }
-        b.set_position(start as u64);
-        b.reset_eta();
-        Some(b)
-    } else {
-        None
+    let mut meter = match args.quiet {
+        true => Meter::Quiet,
+        false => Meter::new(start, total, every),
     };
     let t0 = Instant::now();
     let run = qcar_sweep::run_rows(&plan, start, &opts, |rows, p| {
         out.write(rows)?;
-        if let Some(b) = &bar {
-            b.set_position(p.done as u64);
-        }
+        meter.update(p.done);
         Ok(())
     });
     // Closed whether the run ended, was cancelled or failed: the file then holds every
@@ -399,9 +495,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
     let closed = out.finish();
     let progress = run?;
     closed?;
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+    meter.finish();
     let secs = t0.elapsed().as_secs_f64();
     let ran = progress.done - start;
     let isa_used = isa.unwrap_or_else(Isa::detect);
