@@ -151,6 +151,8 @@ fn map_lists_the_front_and_bad_input_exits_2_naming_the_field() {
             "sample.ranges.k1",
         ),
         (vec!["--grid", "ms=300", "--metrics", "bogus"], "metrics"),
+        // Every checked case is held at once: bounded before the sweep runs.
+        (vec!["--grid", "ms=300", "--check", "100001"], "--check"),
         (vec![], "design"),
         // A speed whose distance over the run overflows: refused, not run as divergent.
         (

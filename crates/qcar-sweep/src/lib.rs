@@ -50,6 +50,8 @@ pub use fingerprint::Fingerprint;
 pub use output::{resume_point, Format, Outcome, Rows, Writer};
 pub use param::Param;
 pub use plan::{parse_metrics, Plan};
-pub use runner::{check, run, run_rows, Check, Progress, RunOptions, CHUNK_PER_THREAD, SLICE};
+pub use runner::{
+    check, run, run_rows, Check, Progress, RunOptions, CHUNK_PER_THREAD, MAX_CHECKED, SLICE,
+};
 pub use tradeoff::{trade_off, FrontCase, TradeOff};
 pub use value::Value;

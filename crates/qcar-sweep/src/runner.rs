@@ -3,7 +3,7 @@
 use crate::output::{format_rows, Outcome, Rows};
 use crate::plan::Plan;
 use crate::value::Value;
-use qcar::error::Error;
+use qcar::error::{invalid, Error};
 use qcar::model::Model;
 use qcar::simulation::{Method, Simulation};
 use qcar::solver::Dopri5;
@@ -196,6 +196,10 @@ fn fill(
     Ok(())
 }
 
+/// Most cases [`check`] re-runs: some 20 s of DOPRI5 on a core for the linear car, and
+/// every case and its metrics held at once.
+pub const MAX_CHECKED: usize = 100_000;
+
 /// The result of an accuracy check.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Check {
@@ -213,7 +217,17 @@ pub struct Check {
 /// tolerances and compare the metrics with the sweep's. Relative differences are taken
 /// against the larger of the DOPRI5 value and 1e-9 of the largest value of that metric in
 /// the sample, so metrics that are zero by symmetry do not dominate.
+///
+/// `sample` is at most [`MAX_CHECKED`] (an [`Error::Invalid`] of field `check`
+/// otherwise): the cases checked are held in memory together.
 pub fn check(plan: &Plan, sample: usize, isa: Option<qcar_batch::Isa>) -> Result<Check, Error> {
+    if sample > MAX_CHECKED {
+        return Err(invalid(
+            "check",
+            sample,
+            format!("at most {MAX_CHECKED} cases (they are re-run and held in memory together)"),
+        ));
+    }
     let n = plan.design.len();
     let sample = sample.min(n).max(1);
     let ids: Vec<usize> = (0..sample).map(|j| j * n / sample).collect();

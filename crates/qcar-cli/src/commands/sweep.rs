@@ -441,6 +441,15 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
                 "a number of seconds > 0",
             )
         })?;
+    if let Some(n) = args.check.filter(|&n| n > qcar_sweep::MAX_CHECKED) {
+        // Found before the sweep runs, not after it.
+        return Err(qcar::error::invalid(
+            "--check",
+            n,
+            format!("at most {} cases", qcar_sweep::MAX_CHECKED),
+        )
+        .into());
+    }
     if let Some(t) = args.threads {
         if !(1..=MAX_THREADS).contains(&t) {
             return Err(qcar::error::invalid(
