@@ -221,12 +221,7 @@ fn shape(file: &toml::Table) -> Result<(), Error> {
             let field = format!("grid.{name}");
             match axis {
                 toml::Value::Array(_) => {}
-                toml::Value::Table(t) => keys(
-                    t,
-                    &field,
-                    RANGE_KEYS,
-                    "a key of a grid range { from, to, steps }",
-                )?,
+                toml::Value::Table(t) => keys(t, &field, RANGE_KEYS, "a key of a grid range")?,
                 other => {
                     return Err(invalid(
                         field,

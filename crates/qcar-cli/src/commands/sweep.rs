@@ -39,13 +39,15 @@ They are listed as NAME=a,b,... in grids and lists, not sampled. road.seed takes
 numbers >= 0; a sampled range LOW:HIGH of seeds draws whole seeds, each equally likely. A
 case whose road lacks a varied field is an error. road.type keeps the base road when it is
 of that kind, else starts from the kind's defaults.
-Grid values: NAME=v1,v2,... or NAME=FROM:TO:STEPS. Ranges: NAME=LOW:HIGH.
+Grid values: NAME=v1,v2,... or NAME=FROM:TO:STEPS (STEPS computed one by one, never
+stored). Ranges: NAME=LOW:HIGH. At most 2^40 cases, and steps per axis.
 Output: one row per case (case, parameters, metrics, status), as CSV, or as Parquet for
--o FILE.parquet or --format parquet (any other name is CSV). CSV lines are appended as
-chunks finish; Parquet goes to a temporary file beside FILE, renamed onto it when the
-run ends or stops on Ctrl-C (a hard kill leaves FILE as it was). Parquet columns: case
-INT64, numbers DOUBLE, road.seed INT64, names UTF8, metrics optional DOUBLE (null for a
-diverged case), status UTF8; units in the metadata key qcar.units.
+-o FILE.parquet or --format parquet (any other name is CSV). Rows go to a temporary file
+beside FILE, renamed onto it when the run ends or stops on Ctrl-C (a hard kill leaves
+FILE as it was); a resumed CSV is appended to in place. One sweep at a time per FILE:
+it is locked (.FILE.lock) for the run, and a second sweep on it is refused. Parquet
+columns: case INT64, numbers DOUBLE, road.seed INT64, names UTF8, metrics optional DOUBLE
+(null for a diverged case), status UTF8; units in the metadata key qcar.units.
 Resume: --resume continues FILE only if the same sweep wrote it: the same columns, each
 row's parameter values those of the design's case, and the same plan (base scenario,
 design, metrics, method, step), whose record is kept in the Parquet metadata (qcar.plan)

@@ -26,7 +26,9 @@ use std::path::Path;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
 pub enum Format {
-    /// Comma-separated text, one line per case, streamed into the file (the default).
+    /// Comma-separated text, one line per case (the default): a fresh sweep's rows in a
+    /// temporary file beside the target, renamed onto it when the run ends or stops; a
+    /// resumed sweep's appended to the file itself.
     #[default]
     Csv,
     /// Apache Parquet: one row group per chunk of cases, written to a temporary file
@@ -69,7 +71,7 @@ impl Format {
 #[derive(Debug)]
 #[non_exhaustive]
 pub enum Writer {
-    /// CSV, streamed into the target.
+    /// CSV (see [`CsvWriter`]).
     Csv(CsvWriter),
     /// Parquet, into a temporary file renamed onto the target by [`Writer::finish`].
     Parquet(Box<ParquetWriter>),
@@ -110,8 +112,9 @@ impl Writer {
         }
     }
 
-    /// Close the file: for Parquet, write the footer and rename the temporary file onto
-    /// the target. The file is then valid and holds every row written.
+    /// Close the file: write Parquet's footer, and rename a temporary file (Parquet's, a
+    /// fresh CSV's and its plan record) onto the target. The file is then valid and
+    /// holds every row written. The output's lock is released.
     pub fn finish(self) -> Result<(), Error> {
         match self {
             Writer::Csv(w) => w.finish(),
