@@ -147,7 +147,10 @@ impl Design {
     /// Number of cases.
     pub fn len(&self) -> usize {
         match self {
-            Design::Grid { values, .. } => values.iter().map(Axis::len).product(),
+            // Saturating: a grid too large to count is refused by `validate`.
+            Design::Grid { values, .. } => {
+                values.iter().fold(1usize, |n, a| n.saturating_mul(a.len()))
+            }
             Design::List { rows, .. } => rows.len(),
             Design::Sample { n, .. } => *n,
         }
@@ -184,6 +187,19 @@ impl Design {
                             "[]",
                             "at least one value",
                         ));
+                    }
+                    // As `linspace` makes them (an axis built by hand may not be).
+                    if let Axis::Spaced {
+                        from, to, steps, ..
+                    } = v
+                    {
+                        if !(from.is_finite() && to.is_finite() && from != to && *steps >= 2) {
+                            return Err(invalid(
+                                format!("grid.{}", p.name()),
+                                format!("{from}:{to}:{steps}"),
+                                "evenly spaced values: finite, distinct ends and at least 2 steps",
+                            ));
+                        }
                     }
                     total = total.saturating_mul(v.len() as u64);
                 }
@@ -530,6 +546,18 @@ mod tests {
                 Design::Grid {
                     params: vec![Param::Car("k1")],
                     values: vec![vec![].into()],
+                },
+                "grid.k1",
+            ),
+            (
+                Design::Grid {
+                    params: vec![Param::Car("k1")],
+                    values: vec![Axis::Spaced {
+                        from: 1.0,
+                        to: 2.0,
+                        steps: 1,
+                        whole: false,
+                    }],
                 },
                 "grid.k1",
             ),
