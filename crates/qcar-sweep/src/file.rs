@@ -373,9 +373,9 @@ fn grid_values(p: Param, v: &toml::Value, field: &str) -> Result<Axis, Error> {
 mod tests {
     use super::*;
 
-    /// The field and allowed text of the error reading `text` gives.
+    /// The field and allowed text of the error reading `text` and its design gives.
     fn refusal(text: &str) -> (String, String) {
-        match SweepFile::from_toml(text, "t") {
+        match SweepFile::from_toml(text, "t").and_then(|f| f.design()) {
             Err(Error::Invalid { field, allowed, .. }) => (field, allowed.to_string()),
             other => panic!("{text}: {other:?}"),
         }
@@ -455,10 +455,7 @@ mod tests {
                 "a range",
             ),
         ] {
-            let (f, a) = match SweepFile::from_toml(text, "t").and_then(|f| f.design()) {
-                Err(Error::Invalid { field, allowed, .. }) => (field, allowed.to_string()),
-                other => panic!("{text}: {other:?}"),
-            };
+            let (f, a) = refusal(text);
             assert_eq!(f, field, "{text}");
             assert!(a.contains(allowed), "{text}: {a}");
         }
