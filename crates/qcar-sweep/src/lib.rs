@@ -44,12 +44,14 @@ pub mod tradeoff;
 pub mod value;
 
 pub use cache::RoadCache;
-pub use design::{linspace, Design, Sampling};
+pub use design::{linspace, Axis, Design, Sampling};
 pub use file::SweepFile;
 pub use fingerprint::Fingerprint;
 pub use output::{resume_point, Format, Outcome, Rows, Writer};
 pub use param::Param;
 pub use plan::{parse_metrics, Plan};
-pub use runner::{check, run, run_rows, Check, Progress, RunOptions, CHUNK_PER_THREAD, SLICE};
+pub use runner::{
+    check, run, run_rows, Check, Progress, RunOptions, CHUNK_PER_THREAD, MAX_CHECKED, SLICE,
+};
 pub use tradeoff::{trade_off, FrontCase, TradeOff};
 pub use value::Value;

@@ -4,6 +4,7 @@ use super::vehicle::VehicleArgs;
 use super::{apply, parse_road, read_input, read_scenario, InputError};
 use crate::output::{figure_format, output_file, write_figure};
 use clap::ValueEnum;
+use qcar::io::Target;
 use qcar::scenario::{MethodKind, Overrides};
 use qcar_batch::{Isa, Metric};
 use qcar_present::figure::{Figure, Panel, Series, Style};
@@ -12,7 +13,7 @@ use qcar_sweep::{Design, Format, Plan, RunOptions, Sampling, SweepFile, Writer};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 const EXAMPLES: &str = "\
 Examples:
@@ -38,13 +39,15 @@ They are listed as NAME=a,b,... in grids and lists, not sampled. road.seed takes
 numbers >= 0; a sampled range LOW:HIGH of seeds draws whole seeds, each equally likely. A
 case whose road lacks a varied field is an error. road.type keeps the base road when it is
 of that kind, else starts from the kind's defaults.
-Grid values: NAME=v1,v2,... or NAME=FROM:TO:STEPS. Ranges: NAME=LOW:HIGH.
+Grid values: NAME=v1,v2,... or NAME=FROM:TO:STEPS (STEPS computed one by one, never
+stored). Ranges: NAME=LOW:HIGH. At most 2^40 cases, and steps per axis.
 Output: one row per case (case, parameters, metrics, status), as CSV, or as Parquet for
--o FILE.parquet or --format parquet (any other name is CSV). CSV lines are appended as
-chunks finish; Parquet goes to a temporary file beside FILE, renamed onto it when the
-run ends or stops on Ctrl-C (a hard kill leaves FILE as it was). Parquet columns: case
-INT64, numbers DOUBLE, road.seed INT64, names UTF8, metrics optional DOUBLE (null for a
-diverged case), status UTF8; units in the metadata key qcar.units.
+-o FILE.parquet or --format parquet (any other name is CSV). Rows go to a temporary file
+beside FILE, renamed onto it when the run ends or stops on Ctrl-C (a hard kill leaves
+FILE as it was); a resumed CSV is appended to in place. One sweep at a time per FILE:
+it is locked (.FILE.lock) for the run, and a second sweep on it is refused. Parquet
+columns: case INT64, numbers DOUBLE, road.seed INT64, names UTF8, metrics optional DOUBLE
+(null for a diverged case), status UTF8; units in the metadata key qcar.units.
 Resume: --resume continues FILE only if the same sweep wrote it: the same columns, each
 row's parameter values those of the design's case, and the same plan (base scenario,
 design, metrics, method, step), whose record is kept in the Parquet metadata (qcar.plan)
@@ -180,6 +183,103 @@ pub struct Args {
     /// No progress bar or summary.
     #[arg(long, short)]
     quiet: bool,
+    /// Seconds between progress lines when standard error is not a terminal (a log
+    /// file, a pipe); on a terminal a live bar is drawn instead.
+    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    progress_every: f64,
+}
+
+/// How a run's progress is shown on standard error.
+enum Meter {
+    /// `--quiet`.
+    Quiet,
+    /// A terminal: a live bar.
+    Bar(indicatif::ProgressBar),
+    /// Anything else: a plain line every so often, which a log keeps readable.
+    Lines(ProgressLines),
+}
+
+impl Meter {
+    /// The meter for a run from case `start` of `total`: a bar on a terminal, else a
+    /// line every `every`.
+    fn new(start: usize, total: usize, every: Duration) -> Meter {
+        if !std::io::stderr().is_terminal() {
+            let now = Instant::now();
+            return Meter::Lines(ProgressLines {
+                every,
+                start,
+                total,
+                t0: now,
+                last: now,
+            });
+        }
+        let b = indicatif::ProgressBar::new(total as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {human_pos}/{human_len} cases  {per_sec}  elapsed {elapsed}  ETA {eta}",
+        ) {
+            b.set_style(style);
+        }
+        b.set_position(start as u64);
+        b.reset_eta();
+        Meter::Bar(b)
+    }
+
+    /// `done` cases are done (called after each chunk).
+    fn update(&mut self, done: usize) {
+        match self {
+            Meter::Quiet => {}
+            Meter::Bar(b) => b.set_position(done as u64),
+            Meter::Lines(l) => l.update(done),
+        }
+    }
+
+    /// The run is over: the bar is cleared (the summary follows).
+    fn finish(&self) {
+        if let Meter::Bar(b) = self {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// Progress lines: `progress: D of T cases (P %), R cases/s, ETA E`, at most one every
+/// `every` (rows arrive a chunk at a time, so a line waits for a chunk's end).
+struct ProgressLines {
+    every: Duration,
+    /// The first case of this run (a resumed run's rate counts its own cases only).
+    start: usize,
+    total: usize,
+    t0: Instant,
+    last: Instant,
+}
+
+impl ProgressLines {
+    fn update(&mut self, done: usize) {
+        let now = Instant::now();
+        if now.duration_since(self.last) < self.every || done >= self.total {
+            return;
+        }
+        self.last = now;
+        let rate = (done - self.start) as f64 / now.duration_since(self.t0).as_secs_f64();
+        let eta = match rate > 0.0 {
+            true => clock((self.total - done) as f64 / rate),
+            false => "unknown".into(),
+        };
+        eprintln!(
+            "progress: {done} of {} cases ({:.1} %), {rate:.0} cases/s, ETA {eta}",
+            self.total,
+            100.0 * done as f64 / self.total as f64
+        );
+    }
+}
+
+/// A duration in seconds as `1 h 02 min`, `3 min 05 s` or `12 s`.
+fn clock(secs: f64) -> String {
+    let s = secs.round().min(1e12) as u64;
+    match (s / 3600, s / 60 % 60, s % 60) {
+        (0, 0, s) => format!("{s} s"),
+        (0, m, s) => format!("{m} min {s:02} s"),
+        (h, m, _) => format!("{h} h {m:02} min"),
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -334,9 +434,24 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         Some(_) => Some(map_axes(&plan, &args.map_x, &args.map_y)?),
         None => None,
     };
-    if let Some(p) = &args.map {
-        output_file("--map", p)?;
-        figure_format("--map", p)?;
+    let every = Duration::try_from_secs_f64(args.progress_every)
+        .ok()
+        .filter(|d| !d.is_zero())
+        .ok_or_else(|| {
+            qcar::error::invalid(
+                "--progress-every",
+                args.progress_every,
+                "a number of seconds > 0",
+            )
+        })?;
+    if let Some(n) = args.check.filter(|&n| n > qcar_sweep::MAX_CHECKED) {
+        // Found before the sweep runs, not after it.
+        return Err(qcar::error::invalid(
+            "--check",
+            n,
+            format!("at most {} cases", qcar_sweep::MAX_CHECKED),
+        )
+        .into());
     }
     if let Some(t) = args.threads {
         if !(1..=MAX_THREADS).contains(&t) {
@@ -362,7 +477,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("sweep.{}", format.name())));
-    output_file("--out", out_path)?;
+    check_outputs(out_path, format, args.map.as_deref())?;
     // The writer's only field is its path: --out here.
     let (mut out, start) =
         Writer::create(out_path, format, &plan, args.resume).map_err(|e| e.for_field("--out"))?;
@@ -377,25 +492,14 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
     let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::Relaxed));
 
     let total = plan.design.len();
-    let bar = if !args.quiet && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(total as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{bar:40} {human_pos}/{human_len} cases  {per_sec}  elapsed {elapsed}  ETA {eta}",
-        ) {
-            b.set_style(style);
-        }
-        b.set_position(start as u64);
-        b.reset_eta();
-        Some(b)
-    } else {
-        None
+    let mut meter = match args.quiet {
+        true => Meter::Quiet,
+        false => Meter::new(start, total, every),
     };
     let t0 = Instant::now();
     let run = qcar_sweep::run_rows(&plan, start, &opts, |rows, p| {
         out.write(rows)?;
-        if let Some(b) = &bar {
-            b.set_position(p.done as u64);
-        }
+        meter.update(p.done);
         Ok(())
     });
     // Closed whether the run ended, was cancelled or failed: the file then holds every
@@ -403,9 +507,7 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
     let closed = out.finish();
     let progress = run?;
     closed?;
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+    meter.finish();
     let secs = t0.elapsed().as_secs_f64();
     let ran = progress.done - start;
     let isa_used = isa.unwrap_or_else(Isa::detect);
@@ -451,6 +553,34 @@ pub fn main(args: Args) -> anyhow::Result<u8> {
         }
     }
     Ok(0)
+}
+
+/// Every file the sweep writes, checked before any case runs: its rows (and a CSV's
+/// plan record beside them) and the map, each where a file can be written
+/// ([`output_file`]), the map's format known, and the map none of the others.
+fn check_outputs(out: &Path, format: Format, map: Option<&Path>) -> anyhow::Result<()> {
+    output_file("--out", out)?;
+    // Rows written to a device or a pipe get no record.
+    let record = (format == Format::Csv && qcar::io::target("--out", out)? != Target::Stream)
+        .then(|| qcar_sweep::output::plan_path(out));
+    if let Some(r) = &record {
+        output_file("--out", r)?;
+    }
+    let Some(map) = map else {
+        return Ok(());
+    };
+    output_file("--map", map)?;
+    figure_format("--map", map)?;
+    let same = |a: &Path, b: &Path| std::path::absolute(a).ok() == std::path::absolute(b).ok();
+    if same(map, out) || record.is_some_and(|r| same(map, &r)) {
+        return Err(qcar::error::invalid(
+            "--map",
+            map.display(),
+            "a file other than the sweep's rows (-o) and their plan record",
+        )
+        .into());
+    }
+    Ok(())
 }
 
 fn report_check(plan: &Plan, c: &qcar_sweep::Check) {

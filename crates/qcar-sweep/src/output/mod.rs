@@ -6,12 +6,14 @@
 //! (`ok`, or `diverged at t = ... s` with the metrics left empty).
 
 mod csv;
+mod lock;
 mod number;
 mod parquet;
 mod resume;
 mod rows;
 
 pub use self::csv::{format_rows, plan_path, resume_point, CsvWriter};
+pub use self::lock::{lock_path, Lock};
 pub use self::number::push_number;
 pub use self::parquet::{ParquetWriter, PLAN_KEY, UNITS_KEY};
 pub use self::rows::{Cell, Outcome, Rows};
@@ -24,7 +26,9 @@ use std::path::Path;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
 pub enum Format {
-    /// Comma-separated text, one line per case, streamed into the file (the default).
+    /// Comma-separated text, one line per case (the default): a fresh sweep's rows in a
+    /// temporary file beside the target, renamed onto it when the run ends or stops; a
+    /// resumed sweep's appended to the file itself.
     #[default]
     Csv,
     /// Apache Parquet: one row group per chunk of cases, written to a temporary file
@@ -67,7 +71,7 @@ impl Format {
 #[derive(Debug)]
 #[non_exhaustive]
 pub enum Writer {
-    /// CSV, streamed into the target.
+    /// CSV (see [`CsvWriter`]).
     Csv(CsvWriter),
     /// Parquet, into a temporary file renamed onto the target by [`Writer::finish`].
     Parquet(Box<ParquetWriter>),
@@ -108,8 +112,9 @@ impl Writer {
         }
     }
 
-    /// Close the file: for Parquet, write the footer and rename the temporary file onto
-    /// the target. The file is then valid and holds every row written.
+    /// Close the file: write Parquet's footer, and rename a temporary file (Parquet's, a
+    /// fresh CSV's and its plan record) onto the target. The file is then valid and
+    /// holds every row written. The output's lock is released.
     pub fn finish(self) -> Result<(), Error> {
         match self {
             Writer::Csv(w) => w.finish(),
@@ -130,4 +135,19 @@ pub fn read_rows(
         Format::Csv => csv::read_rows(path, visit),
         Format::Parquet => parquet::read_rows(path, visit),
     }
+}
+
+/// Once `written` (a temporary file's last writes) succeeded, rename the temporary file
+/// `tmp` onto `target`; on any failure remove it, leaving the target as it was.
+fn rename_onto(tmp: &Path, target: &Path, written: Result<(), Error>) -> Result<(), Error> {
+    let renamed = written.and_then(|()| {
+        std::fs::rename(tmp, target).map_err(|source| Error::Io {
+            path: target.to_path_buf(),
+            source,
+        })
+    });
+    if renamed.is_err() {
+        let _ = std::fs::remove_file(tmp);
+    }
+    renamed
 }
