@@ -4,8 +4,9 @@
 //! [`LANES`] cases advance together in plain `[f64; LANES]` arrays, one per state
 //! component and parameter; the road is tabulated once, at every stage time, and shared
 //! by all cases; there is no explicit SIMD, no fused multiply-add and no dispatch, only
-//! loops over the lanes that the compiler vectorises for the target it was built for. It
-//! keeps the engine's unweighted metrics (peaks, r.m.s. values, the smallest wheel load,
+//! loops over the lanes that the compiler vectorises, built (as the engine is) once per
+//! instruction set and chosen at run time, so that each kernel of the engine is measured
+//! against the plain loop compiled for the same instructions. It keeps the engine's unweighted metrics (peaks, r.m.s. values, the smallest wheel load,
 //! lift-off) over the same samples, so that the two do the same work and agree to
 //! rounding (tested). Benchmarks run both in the same process and state the engine's rate
 //! as a ratio to this one, which holds across machines where absolute rates do not (see
@@ -15,7 +16,7 @@
 //! literal form, with the study's undamped, bilateral tyre, at a fixed step that divides
 //! the duration.
 
-use crate::Metrics;
+use crate::{Isa, Metrics};
 use qcar::error::{invalid, Error};
 use qcar::model::{ModelKind, QuarterCar};
 use qcar::road::Road;
@@ -34,6 +35,8 @@ pub struct Yardstick {
     pub step: f64,
     /// Simulated time, s: a whole number of steps.
     pub duration: f64,
+    /// Instruction set the loop is compiled for (default: the best this CPU has).
+    pub isa: Option<Isa>,
 }
 
 impl Default for Yardstick {
@@ -42,6 +45,7 @@ impl Default for Yardstick {
             kind: ModelKind::Linear,
             step: 0.005,
             duration: 5.0,
+            isa: None,
         }
     }
 }
@@ -73,16 +77,19 @@ impl Yardstick {
         let table: Vec<f64> = (0..=2 * n)
             .map(|j| road.elevation(j as f64 * 0.5 * h))
             .collect();
-        let mut out = Vec::with_capacity(cars.len());
-        for group in cars.chunks(LANES) {
-            let lanes = Params::of(group);
-            let got = match self.kind {
-                ModelKind::Linear => run_group::<Linear>(&lanes, &table, h, n),
-                ModelKind::Nonlinear => run_group::<Polynomial>(&lanes, &table, h, n),
-                other => return Err(invalid("kind", other.name(), "linear or nonlinear")),
-            };
-            out.extend(got.into_iter().take(group.len()));
+        let isa = self.isa.unwrap_or_else(Isa::detect);
+        if !isa.available() {
+            return Err(invalid(
+                "isa",
+                isa.name(),
+                Isa::supported_names().join(", "),
+            ));
         }
+        let out = match self.kind {
+            ModelKind::Linear => groups::<Linear>(isa, cars, &table, h, n),
+            ModelKind::Nonlinear => groups::<Polynomial>(isa, cars, &table, h, n),
+            other => return Err(invalid("kind", other.name(), "linear or nonlinear")),
+        };
         if let Some(m) = out
             .iter()
             .find(|m| !(m.peak_x1.is_finite() && m.peak_a1.is_finite()))
@@ -94,6 +101,51 @@ impl Yardstick {
         }
         Ok(out)
     }
+}
+
+/// Every group of `cars`, in the loop compiled for `isa` (available on this CPU).
+fn groups<W: Law>(isa: Isa, cars: &[QuarterCar], table: &[f64], h: f64, n: usize) -> Vec<Metrics> {
+    match isa {
+        // SAFETY: the caller checked that this CPU has the instruction set.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => unsafe { groups_avx512::<W>(cars, table, h, n) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => unsafe { groups_avx2::<W>(cars, table, h, n) },
+        _ => groups_plain::<W>(cars, table, h, n),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn groups_avx512<W: Law>(
+    cars: &[QuarterCar],
+    table: &[f64],
+    h: f64,
+    n: usize,
+) -> Vec<Metrics> {
+    groups_plain::<W>(cars, table, h, n)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn groups_avx2<W: Law>(
+    cars: &[QuarterCar],
+    table: &[f64],
+    h: f64,
+    n: usize,
+) -> Vec<Metrics> {
+    groups_plain::<W>(cars, table, h, n)
+}
+
+#[inline(always)]
+fn groups_plain<W: Law>(cars: &[QuarterCar], table: &[f64], h: f64, n: usize) -> Vec<Metrics> {
+    let mut out = Vec::with_capacity(cars.len());
+    for group in cars.chunks(LANES) {
+        let got = run_group::<W>(&Params::of(group), table, h, n);
+        out.extend(got.into_iter().take(group.len()));
+    }
+    out
 }
 
 /// The parameters of one group of cases, lane by lane (a short group repeats its last
@@ -212,6 +264,7 @@ impl Running {
 }
 
 /// `n` RK4 steps of one group from rest, sampling at every step's start and at the end.
+#[inline(always)]
 fn run_group<W: Law>(p: &Params, table: &[f64], h: f64, n: usize) -> Vec<Metrics> {
     let mut y = [[0.0; LANES]; 4];
     let mut acc = Running {

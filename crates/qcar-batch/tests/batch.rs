@@ -648,32 +648,35 @@ fn the_yardstick_computes_what_the_engine_computes() {
                 }
             })
             .collect();
-        let yard = Yardstick {
-            kind,
-            ..Yardstick::default()
-        };
-        let got = yard.run(&cars, &road).unwrap();
-        assert_eq!(got.len(), cars.len());
         let spec = BatchSpec {
             kind,
             weighted: false,
             ..BatchSpec::default()
         };
-        for (c, g) in cars.iter().zip(&got) {
-            let case = Case {
-                car: *c,
-                road: BuiltRoad::Sine(road),
+        for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+            let yard = Yardstick {
+                kind,
+                isa: Some(isa),
+                ..Yardstick::default()
             };
-            let want = scalar(&spec, &case).unwrap();
-            // Unfused and in another order than the single run: rounding apart.
-            assert_close(
-                g,
-                &want,
-                car.static_wheel_load(),
-                1e-9,
-                &format!("{name} yardstick"),
-            );
-            assert_eq!(g.lift_off, want.lift_off);
+            let got = yard.run(&cars, &road).unwrap();
+            assert_eq!(got.len(), cars.len());
+            for (c, g) in cars.iter().zip(&got) {
+                let case = Case {
+                    car: *c,
+                    road: BuiltRoad::Sine(road),
+                };
+                let want = scalar(&spec, &case).unwrap();
+                // Unfused and in another order than the single run: rounding apart.
+                assert_close(
+                    g,
+                    &want,
+                    car.static_wheel_load(),
+                    1e-9,
+                    &format!("{name} yardstick"),
+                );
+                assert_eq!(g.lift_off, want.lift_off);
+            }
         }
     }
     // Its limits are refused, not run.

@@ -104,10 +104,12 @@ pub fn main(a: Args) -> anyhow::Result<()> {
         .build()?;
     // The yardstick (the plain lock-step loop, `qcar_batch::yardstick`) does the same
     // work where it can: RK4's unweighted metrics of the bilateral tyre.
+    // It is compiled for the instruction set the engine's kernel uses.
     let yardstick = (!weighted && tyre == TyreContact::Bilateral).then(|| Yardstick {
         kind,
         step: BatchSpec::default().step,
         duration: BatchSpec::default().duration,
+        isa: Some(batch.kernel_isa()),
     });
     let cars: Vec<QuarterCar> = cases.iter().map(|c| c.car).collect();
     let road = Sine {
