@@ -215,6 +215,25 @@ fn dictionary_columns(path: &Path) -> Vec<(String, bool)> {
 }
 
 #[test]
+fn temporaries_that_killed_writers_left_are_removed_by_the_next() {
+    let d = dir("stale");
+    let plan = plan(ROUGH);
+    for name in ["s.csv", "s.parquet"] {
+        // A process id above the kernel's largest is never running.
+        let stale = d.join(format!(".{name}.qcar-4194305.tmp"));
+        std::fs::write(&stale, "left by a killed sweep").unwrap();
+        let format = if name.ends_with(".csv") {
+            Format::Csv
+        } else {
+            Format::Parquet
+        };
+        write(&plan, &d.join(name), format, 5, None);
+        assert!(!stale.exists(), "{name}");
+    }
+    no_temporary_files(&d);
+}
+
+#[test]
 fn parquet_dictionaries_only_for_columns_whose_values_repeat() {
     let d = dir("dictionary");
     // A grid: names, seeds and the grid's numbers repeat; case numbers and metrics do not.

@@ -9,7 +9,8 @@
 //! (a pure-Rust codec).
 //!
 //! Every chunk of cases becomes one row group, so memory is bounded by a few chunks. The rows
-//! go to a temporary file beside the target, `.NAME.PID.tmp`; [`ParquetWriter::finish`]
+//! go to a temporary file beside the target, `.NAME.qcar-PID.tmp` (one a killed run
+//! left is removed by the next); [`ParquetWriter::finish`]
 //! writes the footer and renames it onto the target, which therefore always holds a
 //! whole file: the previous one until the rename, then the new one. Resuming copies the
 //! target's row groups into the new temporary file one at a time, then appends.
@@ -231,13 +232,11 @@ impl ParquetWriter {
         }
         let columns = schema_of(plan);
         let schema = parquet_type(&columns).map_err(|e| io_error(path, e))?;
-        let file_name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "sweep.parquet".into());
-        let tmp = path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
+        let tmp = qcar::io::temporary_path(path);
         // Before the file is read: another sweep may be writing it.
         let lock = Lock::acquire(&[path])?;
+        // Under the lock no live writer has one: what is there was left by a killed run.
+        qcar::io::remove_stale_temporaries(path);
         let previous = match resume && path.is_file() {
             true => {
                 let reader = open_matching(path, &columns)?;
