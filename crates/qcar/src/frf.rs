@@ -137,25 +137,32 @@ impl FrfPoint {
 /// [`Error::NonFinite`].
 pub fn linear(model: &Model, opts: &FrfOptions) -> Result<Vec<FrfPoint>, Error> {
     opts.validate()?;
+    linear_at(model, &opts.frequencies(), opts.weighted)
+}
+
+/// Linear transmissibilities of `model`'s linear part at the given frequencies, Hz (each
+/// finite and > 0, else an [`Error::Invalid`] about `frequencies`), with the Wk-weighted
+/// acceleration when `weighted`. An undamped natural frequency, where the response is
+/// unbounded, gives no point.
+pub fn linear_at(
+    model: &Model,
+    frequencies: &[f64],
+    weighted: bool,
+) -> Result<Vec<FrfPoint>, Error> {
+    if let Some(&f) = frequencies.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
+        return Err(invalid("frequencies", f, "finite frequencies > 0 Hz"));
+    }
     let car = model.car;
     let ss = StateSpace::of(&car);
-    let points: Vec<FrfPoint> = opts
-        .frequencies()
-        .into_iter()
-        .filter_map(|f| {
+    let points: Vec<FrfPoint> = frequencies
+        .iter()
+        .filter_map(|&f| {
             let w = 2.0 * PI * f;
             let iw = Complex::new(0.0, w);
             let y = ss.harmonic(w, Vector2::new(Complex::new(1.0, 0.0), iw))?;
             let e = y[2] - Complex::new(1.0, 0.0);
             let ft = e * car.kt1 + iw * e * car.ct;
-            Some(point(
-                f,
-                y[0],
-                -y[0] * w * w,
-                y[0] - y[2],
-                ft,
-                opts.weighted,
-            ))
+            Some(point(f, y[0], -y[0] * w * w, y[0] - y[2], ft, weighted))
         })
         .collect();
     points.iter().try_for_each(FrfPoint::check_finite)?;
