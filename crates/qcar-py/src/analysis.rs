@@ -123,3 +123,22 @@ pub fn frf<'py>(
     }
     Ok((columns, units))
 }
+
+/// Indices of the Pareto front of `(x, y)`, both minimised (NaN points ignored), in
+/// increasing `x`: qcar-sweep's front, as `qcar sweep --map` marks it.
+#[pyfunction]
+pub fn pareto_front(
+    x: PyReadonlyArray1<'_, f64>,
+    y: PyReadonlyArray1<'_, f64>,
+) -> PyResult<Vec<usize>> {
+    let (x, y) = (x.as_slice()?, y.as_slice()?);
+    if x.len() != y.len() {
+        return Err(crate::errors::invalid(
+            "y",
+            y.len(),
+            format!("as many values as x ({})", x.len()),
+        ));
+    }
+    let points: Vec<(f64, f64)> = x.iter().copied().zip(y.iter().copied()).collect();
+    Ok(qcar_sweep::pareto::front(&points))
+}

@@ -34,6 +34,32 @@ pub fn python_field(field: &str) -> String {
     }
 }
 
+/// `text` with every field of a file (`vehicle.model`, `solver.step`) worded as its
+/// Python keyword, for the library's descriptions of what is allowed.
+fn python_words(text: &str) -> String {
+    text.split(' ')
+        .map(|word| {
+            let start = word
+                .find(|c: char| c.is_ascii_alphabetic())
+                .unwrap_or(word.len());
+            let end = word[start..]
+                .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '.'))
+                .map_or(word.len(), |e| start + e);
+            let core = word[start..end].trim_end_matches('.');
+            let end = start + core.len();
+            let prefixed = ["vehicle.", "solver.", "sample.", "grid.", "base."]
+                .iter()
+                .any(|p| core.starts_with(p));
+            if prefixed {
+                format!("{}{}{}", &word[..start], python_field(core), &word[end..])
+            } else {
+                word.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// The Python exception for a library error.
 pub fn to_py(e: qcar::Error) -> PyErr {
     Python::attach(|py| match exception(py, e) {
@@ -50,7 +76,7 @@ fn exception(py: Python<'_>, e: qcar::Error) -> PyResult<PyErr> {
             allowed,
         } => {
             let field = python_field(&field);
-            let (value, allowed) = (value.to_string(), allowed.to_string());
+            let (value, allowed) = (value.to_string(), python_words(&allowed.to_string()));
             let msg = format!("invalid {field} = {value}: expected {allowed}");
             let class = errors.getattr("InvalidArgument")?;
             PyErr::from_value(class.call1((msg, field, value, allowed))?)

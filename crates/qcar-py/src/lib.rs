@@ -30,6 +30,7 @@ fn _qcar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::metrics, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::modes, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::frf, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::pareto_front, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::plan, m)?)?;
     m.add_function(wrap_pyfunction!(study::study, m)?)?;
     Ok(())

@@ -10,12 +10,14 @@ use pyo3::types::PyDict;
 use qcar::metrics::iso2631::Weighting;
 use qcar::metrics::{analyse, MetricsOptions, WeightingMethod};
 use qcar::{Response, Signal};
+use std::time::Instant;
 
 /// A simulated response, owned here; its arrays are views of its memory.
 #[pyclass(module = "qcar._qcar", name = "RawResponse", frozen)]
 pub struct RawResponse {
     response: Response,
     name: Option<String>,
+    engine_seconds: f64,
 }
 
 /// A read-only numpy view of `data`, which `owner` keeps alive.
@@ -79,6 +81,12 @@ impl RawResponse {
         Ok(d.into_any().unbind())
     }
 
+    /// Time the library took: building the scenario from the arguments, validating it
+    /// and simulating, s.
+    fn engine_seconds(&self) -> f64 {
+        self.engine_seconds
+    }
+
     /// Number of output samples.
     fn __len__(&self) -> usize {
         self.response.len()
@@ -95,12 +103,14 @@ pub fn run(
     road_fields: &Bound<'_, PyDict>,
     solver: SolverArgs,
 ) -> PyResult<RawResponse> {
+    let start = Instant::now();
     let s = scenario(&vehicle, road(road_fields)?, &solver)?;
     let sim = s.to_simulation().py()?;
     let response = py.detach(|| sim.run()).py()?;
     Ok(RawResponse {
         response,
         name: s.name,
+        engine_seconds: start.elapsed().as_secs_f64(),
     })
 }
 

@@ -83,6 +83,10 @@ impl DesignArgs<'_> {
                 let texts = axes
                     .iter()
                     .map(|(name, values)| {
+                        if values.is_empty() {
+                            let field = format!("grid['{name}']");
+                            return Err(invalid(&field, "[]", "at least one value"));
+                        }
                         let v = values
                             .iter()
                             .map(|v| value_text(name, v))
@@ -273,18 +277,19 @@ impl PyPlan {
         self.plan.columns()
     }
 
-    /// The SI unit of each vehicle parameter and metric column.
-    fn units(&self) -> HashMap<String, &'static str> {
-        let mut u = HashMap::new();
+    /// The SI unit of each vehicle parameter and metric column, as JSON (the text the
+    /// program's Parquet files hold under `qcar.units`).
+    fn units(&self) -> String {
+        let mut map = serde_json::Map::new();
         for p in self.plan.design.params() {
             if let Some(q) = qcar::model::PARAMETERS.iter().find(|q| q.name == p.name()) {
-                u.insert(p.name(), q.unit);
+                map.insert(p.name(), q.unit.into());
             }
         }
         for m in &self.plan.metrics {
-            u.insert(m.name().to_string(), m.unit());
+            map.insert(m.name().into(), m.unit().into());
         }
-        u
+        serde_json::Value::Object(map).to_string()
     }
 
     /// The plan's record (canonical JSON with its hash), as a sweep file stores it.

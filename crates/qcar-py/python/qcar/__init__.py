@@ -19,7 +19,7 @@ from . import _qcar, roads
 from ._errors import DivergenceError, InvalidArgument
 from .response import SIGNALS, Response, run
 from .roads import Road, road
-from .sweep import METRICS, Design, sweep
+from .sweep import METRICS, Design, pareto, sweep
 from .vehicle import PARAMETERS, Vehicle, presets
 
 __version__: str = _qcar.__version__
@@ -40,6 +40,7 @@ __all__ = [
     "frf",
     "Design",
     "sweep",
+    "pareto",
     "METRICS",
     "study",
     "StudyResult",

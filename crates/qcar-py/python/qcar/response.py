@@ -55,6 +55,12 @@ class Response:
     def __dir__(self) -> List[str]:
         return sorted(set(super().__dir__()) | set(_UNITS))
 
+    @property
+    def engine_time(self) -> float:
+        """Time the engine took for this run, s: building and validating the scenario
+        and simulating (the Rust call, without the Python around it)."""
+        return float(self._raw.engine_seconds())
+
     def summary(self) -> Dict[str, Any]:
         """What ``qcar run --json`` writes before its metrics: the model, road and
         solver, and each signal's ``min``, ``max``, ``peak`` (largest |value|),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import sys
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -127,7 +128,7 @@ class Design:
     @property
     def units(self) -> Dict[str, str]:
         """SI unit of each vehicle-parameter and metric column."""
-        return dict(self._plan.units())
+        return dict(json.loads(self._plan.units()))
 
     def record(self) -> str:
         """The plan's record (canonical JSON and its FNV-1a hash), as ``qcar sweep``
@@ -213,8 +214,6 @@ def _pandas(cols: Dict[str, Any], design: Design) -> Any:
 
 
 def _arrow(cols: Dict[str, Any], design: Design) -> Any:
-    import json
-
     import pyarrow as pa
 
     ok = cols["status"][0] == 0
@@ -236,7 +235,7 @@ def _arrow(cols: Dict[str, Any], design: Design) -> Any:
     table = pa.Table.from_arrays(arrays, names=names)
     return table.replace_schema_metadata(
         {
-            "qcar.units": json.dumps(design.units),
+            "qcar.units": design._plan.units(),
             "qcar.plan": design.record(),
         }
     )
@@ -274,3 +273,19 @@ def sweep(
         return base.run(threads=threads, progress=progress, output=output)
     d = Design(base, road, **design)
     return d.run(threads=threads, progress=progress, output=output)
+
+
+def pareto(rows: Any, x: str = "rms_tyre_load", y: str = "aw") -> Any:
+    """The rows of a sweep (a DataFrame from :func:`sweep`) on the Pareto front of
+    metrics ``x`` and ``y``, both lower is better, in increasing ``x``: the cases no
+    other case beats on both, as ``qcar sweep --map`` marks them. Diverged cases are
+    left out."""
+    for name in (x, y):
+        if name not in rows.columns:
+            raise ValueError(
+                f"invalid {'x' if name == x else 'y'} = {name}: expected a column "
+                f"of the rows ({', '.join(map(str, rows.columns))})"
+            )
+    xs = np.ascontiguousarray(rows[x].to_numpy(dtype=np.float64))
+    ys = np.ascontiguousarray(rows[y].to_numpy(dtype=np.float64))
+    return rows.iloc[_qcar.pareto_front(xs, ys)]
