@@ -8,11 +8,15 @@ the samples. Throughput is cases per second on one core, the best of a few repet
 qcar is timed twice: with the metrics that need no filter (peaks, r.m.s. values, wheel
 load, lift-off: the comparable set) and with all 13, the Wk-weighted a_w and VDV included.
 
-    python3 bench/compare.py            # creates bench/.venv with numpy, scipy, numba
+    python3 bench/compare.py            # creates bench/.venv with numpy, scipy, numba, qcar
     python3 bench/compare.py --quick    # fewer cases (a rough figure in seconds)
 
 It builds qcar in release mode if needed (cargo build --release -p qcar-cli) and calls
-its hidden `qcar bench-batch` entry point. Not part of the test suite.
+its hidden `qcar bench-batch` entry point. It also calls qcar from Python directly, in
+the same process as numba and SciPy: `qcar.sweep` over the same kind of cases (k1 and c1
+within +-20 %, the metrics without a_w and VDV) and `qcar.run` one case per call (the
+Python package, installed into bench/.venv from crates/qcar-py). Not part of the test
+suite.
 """
 import argparse
 import json
@@ -26,6 +30,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 VENV = Path(__file__).resolve().parent / ".venv"
 PACKAGES = ["numpy", "scipy", "numba"]
+# The Python package of this checkout (pip builds it with cargo, in release mode).
+QCAR_PY = ROOT / "crates" / "qcar-py"
 
 # The study's presets (see `qcar presets`): car and car-nl.
 CAR = dict(ms=250.0, mus=40.0, k1=15000.0, c1=1000.0, kt1=150000.0)
@@ -40,6 +46,11 @@ def ensure_venv():
         print(f"creating {VENV} with {', '.join(PACKAGES)} ...", file=sys.stderr)
         venv.create(VENV, with_pip=True)
         subprocess.check_call([str(py), "-m", "pip", "install", "-q", *PACKAGES])
+    has_qcar = subprocess.run([str(py), "-c", "import qcar"], check=False,
+                              capture_output=True).returncode == 0
+    if not has_qcar:
+        print(f"installing qcar from {QCAR_PY} into {VENV} ...", file=sys.stderr)
+        subprocess.check_call([str(py), "-m", "pip", "install", "-q", str(QCAR_PY)])
     os.execv(str(py), [str(py), *sys.argv])
 
 
@@ -158,6 +169,37 @@ def numba_rate(p, n, nonlinear, repeat=3):
     return n / best
 
 
+def python_sweep_rate(model, n, repeat=3):
+    """`qcar.sweep` from Python on one thread, the DataFrame returned included."""
+    import qcar
+
+    preset = "car" if model == "linear" else "car-nl"
+    p = qcar.Vehicle.preset(preset).parameters
+    unweighted = [m for m, _, _ in qcar.METRICS if m not in ("aw", "vdv")]
+    design = qcar.Design(preset, "sine:amplitude=0.15,omega=30", sample="lhs", n=n,
+                         ranges={"k1": (0.8 * p["k1"], 1.2 * p["k1"]),
+                                 "c1": (0.8 * p["c1"], 1.2 * p["c1"])},
+                         metrics=unweighted)
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        design.run(threads=1)
+        best = min(best, time.perf_counter() - t0)
+    return n / best
+
+
+def python_run_rate(model, n):
+    """`qcar.run` from Python, one case per call, the peak of a1 read from its array."""
+    import qcar
+
+    car = qcar.Vehicle.preset("car" if model == "linear" else "car-nl")
+    road = qcar.roads.Sine(amplitude=0.15, omega=30.0)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        abs(qcar.run(car, road).sprung_acceleration).max()
+    return n / (time.perf_counter() - t0)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer cases")
@@ -185,6 +227,9 @@ def main():
         numba = numba_rate(p, n_numba, nl)
         rows.append((model, "SciPy solve_ivp (RK45)", 1, scipy))
         rows.append((model, "numba RK4", 1, numba))
+        rows.append((model, "qcar.run from Python, a case a call", 1,
+                     python_run_rate(model, n_numba // 4)))
+        rows.append((model, "qcar.sweep from Python", 1, python_sweep_rate(model, n_q)))
         for isa in isas:
             rows.append((model, f"qcar batch RK4, {isa}", 1, qcar_rate(exe, model, isa, 1, n_q)))
             rows.append((model, f"qcar batch RK4, {isa}, all 13", 1,

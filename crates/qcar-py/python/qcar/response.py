@@ -7,7 +7,8 @@ from typing import Any, Dict, List, Optional, Tuple
 import numpy as np
 
 from . import _qcar
-from .roads import Road
+from .roads import Road, Sine
+from .roads import road as _parse_road
 from .vehicle import Vehicle, _number
 
 #: Every signal of a response: ``(name, symbol, unit, description)``, in column order.
@@ -140,6 +141,12 @@ def _optional(keyword: str, value: Any) -> Optional[float]:
     return None if value is None else _number(keyword, value)
 
 
+#: The solver settings of a run that gives none (every one the scenario's default).
+_DEFAULTS: Dict[str, Any] = dict.fromkeys(
+    ["solver", "step", "rtol", "atol", "max_step", "duration", "output_step"]
+)
+
+
 def _solver(
     solver: Optional[str],
     step: Any,
@@ -149,6 +156,16 @@ def _solver(
     duration: Any,
     output_step: Any,
 ) -> Dict[str, Any]:
+    if (
+        solver is None
+        and step is None
+        and duration is None
+        and output_step is None
+        and rtol is None
+        and atol is None
+        and max_step is None
+    ):
+        return _DEFAULTS
     if solver is not None and not isinstance(solver, str):
         raise TypeError(f"solver must be a name (str), got {type(solver).__name__}")
     return {
@@ -163,6 +180,8 @@ def _solver(
 
 
 def _vehicle(vehicle: Any) -> Vehicle:
+    if isinstance(vehicle, Vehicle):
+        return vehicle
     if vehicle is None:
         return Vehicle()
     if isinstance(vehicle, str):
@@ -175,13 +194,12 @@ def _vehicle(vehicle: Any) -> Vehicle:
 
 
 def _road(road: Any) -> Road:
-    from .roads import Sine
-    from .roads import road as parse
-
+    if isinstance(road, Road):
+        return road
     if road is None:
         return Sine()
     if isinstance(road, str):
-        return parse(road)
+        return _parse_road(road)
     if not isinstance(road, Road):
         raise TypeError(
             f"road must be a qcar.roads road or its text form, got {type(road).__name__}"

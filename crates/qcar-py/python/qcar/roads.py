@@ -39,7 +39,7 @@ class Road:
     ``[road]`` table holds them."""
 
     kind: str = ""
-    __slots__ = ("_fields", "_description")
+    __slots__ = ("_fields", "_description", "_given")
 
     def __init__(
         self,
@@ -51,10 +51,15 @@ class Road:
         fields.update({k: None if v is None else _number(k, v) for k, v in (numbers or {}).items()})
         fields.update({k: _name(k, v) for k, v in (names or {}).items()})
         self._fields = {k: v for k, v in fields.items() if v is not None}
-        self._description = _qcar.check_road(self._table())
+        self._check()
+
+    def _check(self) -> None:
+        # Kept: a road does not change, and each run hands its table to the engine.
+        self._given = {"type": self.kind, **self._fields}
+        self._description = _qcar.check_road(self._given)
 
     def _table(self) -> Dict[str, Any]:
-        return {"type": self.kind, **self._fields}
+        return self._given
 
     @property
     def fields(self) -> Dict[str, Any]:
@@ -70,7 +75,7 @@ class Road:
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
         self._fields = state
-        self._description = _qcar.check_road(self._table())
+        self._check()
 
     def __eq__(self, other: object) -> bool:
         return type(other) is type(self) and other._fields == self._fields  # type: ignore[attr-defined]

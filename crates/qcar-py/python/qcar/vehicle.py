@@ -48,7 +48,7 @@ class Vehicle:
     25000.0
     """
 
-    __slots__ = ("_preset", "_model", "_form", "_tyre", "_set", "_resolved")
+    __slots__ = ("_preset", "_model", "_form", "_tyre", "_set", "_resolved", "_given")
 
     def __init__(
         self,
@@ -89,7 +89,18 @@ class Vehicle:
         self._form = _name("form", form)
         self._tyre = _name("tyre", tyre)
         self._set = [(k, _number(k, v)) for k, v in given.items() if v is not None]
-        self._resolved: Dict[str, Any] = _qcar.resolve_vehicle(self._args())
+        self._resolve()
+
+    def _resolve(self) -> None:
+        # Kept: a vehicle does not change, and each run hands these to the engine.
+        self._given = {
+            "preset": self._preset,
+            "model": self._model,
+            "form": self._form,
+            "tyre": self._tyre,
+            "set": self._set,
+        }
+        self._resolved: Dict[str, Any] = _qcar.resolve_vehicle(self._given)
 
     @classmethod
     def preset(cls, name: str, **parameters: Any) -> Vehicle:
@@ -107,13 +118,7 @@ class Vehicle:
         return Vehicle(**kw)
 
     def _args(self) -> Dict[str, Any]:
-        return {
-            "preset": self._preset,
-            "model": self._model,
-            "form": self._form,
-            "tyre": self._tyre,
-            "set": self._set,
-        }
+        return self._given
 
     @property
     def parameters(self) -> Dict[str, float]:
@@ -141,13 +146,13 @@ class Vehicle:
         return str(self._preset)
 
     def __getstate__(self) -> Dict[str, Any]:
-        return self._args()
+        return dict(self._given)
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
         self._preset, self._model = state["preset"], state["model"]
         self._form, self._tyre = state["form"], state["tyre"]
         self._set = [tuple(x) for x in state["set"]]
-        self._resolved = _qcar.resolve_vehicle(self._args())
+        self._resolve()
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Vehicle) and self._resolved == other._resolved
