@@ -82,3 +82,11 @@ def test_another_sweep_or_size_in_the_same_folder_is_refused(client, tmp_path):
         qd.sweep(other, client=client, out=out)
     with pytest.raises(ValueError, match="partition_size"):
         qd.sweep(design(), client=client, out=out, partition_size=4096)
+
+
+def test_an_fsspec_url_is_a_dataset_folder(client, tmp_path):
+    d = qcar.Design(grid={"c1": np.linspace(500, 3000, 1500)}, metrics=["aw", "peak_a1"])
+    url = (tmp_path / "by-url").as_uri()  # file:///...
+    qd.sweep(d, client=client, out=url, partition_size=512)
+    assert len([f for f in os.listdir(tmp_path / "by-url") if f.startswith("part-")]) == 3
+    assert_same(qd.read(url), d.run())

@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import math
 import posixpath
+import uuid
 from typing import Any, Dict, List, Optional, Tuple
 
 from .sweep import SLICE, Design
@@ -156,6 +157,9 @@ def sweep(
     parts = partitions(cases, size)
     # The design is sent once and shared by every task.
     [shared] = client.scatter([design], broadcast=True)
+    # Task names: the plan's hash and the partition, with a token of this call so that
+    # a rerun never meets the tasks of an earlier one.
+    name = f"qcar-{json.loads(record)['fnv1a64']}-{uuid.uuid4().hex[:8]}"
     futures = [
         client.submit(
             _run_partition,
@@ -165,7 +169,7 @@ def sweep(
             out,
             storage_options,
             threads_per_task,
-            key=f"qcar-sweep-{record[-40:]}-{a}",
+            key=f"{name}-{a}",
             pure=False,
         )
         for a, b in parts
