@@ -147,3 +147,16 @@ def test_random_inputs_never_panic():
             )
         except (ValueError, TypeError):
             pass
+
+
+def test_exceptions_survive_pickling():
+    import pickle
+
+    with pytest.raises(qcar.InvalidArgument) as e:
+        qcar.Vehicle(ms=-3.0)
+    again = pickle.loads(pickle.dumps(e.value))
+    assert (again.field, again.value, str(again)) == ("ms", "-3", str(e.value))
+    with pytest.raises(qcar.DivergenceError) as d:
+        qcar.run(qcar.Vehicle(kt1=1e9), roads.Step())
+    again = pickle.loads(pickle.dumps(d.value))
+    assert (again.t, again.state) == (d.value.t, d.value.state)

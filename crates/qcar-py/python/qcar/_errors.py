@@ -20,6 +20,10 @@ class InvalidArgument(ValueError):
         self.value = value
         self.allowed = allowed
 
+    def __reduce__(self) -> tuple:
+        # Picklable (a Dask worker's error reaches the client whole).
+        return (type(self), (str(self), self.field, self.value, self.allowed))
+
 
 class DivergenceError(RuntimeError):
     """A simulation whose state became non-finite or physically absurd.
@@ -35,3 +39,11 @@ class DivergenceError(RuntimeError):
         self.t = t
         self.state = list(state)
         self.bound = bound
+
+    def __reduce__(self) -> tuple:
+        return (type(self), (str(self), self.t, self.state, self.bound))
+
+
+# Shown as qcar.InvalidArgument and qcar.DivergenceError in tracebacks.
+InvalidArgument.__module__ = "qcar"
+DivergenceError.__module__ = "qcar"
