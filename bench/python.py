@@ -104,6 +104,13 @@ def bench_sweep(exe: str, cases: int) -> None:
             )
 
 
+def _cpu_seconds() -> float:
+    import resource
+
+    use = resource.getrusage(resource.RUSAGE_SELF)
+    return use.ru_utime + use.ru_stime
+
+
 def bench_dask(cases: int) -> None:
     import qcar.distributed as qd
     from dask.distributed import Client, LocalCluster
@@ -111,7 +118,8 @@ def bench_dask(cases: int) -> None:
     design = qcar.Design(
         "car", ROAD, sample="lhs", n=cases, seed=1, ranges=RANGES, metrics=METRICS
     )
-    rates = {}
+    rates: dict = {}
+    per_cpu: dict = {}
     for workers in (1, 2, 1, 2):
         with (
             LocalCluster(
@@ -124,6 +132,7 @@ def bench_dask(cases: int) -> None:
         ):
             client.submit(len, design).result()  # workers up and the package imported
             with tempfile.TemporaryDirectory() as tmp:
+                cpu0 = sum(client.run(_cpu_seconds).values())
                 t0 = time.perf_counter()
                 qd.sweep(
                     design,
@@ -132,10 +141,13 @@ def bench_dask(cases: int) -> None:
                     partition_size=cases // 16,
                 )
                 rate = cases / (time.perf_counter() - t0)
+                cpu = sum(client.run(_cpu_seconds).values()) - cpu0
         rates[workers] = max(rates.get(workers, 0.0), rate)
+        per_cpu[workers] = max(per_cpu.get(workers, 0.0), cases / cpu)
     print(
         f"Dask sweep of {cases} cases: 1 worker {rates[1]:,.0f} cases/s, 2 workers "
-        f"{rates[2]:,.0f} cases/s, ratio {rates[2] / rates[1]:.2f}"
+        f"{rates[2]:,.0f} cases/s, ratio {rates[2] / rates[1]:.2f}; cases per CPU second "
+        f"of the workers: 1 worker {per_cpu[1]:,.0f}, 2 workers {per_cpu[2]:,.0f}"
     )
 
 
@@ -151,7 +163,7 @@ def main() -> None:
     )
     args = ap.parse_args()
     exe = args.qcar
-    if exe is None:
+    if exe is None and not args.dask_only:
         subprocess.run(
             ["cargo", "build", "--release", "-q", "-p", "qcar-cli"],
             cwd=ROOT,
@@ -160,8 +172,9 @@ def main() -> None:
         target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
         exe = str(target / "release" / "qcar")
     print(f"{cpu_model()}, {os.cpu_count()} logical CPUs, qcar {qcar.__version__}")
-    bench_run(args.runs)
-    bench_sweep(exe, args.cases)
+    if not args.dask_only:
+        bench_run(args.runs)
+        bench_sweep(exe, args.cases)
     bench_dask(args.dask_cases)
 
 
