@@ -158,6 +158,7 @@ def main() -> None:
     ap.add_argument("--cases", type=int, default=1_000_000)
     ap.add_argument("--dask-cases", type=int, default=1_000_000)
     ap.add_argument("--runs", type=int, default=5000)
+    ap.add_argument("--dask-only", action="store_true", help="the Dask figures alone")
     ap.add_argument(
         "--qcar", help="the qcar program (default: build it in release mode)"
     )
