@@ -155,8 +155,10 @@ def sweep(
     else:
         fs.pipe_file(manifest, json.dumps({"plan": record, "partition_size": size}).encode())
     parts = partitions(cases, size)
-    # The design is sent once and shared by every task.
-    [shared] = client.scatter([design], broadcast=True)
+    # The design is sent once and shared by every task, under a key of its own
+    # (hash=False): a rerun of the same design must not meet the release of the
+    # earlier call's copy.
+    [shared] = client.scatter([design], broadcast=True, hash=False)
     # Task names: the plan's hash and the partition, with a token of this call so that
     # a rerun never meets the tasks of an earlier one.
     name = f"qcar-{json.loads(record)['fnv1a64']}-{uuid.uuid4().hex[:8]}"
