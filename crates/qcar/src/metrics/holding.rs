@@ -62,16 +62,16 @@ pub fn road_holding(r: &Response) -> RoadHolding {
     let lift_off = match r.model.tyre {
         TyreContact::Bilateral => intervals_at_or_below_zero(&r.time, total),
         TyreContact::Unilateral => {
-            let load = unclamped_load(r);
             match &r.contact_changes {
                 // The solver's located contact changes: every flight, timed as
-                // accurately as the solution.
-                Some(changes) => flights(&r.time, &load, changes),
+                // accurately as the solution. (The clamped load is 0 exactly where
+                // the unclamped law's is <= 0, so it tells whether the run starts off.)
+                Some(changes) => flights(&r.time, total, changes),
                 // The clamped load is exactly 0 all through a flight, which would
                 // place its ends only to within an output step; the unclamped law's
                 // load crosses zero smoothly at the contact changes, so interpolate
                 // that instead.
-                None => intervals_at_or_below_zero(&r.time, &load),
+                None => intervals_at_or_below_zero(&r.time, &unclamped_load(r)),
             }
         }
     };
@@ -123,7 +123,7 @@ fn unclamped_load(r: &Response) -> Vec<f64> {
 }
 
 /// The flights between located contact changes: the wheel is off the road from the
-/// start when the first sample's `load` is <= 0, and each change in `changes` (ascending)
+/// start when the first sample's `load` (the total tyre load) is <= 0, and each change in `changes` (ascending)
 /// turns contact over; a flight still on at the end of `t` ends there.
 fn flights(t: &[f64], load: &[f64], changes: &[f64]) -> Vec<Interval> {
     let (Some(&t0), Some(&t_end)) = (t.first(), t.last()) else {
