@@ -26,8 +26,9 @@ pub enum Isa {
     /// registers) for RK4 and the exact propagator alike. Without a_w and VDV, RK4's
     /// products-plus-sums are fused ([`qcar::simd::lanes::Fused`]).
     Avx512,
-    /// AVX2 with FMA: 4 lanes per register, 4 cases per group for RK4, 8 for the exact
-    /// propagator. Without a_w and VDV, RK4's products-plus-sums are fused.
+    /// AVX2 with FMA: 4 lanes per register; 4 cases per group (one register) for the
+    /// linear laws' RK4 and the exact propagator, 8 (two) for the polynomial laws' RK4.
+    /// Without a_w and VDV, RK4's products-plus-sums are fused.
     Avx2,
     /// The target's baseline (SSE2 on x86-64): 4 cases per group, always the scalar
     /// solver's operations bit for bit ([`qcar::simd::lanes::Separate`]).
@@ -165,7 +166,7 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
             // SAFETY: `kernel_isa` gives `Isa::Avx2` only when the CPU reports avx2 and
             // fma.
             crate::Isa::Avx2 => unsafe { run_avx2_unilateral(&job, out) },
-            _ => job.run::<4, false, true, Separate, _>(out, target::Baseline),
+            _ => job.run::<4, false, true, Separate, _, AnyLaws>(out, target::Baseline),
         }
         return;
     }
@@ -182,8 +183,12 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         crate::Isa::Avx2 => unsafe { run_avx2(&job, out) },
         // The baseline, and AVX-512 should its detection ever fail.
         _ => match batch.spec.method {
-            BatchMethod::Rk4 => job.run::<4, false, false, Separate, _>(out, target::Baseline),
-            BatchMethod::Exact => job.run::<4, true, false, Separate, _>(out, target::Baseline),
+            BatchMethod::Rk4 => {
+                job.run::<4, false, false, Separate, _, AnyLaws>(out, target::Baseline)
+            }
+            BatchMethod::Exact => {
+                job.run::<4, true, false, Separate, _, AnyLaws>(out, target::Baseline)
+            }
         },
     }
 }
@@ -198,12 +203,13 @@ unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>], t: 
     // Groups of two registers for both methods: two independent chains of dependent
     // operations in flight hide each other's latency, which outweighs the spills of the
     // larger set of live values (measured, see docs/performance.md; four registers gained
-    // nothing more). The AVX2 kernels, inlined into their entry point, stay at one
-    // register for RK4: at two, the linear one ran at half the speed.
+    // nothing more). The AVX2 kernels, inlined into their entry point, take two
+    // registers for the polynomial laws only: at two, the linear one ran at half the
+    // speed, and so did the exact propagator on an AMD EPYC.
     match (job.batch.spec.method, job.fused()) {
-        (BatchMethod::Rk4, false) => job.run::<16, false, false, Separate, _>(out, t),
-        (BatchMethod::Rk4, true) => job.run::<16, false, false, Fused, _>(out, t),
-        (BatchMethod::Exact, _) => job.run::<16, true, false, Separate, _>(out, t),
+        (BatchMethod::Rk4, false) => job.run::<16, false, false, Separate, _, AnyLaws>(out, t),
+        (BatchMethod::Rk4, true) => job.run::<16, false, false, Fused, _, Linear>(out, t),
+        (BatchMethod::Exact, _) => job.run::<16, true, false, Separate, _, AnyLaws>(out, t),
     }
 }
 
@@ -215,10 +221,17 @@ unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>], t: 
 #[target_feature(enable = "avx2,fma")]
 unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
     let t = target::Avx2;
-    match (job.batch.spec.method, job.fused()) {
-        (BatchMethod::Rk4, false) => job.run::<4, false, false, Separate, _>(out, t),
-        (BatchMethod::Rk4, true) => job.run::<4, false, false, Fused, _>(out, t),
-        (BatchMethod::Exact, _) => job.run::<8, true, false, Separate, _>(out, t),
+    let linear = job.batch.spec.kind == ModelKind::Linear;
+    // One register of lanes for the linear laws, two for the polynomial ones: their
+    // stages are long chains of dependent operations, and a second chain in flight
+    // hides their latency (measured, see docs/performance.md).
+    match (job.batch.spec.method, job.fused(), linear) {
+        (BatchMethod::Rk4, false, true) => job.run::<4, false, false, Separate, _, Linear>(out, t),
+        (BatchMethod::Rk4, true, _) => job.run::<4, false, false, Fused, _, Linear>(out, t),
+        (BatchMethod::Rk4, false, false) => {
+            job.run::<8, false, false, Separate, _, Polynomial>(out, t)
+        }
+        (BatchMethod::Exact, _, _) => job.run::<4, true, false, Separate, _, Linear>(out, t),
     }
 }
 
@@ -232,26 +245,68 @@ unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
 unsafe fn run_avx2_unilateral(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
     let t = target::Avx2;
     if job.fused() {
-        job.run::<4, false, true, Fused, _>(out, t)
+        job.run::<4, false, true, Fused, _, Linear>(out, t)
     } else {
-        job.run::<4, false, true, Separate, _>(out, t)
+        job.run::<4, false, true, Separate, _, AnyLaws>(out, t)
     }
 }
 
+/// Which force laws an entry point compiles kernels for at one lane count, as a type: an
+/// entry point that runs the linear and the polynomial laws at different lane counts
+/// compiles each at its own count only.
+trait Laws {
+    /// The linear laws' kernels.
+    const LINEAR: bool;
+    /// The polynomial laws' kernels.
+    const POLYNOMIAL: bool;
+}
+
+/// Both kinds of laws.
+struct AnyLaws;
+
+impl Laws for AnyLaws {
+    const LINEAR: bool = true;
+    const POLYNOMIAL: bool = true;
+}
+
+/// The linear laws only.
+#[cfg(all(target_arch = "x86_64", not(test)))]
+struct Linear;
+
+#[cfg(all(target_arch = "x86_64", not(test)))]
+impl Laws for Linear {
+    const LINEAR: bool = true;
+    const POLYNOMIAL: bool = false;
+}
+
+/// The polynomial laws only.
+#[cfg(all(target_arch = "x86_64", not(test)))]
+struct Polynomial;
+
+#[cfg(all(target_arch = "x86_64", not(test)))]
+impl Laws for Polynomial {
+    const LINEAR: bool = false;
+    const POLYNOMIAL: bool = true;
+}
+
 impl Job<'_> {
-    /// Whether a kernel built with FMA fuses its products-plus-sums: RK4 only, and only
-    /// when a_w and VDV are not wanted. (The exact propagator never fuses: measured, it
-    /// gained nothing.) Fused lanes differ from the scalar solver by rounding, and the
-    /// Wk filter's recursion, whose poles approach 1 as the step shrinks, amplifies
-    /// rounding (by about the square of the samples per filter time constant: measured,
-    /// fused a_w strayed past 1e-12 of the scalar value at steps of 0.5 ms), while the
-    /// other metrics stayed within 3e-14 of it at steps from 5 ms to 0.05 ms. So with the
-    /// weighted metrics the kernels compute the scalar solver's operations bit for bit
-    /// ([`Separate`]), and the tests hold every metric to 1e-12 of single runs either way.
-    /// See also docs/performance.md, "Fused multiply-adds and the weighted metrics".
+    /// Whether a kernel built with FMA fuses its products-plus-sums: RK4 with the linear
+    /// laws only, and only when a_w and VDV are not wanted. (The exact propagator never
+    /// fuses: measured, it gained nothing.) Fused lanes differ from the scalar solver by
+    /// rounding, and two things amplify rounding past 1e-12 of the single run: the Wk
+    /// filter's recursion, whose poles approach 1 as the step shrinks (by about the square
+    /// of the samples per filter time constant: measured, fused a_w strayed past 1e-12 of
+    /// the scalar value at steps of 0.5 ms), and the polynomial laws, whose stiff cases
+    /// (a quartic spring of 2e7 N/m^4 on a fast sine road) put a fused r.m.s.
+    /// acceleration 3e-12 from the single run's. The linear laws' other metrics stayed
+    /// within 3e-14 of it at steps from 5 ms to 0.05 ms. So every other kernel computes
+    /// the scalar solver's operations bit for bit ([`Separate`]), and the tests hold every
+    /// metric to 1e-12 of single runs either way. See also docs/performance.md, "Fused
+    /// multiply-adds and the weighted metrics".
     #[cfg_attr(test, allow(dead_code))]
     fn fused(&self) -> bool {
-        self.batch.spec.method == BatchMethod::Rk4 && !self.batch.spec.weighted
+        let spec = &self.batch.spec;
+        spec.method == BatchMethod::Rk4 && !spec.weighted && spec.kind == ModelKind::Linear
     }
 
     /// Every group through the kernel of one method and tyre contact, chosen at compile
@@ -259,7 +314,7 @@ impl Job<'_> {
     /// compiles only the kernels it runs; `M` is how the entry point's instruction set
     /// forms products-plus-sums, `T` the instruction set the kernels are built for.
     #[inline(always)]
-    fn run<const L: usize, const EXACT: bool, const UNI: bool, M: MulAdd, T: Target>(
+    fn run<const L: usize, const EXACT: bool, const UNI: bool, M: MulAdd, T: Target, S: Laws>(
         &self,
         out: &mut [Result<Metrics, SolveError>],
         target: T,
@@ -268,7 +323,7 @@ impl Job<'_> {
         for (table, idx) in &self.groups.shared {
             for chunk in idx.chunks(L) {
                 let idx = pad::<L>(chunk);
-                self.forces::<L, EXACT, UNI, M, T, _>(
+                self.forces::<L, EXACT, UNI, M, T, S, _>(
                     &TableLanes::new(table),
                     &idx,
                     chunk.len(),
@@ -288,7 +343,7 @@ impl Job<'_> {
                     omega: 1.0,
                 },
             });
-            self.forces::<L, EXACT, UNI, M, T, _>(
+            self.forces::<L, EXACT, UNI, M, T, S, _>(
                 &SineLanes::new(&roads),
                 &idx,
                 chunk.len(),
@@ -306,7 +361,7 @@ impl Job<'_> {
                     time: 0.0,
                 },
             });
-            self.forces::<L, EXACT, UNI, M, T, _>(
+            self.forces::<L, EXACT, UNI, M, T, S, _>(
                 &StepLanes::new(&roads),
                 &idx,
                 chunk.len(),
@@ -319,7 +374,7 @@ impl Job<'_> {
             // Evaluated through `BuiltRoad`'s forwarding `Road` impl: a match per call, the
             // price of serving any road kind without a vector form of its own.
             let roads: [&BuiltRoad; L] = std::array::from_fn(|i| &cases[idx[i]].road);
-            self.forces::<L, EXACT, UNI, M, T, _>(
+            self.forces::<L, EXACT, UNI, M, T, S, _>(
                 &ScalarLanes::new(roads),
                 &idx,
                 chunk.len(),
@@ -336,6 +391,7 @@ impl Job<'_> {
         const UNI: bool,
         M: MulAdd,
         T: Target,
+        S: Laws,
         R: LaneRoad<L>,
     >(
         &self,
@@ -349,8 +405,11 @@ impl Job<'_> {
         let idx = &idx[..used];
         let spec = &self.batch.spec;
         // The exact propagator is for the linear model only (checked by `Batch::new`), so
-        // its kernels are compiled for the linear laws alone.
-        if EXACT || spec.kind == ModelKind::Linear {
+        // its kernels are compiled for the linear laws alone; an entry point compiles the
+        // laws `S` says (it passes only cases those laws are for).
+        let linear = EXACT || spec.kind == ModelKind::Linear;
+        debug_assert!(if linear { S::LINEAR } else { S::POLYNOMIAL });
+        if S::LINEAR && (linear || !S::POLYNOMIAL) {
             return self
                 .contact::<L, EXACT, UNI, LinearLanes<L, M>, T, _>(road, &cars, idx, out, target);
         }

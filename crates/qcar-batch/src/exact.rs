@@ -12,7 +12,7 @@ use crate::road::LaneRoad;
 use qcar::model::QuarterCar;
 use qcar::problem::ABSURD_STATE;
 use qcar::propagator::{augmented, exp_lanes, Propagator};
-use qcar::simd::lanes::{Lanes, Mask};
+use qcar::simd::lanes::{Lanes, Mask, MulAdd};
 use qcar::solver::OutputGrid;
 
 /// One propagator per lane in structure-of-arrays form.
@@ -34,20 +34,22 @@ impl<const L: usize> Packed<L> {
         }
     }
 
-    /// [`Propagator::apply`], lane by lane, in the same order of operations.
+    /// [`Propagator::apply`], lane by lane, in the same order of operations, its
+    /// products-plus-sums formed by `M` (under [`qcar::simd::lanes::Separate`] bit for
+    /// bit the scalar sums).
     #[inline(always)]
-    fn apply(&self, y: &[Lanes<L>; 4], r0: Lanes<L>, r1: Lanes<L>) -> [Lanes<L>; 4] {
+    fn apply<M: MulAdd>(&self, y: &[Lanes<L>; 4], r0: Lanes<L>, r1: Lanes<L>) -> [Lanes<L>; 4] {
         let p = &self.phi;
         // A plain loop, not `array::from_fn`: that may stay an out-of-line call, compiled
         // without the instruction set of the kernel that calls it.
         let mut o = *y;
         for (i, o) in o.iter_mut().enumerate() {
-            *o = p[i][0] * y[0]
-                + p[i][1] * y[1]
-                + p[i][2] * y[2]
-                + p[i][3] * y[3]
-                + self.g0[i] * r0
-                + self.g1[i] * r1;
+            let mut sum = p[i][0] * y[0];
+            for j in 1..4 {
+                sum = M::mul_add(p[i][j], y[j], sum);
+            }
+            sum = M::mul_add(self.g0[i], r0, sum);
+            *o = M::mul_add(self.g1[i], r1, sum);
         }
         o
     }
@@ -68,6 +70,16 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     let h_last = t_end - steps.time(n.saturating_sub(1));
     let last = ((h_last - h).abs() > 1e-12 * h).then(|| Packed::new(cars, h_last));
     let events: [Event; L] = road_events(sys.road, steps);
+    // The next step in which some lane's road jumps, so that other steps test one index.
+    let next_after = |k: Option<usize>| {
+        events
+            .iter()
+            .map(Event::step)
+            .filter(|&j| k.is_none_or(|k| j > k))
+            .min()
+            .unwrap_or(usize::MAX)
+    };
+    let mut next_event = next_after(None);
 
     let mut acc = CacheAligned(Accumulator::<L, BLOCK>::new(weighting));
     let mut y = [Lanes::splat(0.0); 4];
@@ -78,10 +90,11 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         let t_b = steps.time(k + 1);
         let (r_a, rate_a) = road_a;
         acc.0.push(&sys.sample_at(r_a, rate_a, &y).1);
-        let hit = events.iter().any(|e| e.step() == k);
+        let hit = k == next_event;
         let road_b = if hit {
             let r = sys.road.at(Lanes::splat(t_b));
             sys.road.resync(&mut cursor, k + 1, t_b);
+            next_event = next_after(Some(k));
             r
         } else {
             let th = (t_a + 0.5 * (t_b - t_a)).min(t_b);
@@ -100,7 +113,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
             ));
             r_b = Lanes::select(clamp, left, r_b);
         }
-        y = p.apply(&y, r_a, r_b);
+        y = p.apply::<F::Arith>(&y, r_a, r_b);
         if hit {
             for (i, e) in events.iter().enumerate() {
                 if let Event::Split(j, d) = *e {

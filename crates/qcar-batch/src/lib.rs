@@ -13,9 +13,10 @@
 //! `avx512f,fma`, with `avx2,fma`, and with the baseline of the target, so one portable binary
 //! uses the widest vectors the CPU has. Results equal the scalar
 //! [`qcar::Simulation::run`] to 1e-12 relative. Without the Wk-weighted metrics the AVX2
-//! and AVX-512 RK4 kernels fuse their multiply-adds and differ from single runs by
-//! rounding alone; with them every kernel performs the scalar solver's operations in its
-//! order, because the Wk filter amplifies rounding (see `Job::fused` in `dispatch.rs`).
+//! and AVX-512 RK4 kernels of the linear laws fuse their multiply-adds and differ from
+//! single runs by rounding alone; every other kernel performs the scalar solver's
+//! operations in its order, because the Wk filter and stiff polynomial laws amplify
+//! rounding (see `Job::fused` in `dispatch.rs`).
 //!
 //! ```
 //! use qcar_batch::{Batch, BatchSpec, Case};

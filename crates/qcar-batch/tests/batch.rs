@@ -585,7 +585,8 @@ fn weighted_kernels_agree_bit_for_bit_on_every_instruction_set() {
                     assert_eq!(g.get(m).to_bits(), p.get(m).to_bits(), "{what}");
                 }
             }
-            // Without a_w and VDV the RK4 kernels built with FMA do fuse: some bit differs.
+            // Without a_w and VDV the RK4 kernels built with FMA fuse the linear laws'
+            // products-plus-sums (some bit differs), never the polynomial laws'.
             if isa != Isa::Portable && method == BatchMethod::Rk4 {
                 let unweighted = BatchSpec {
                     weighted: false,
@@ -597,9 +598,10 @@ fn weighted_kernels_agree_bit_for_bit_on_every_instruction_set() {
                     f.peak_x1.to_bits() != p.peak_x1.to_bits()
                         || f.rms_a1.to_bits() != p.rms_a1.to_bits()
                 });
-                assert!(
+                assert_eq!(
                     differs,
-                    "{} {kind:?} {tyre:?}: no fused rounding seen",
+                    kind == ModelKind::Linear,
+                    "{} {kind:?} {tyre:?}: fused rounding seen = {differs}",
                     isa.name()
                 );
             }

@@ -219,39 +219,57 @@ pub fn exp_lanes<const L: usize>(x: &Mat6<L>) -> Mat6<L> {
         }
     }
     let scale = Lanes(scale);
-    let xs: Mat6<L> = std::array::from_fn(|r| std::array::from_fn(|c| x[r][c] * scale));
+    // Plain loops throughout, not `array::from_fn`: its closures may stay out-of-line
+    // calls, compiled without the instruction set of the batch kernel that inlines this.
+    let mut xs = *x;
+    for v in xs.iter_mut().flatten() {
+        *v = *v * scale;
+    }
     let one = Lanes::splat(1.0);
-    let zero = Lanes::splat(0.0);
-    let identity = |r: usize, c: usize| if r == c { one } else { zero };
+    let mut e = [[Lanes::splat(0.0); 6]; 6];
+    for (r, row) in e.iter_mut().enumerate() {
+        row[r] = one;
+    }
     // E = I + X/1 (I + X/2 (I + ... (I + X/TERMS))).
-    let mut e: Mat6<L> = std::array::from_fn(|r| std::array::from_fn(|c| identity(r, c)));
     for k in (1..=TERMS).rev() {
         let p = matmul(&xs, &e);
         let inv = 1.0 / k as f64;
-        e = std::array::from_fn(|r| std::array::from_fn(|c| identity(r, c) + p[r][c] * inv));
+        for r in 0..6 {
+            for c in 0..6 {
+                let identity = if r == c { one } else { Lanes::splat(0.0) };
+                e[r][c] = identity + p[r][c] * inv;
+            }
+        }
     }
     let rounds = shifts.iter().copied().max().unwrap_or(0);
     for j in 0..rounds {
         let sq = matmul(&e, &e);
-        let take = crate::simd::lanes::Mask(std::array::from_fn(|i| j < shifts[i]));
-        e = std::array::from_fn(|r| {
-            std::array::from_fn(|c| Lanes::select(take, sq[r][c], e[r][c]))
-        });
+        let mut take = crate::simd::lanes::Mask([false; L]);
+        for (t, &s) in take.0.iter_mut().zip(&shifts) {
+            *t = j < s;
+        }
+        for r in 0..6 {
+            for c in 0..6 {
+                e[r][c] = Lanes::select(take, sq[r][c], e[r][c]);
+            }
+        }
     }
     e
 }
 
 #[inline(always)]
 fn matmul<const L: usize>(a: &Mat6<L>, b: &Mat6<L>) -> Mat6<L> {
-    std::array::from_fn(|r| {
-        std::array::from_fn(|c| {
+    let mut o = [[Lanes::splat(0.0); 6]; 6];
+    for r in 0..6 {
+        for c in 0..6 {
             let mut acc = a[r][0] * b[0][c];
             for k in 1..6 {
                 acc = acc + a[r][k] * b[k][c];
             }
-            acc
-        })
-    })
+            o[r][c] = acc;
+        }
+    }
+    o
 }
 
 #[cfg(test)]

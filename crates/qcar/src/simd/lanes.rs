@@ -117,11 +117,16 @@ impl<const L: usize> Lanes<L> {
         self.zip(b, f64::min)
     }
 
-    /// The larger of `self` and `x` where `x > self`, else `self`: a running peak that
-    /// matches `if x > peak { peak = x }`.
+    /// A running peak: [`f64::max`] in every lane, so a NaN in `x` leaves the peak as it
+    /// was (as `if x > peak { peak = x }` does).
+    ///
+    /// Written as `max`, not as that select: applied to a peak kept in memory, LLVM turns
+    /// the select into a masked store (`vmaskmovpd` under AVX2), which AMD's cores run
+    /// slowly and which stalls the next step's load of the peak; `max` stays in
+    /// registers on every instruction set.
     #[inline(always)]
     pub fn raise_to(self, x: Self) -> Self {
-        self.zip(x, |p, x| if x > p { x } else { p })
+        self.zip(x, f64::max)
     }
 
     /// Lanes where `self <= b`.
