@@ -33,6 +33,9 @@ enum Command {
     /// Run many cases (a grid, a list or a sample of parameters) through the batch
     /// engine; one CSV row of metrics per case, a trade-off map with its Pareto front.
     Sweep(Box<commands::sweep::Args>),
+    /// The interactive explorer: a local web page whose plots, ride numbers and
+    /// animation follow every slider.
+    Explore(commands::explore::Args),
     /// Batch engine throughput as JSON (for bench/compare.py).
     #[command(hide = true)]
     BenchBatch(commands::bench::Args),
@@ -71,6 +74,7 @@ fn main() -> ExitCode {
         Command::Road(a) => commands::road::main(a).map(|()| 0),
         Command::Study(a) => commands::study::main(a).map(|()| 0),
         Command::Sweep(a) => commands::sweep::main(*a),
+        Command::Explore(a) => commands::explore::main(a).map(|()| 0),
         Command::BenchBatch(a) => commands::bench::main(a).map(|()| 0),
     };
     match result {

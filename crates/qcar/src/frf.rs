@@ -88,6 +88,9 @@ pub struct FrfPoint {
     pub sprung_acceleration: f64,
     /// |Wk(f)| |a1 / r|, the comfort-weighted acceleration, (m/s^2)/m (when asked for).
     pub weighted_acceleration: Option<f64>,
+    /// |x2 / r|, unsprung (wheel) displacement transmissibility (dimensionless). Not
+    /// among [`TRANSMISSIBILITIES`], the columns of `qcar frf`'s CSV and figure.
+    pub unsprung_displacement: f64,
     /// |(x1 - x2) / r|, suspension travel (dimensionless).
     pub suspension_travel: f64,
     /// |Ft / r|, dynamic tyre force per road displacement, N/m.
@@ -97,6 +100,7 @@ pub struct FrfPoint {
 fn point(
     f: f64,
     x1: Complex<f64>,
+    x2: Complex<f64>,
     a1: Complex<f64>,
     travel: Complex<f64>,
     ft: Complex<f64>,
@@ -108,6 +112,7 @@ fn point(
         sprung_phase_deg: x1.arg().to_degrees(),
         sprung_acceleration: a1.norm(),
         weighted_acceleration: weighted.then(|| magnitude(Weighting::Wk, f) * a1.norm()),
+        unsprung_displacement: x2.norm(),
         suspension_travel: travel.norm(),
         tyre_force: ft.norm(),
     }
@@ -125,6 +130,7 @@ impl FrfPoint {
                 at("weighted acceleration"),
                 self.weighted_acceleration.unwrap_or(0.0),
             ),
+            (at("unsprung displacement"), self.unsprung_displacement),
             (at("suspension travel"), self.suspension_travel),
             (at("tyre force"), self.tyre_force),
         ];
@@ -162,7 +168,15 @@ pub fn linear_at(
             let y = ss.harmonic(w, Vector2::new(Complex::new(1.0, 0.0), iw))?;
             let e = y[2] - Complex::new(1.0, 0.0);
             let ft = e * car.kt1 + iw * e * car.ct;
-            Some(point(f, y[0], -y[0] * w * w, y[0] - y[2], ft, weighted))
+            Some(point(
+                f,
+                y[0],
+                y[2],
+                -y[0] * w * w,
+                y[0] - y[2],
+                ft,
+                weighted,
+            ))
         })
         .collect();
     points.iter().try_for_each(FrfPoint::check_finite)?;
@@ -342,6 +356,7 @@ fn one_frequency(
     Ok(point(
         f,
         harmonic(Signal::SprungDisplacement),
+        harmonic(Signal::UnsprungDisplacement),
         harmonic(Signal::SprungAcceleration),
         harmonic(Signal::SuspensionTravel),
         harmonic(Signal::TyreForce),
