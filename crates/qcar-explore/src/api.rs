@@ -244,6 +244,10 @@ fn shape_error(path: &str, message: &str) -> ApiError {
             field = "road.type".into();
         }
     }
+    // A required key that is missing is named in the message too.
+    if let Some(name) = quoted(&inner, "missing field ") {
+        field = join(&field, &name);
+    }
     let message = if field.is_empty() {
         format!("invalid request: {inner}")
     } else {
@@ -372,8 +376,15 @@ pub fn run(body: &[u8], limits: &Limits) -> Result<String, ApiError> {
     let response = sim.run()?;
     let simulate_us = micros(t);
     let t = Instant::now();
-    let metrics =
-        analyse(&response, &req.metrics).map_err(|e| ApiError::from(e).prefixed("metrics"))?;
+    // The metrics refuse what they cannot weight by the scenario's field
+    // (`output_step (digital weighting)`), which names the control to change.
+    let metrics = analyse(&response, &req.metrics).map_err(|e| {
+        let mut e = ApiError::from(e);
+        if let Some(f) = &mut e.field {
+            f.truncate(f.find(' ').unwrap_or(f.len()));
+        }
+        e
+    })?;
     let metrics_us = micros(t);
     let t = Instant::now();
     let modes = qcar::modal::modes(&sim.model.car)?;

@@ -266,6 +266,8 @@ fn handle(mut req: tiny_http::Request, state: &State) {
     });
     let mut response = tiny_http::Response::from_data(reply.body)
         .with_status_code(reply.status)
+        // A length rather than chunks, however large: the answers are made whole first.
+        .with_chunked_threshold(usize::MAX)
         .with_header(header("Content-Type", reply.content_type))
         .with_header(header("X-Content-Type-Options", "nosniff"))
         .with_header(header("Cache-Control", "no-store"))
