@@ -200,196 +200,23 @@ fn the_exported_toml_reads_back_as_the_same_scenario() {
 fn malformed_requests_get_4xx_naming_the_field_and_the_server_stays_up() {
     let server = start();
     let addr = server.addr();
-    // (body, status, field)
-    let corpus: &[(&str, u16, Option<&str>)] = &[
-        ("", 400, None),
-        ("{", 400, None),
-        ("not json", 400, None),
-        ("[1, 2]", 400, None),
-        ("null", 400, None),
-        ("{\"scenario\": 5}", 400, None),
-        (
-            r#"{"scenario": {"vehicle": ["bus"]}}"#,
-            400,
-            Some("vehicle"),
-        ),
-        (
-            r#"{"scenario": {"vehicle": {"k1": "stiff"}}}"#,
-            400,
-            Some("vehicle.k1"),
-        ),
-        (
-            r#"{"scenario": {"vehicle": {"k1": true}}}"#,
-            400,
-            Some("vehicle.k1"),
-        ),
-        (
-            r#"{"scenario": {"vehicle": {"k1": -5}}}"#,
-            400,
-            Some("vehicle.k1"),
-        ),
-        (
-            r#"{"scenario": {"vehicle": {"ms": 0}}}"#,
-            400,
-            Some("vehicle.ms"),
-        ),
-        (
-            r#"{"scenario": {"vehicle": {"c1": -1}}}"#,
-            400,
-            Some("vehicle.c1"),
-        ),
-        (r#"{"scenario": {"vehicle": {"c3": 1e400}}}"#, 400, None),
-        (
-            r#"{"scenario": {"vehicle": {"preset": "truck"}}}"#,
-            400,
-            Some("vehicle.preset"),
-        ),
-        (
-            r#"{"scenario": {"vehicle": {"model": "quadratic"}}}"#,
-            400,
-            Some("vehicle.model"),
-        ),
-        (
-            r#"{"scenario": {"vehicle": {"tyre": "square"}}}"#,
-            400,
-            Some("vehicle.tyre"),
-        ),
-        (
-            r#"{"scenario": {"vehicle": {"mass": 3}}}"#,
-            400,
-            Some("vehicle.mass"),
-        ),
-        (r#"{"scenario": {"wheels": 4}}"#, 400, Some("wheels")),
-        (r#"{"scenery": {}}"#, 400, Some("scenery")),
-        (
-            r#"{"scenario": {"road": {"type": "gravel"}}}"#,
-            400,
-            Some("road.type"),
-        ),
-        (
-            r#"{"scenario": {"road": {"type": 3}}}"#,
-            400,
-            Some("road.type"),
-        ),
-        (
-            r#"{"scenario": {"road": {"omega": 3}}}"#,
-            400,
-            Some("road.type"),
-        ),
-        (
-            r#"{"scenario": {"road": {"type": "sine", "amplitude": "big"}}}"#,
-            400,
-            Some("road.amplitude"),
-        ),
-        (
-            r#"{"scenario": {"road": {"type": "sine", "height": 0.1}}}"#,
-            400,
-            Some("road.height"),
-        ),
-        (
-            r#"{"scenario": {"road": {"type": "bump", "speed": -1}}}"#,
-            400,
-            Some("road.speed"),
-        ),
-        (
-            r#"{"scenario": {"road": {"type": "iso8608", "class": "Z"}}}"#,
-            400,
-            Some("road.class"),
-        ),
-        (
-            r#"{"scenario": {"road": {"type": "iso8608", "length": 1e7}}}"#,
-            400,
-            Some("road.length"),
-        ),
-        (
-            r#"{"scenario": {"road": {"type": "profile", "file": "/nonexistent.csv"}}}"#,
-            400,
-            Some("road.file"),
-        ),
-        (
-            r#"{"scenario": {"road": {"type": "profile"}}}"#,
-            400,
-            Some("road.file"),
-        ),
-        (
-            r#"{"scenario": {"solver": {"method": "euler"}}}"#,
-            400,
-            Some("solver.method"),
-        ),
-        (
-            r#"{"scenario": {"solver": {"step": 0}}}"#,
-            400,
-            Some("solver.step"),
-        ),
-        (
-            r#"{"scenario": {"solver": {"step": 0.003}}}"#,
-            400,
-            Some("solver.step"),
-        ),
-        (
-            r#"{"scenario": {"solver": {"rtol": 1e-6}}}"#,
-            400,
-            Some("solver.rtol"),
-        ),
-        (
-            r#"{"scenario": {"solver": {"method": "dopri5", "rtol": 5}}}"#,
-            400,
-            Some("solver.rtol"),
-        ),
-        (
-            r#"{"scenario": {"solver": {"method": "exact"}, "vehicle": {"preset": "car-nl"}}}"#,
-            400,
-            Some("solver.method"),
-        ),
-        (r#"{"scenario": {"duration": -1}}"#, 400, Some("duration")),
-        (r#"{"scenario": {"duration": 1e9}}"#, 400, Some("duration")),
-        (
-            r#"{"scenario": {"duration": 100, "output_step": 0.001, "solver": {"step": 0.001}}}"#,
-            400,
-            Some("output_step"),
-        ),
-        (
-            r#"{"scenario": {"output_step": 0.0025}}"#,
-            400,
-            Some("output_step"),
-        ),
-        (
-            r#"{"scenario": {"solver": {"step": 1e-6}, "output_step": 0.01}}"#,
-            400,
-            Some("solver.step"),
-        ),
-        (r#"{"frf": {"points": 1}}"#, 400, Some("frf.points")),
-        (r#"{"frf": {"points": 1000000}}"#, 400, Some("frf.points")),
-        (r#"{"frf": {"f_min": 0}}"#, 400, Some("frf.f_min")),
-        (
-            r#"{"frf": {"f_min": 10, "f_max": 1}}"#,
-            400,
-            Some("frf.f_max"),
-        ),
-        (r#"{"frf": {"weighted": "yes"}}"#, 400, Some("frf.weighted")),
-        (r#"{"frf": {"bins": 3}}"#, 400, Some("frf.bins")),
-        (
-            r#"{"metrics": {"comfort": {"weighting": "wz"}}}"#,
-            400,
-            Some("metrics.comfort.weighting"),
-        ),
-        (
-            r#"{"metrics": {"comfort": {"method": "digital"}}, "scenario": {"output_step": 0.05, "solver": {"step": 0.005}}}"#,
-            400,
-            Some("output_step"),
-        ),
-        // A car that runs away: not the request's shape, the model's response.
-        (
-            r#"{"scenario": {"vehicle": {"preset": "car-nl", "k3": -1e9}, "road": {"type": "step", "height": 0.3}}}"#,
-            422,
-            None,
-        ),
-    ];
-    for (body, status, field) in corpus {
+    let corpus = include_str!("malformed.txt");
+    let cases: Vec<(u16, Option<&str>, &str)> = corpus
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .map(|l| {
+            let mut parts = l.splitn(3, ' ');
+            let status = parts.next().and_then(|s| s.parse().ok()).expect("a status");
+            let field = parts.next().filter(|f| *f != "-");
+            (status, field, parts.next().unwrap_or(""))
+        })
+        .collect();
+    assert!(cases.len() > 40, "{} cases", cases.len());
+    for (status, field, body) in cases {
         let a = post(addr, "/api/run", body);
         assert_eq!(
             a.status,
-            *status,
+            status,
             "{body}: {}",
             String::from_utf8_lossy(&a.body)
         );
@@ -400,7 +227,7 @@ fn malformed_requests_get_4xx_naming_the_field_and_the_server_stays_up() {
             .to_string();
         assert!(!message.is_empty());
         if let Some(f) = field {
-            assert_eq!(a.error_field().as_deref(), Some(*f), "{body}: {message}");
+            assert_eq!(a.error_field().as_deref(), Some(f), "{body}: {message}");
             assert!(message.contains(f), "{body}: {message}");
         }
         assert_eq!(get(addr, "/api/meta").status, 200, "after {body}");
