@@ -18,11 +18,12 @@ const state = {
 let result = null; // the last valid answer
 const plots = {}; // uPlot instances by id
 let plotsHavePin = null;
+let plotsHaveWeighted = null;
 const anim = { t: 0, playing: false, speed: 0.25, last: null };
 // Requests: at most one in flight; a change made meanwhile is sent when it returns.
 const net = { inFlight: false, dirty: false, changedAt: null, seq: 0 };
 // For tests and curious users: the page's state, its last answer, measured latencies.
-window.__qcar = { state, get result() { return result; }, latencies: [], updates: 0, errors: 0, lastError: null, lastToml: null };
+window.__qcar = { get state() { return state; }, plots, anim, get result() { return result; }, latencies: [], updates: 0, errors: 0, lastError: null, lastToml: null };
 
 // ---------------------------------------------------------------- numbers and text
 
@@ -671,19 +672,18 @@ function buildPlots() {
     hooks: { draw: [modesHook] },
   }, frfData(defs, pinned), el);
   plotsHavePin = pinned;
-  plots.frfWeighted = !!result.frf.weighted_acceleration;
+  plotsHaveWeighted = !!result.frf.weighted_acceleration;
 }
 
 function updatePlots() {
   const pinned = !!state.pin;
-  if (plotsHavePin !== pinned || plots.frfWeighted !== !!result.frf.weighted_acceleration || !plots["plot-frf"]) return buildPlots();
+  if (plotsHavePin !== pinned || plotsHaveWeighted !== !!result.frf.weighted_acceleration || !plots["plot-frf"]) return buildPlots();
   for (const P of TIME_PLOTS) plots[P.id].setData(timeData(P.defs, pinned));
   plots["plot-frf"].setData(frfData(frfDefs(), pinned));
 }
 
 function resizePlots() {
   for (const [id, u] of Object.entries(plots)) {
-    if (typeof u !== "object" || !u.setSize) continue;
     u.setSize({ width: plotWidth($(id)), height: u.height });
   }
 }
@@ -750,16 +750,18 @@ function drawComfortBar(aw, pinned) {
   ctx.fillStyle = "#4a5568";
   ctx.font = "10px sans-serif";
   for (const v of [0.1, 0.315, 0.63, 1, 1.6, 2.5, 5]) { ctx.fillText(String(v), X(v) - 8, 36); ctx.fillRect(X(v), 22, 1, 4); }
-  const mark = (v, color, label) => {
+  const mark = (v, color, label, y) => {
     if (v === null || v === undefined) return;
     ctx.fillStyle = color;
     ctx.beginPath();
     ctx.moveTo(X(v), 23); ctx.lineTo(X(v) - 5, 31); ctx.lineTo(X(v) + 5, 31); ctx.fill();
     ctx.fillRect(X(v) - 1, 2, 2, 22);
-    ctx.fillText(label, Math.min(W - 60, X(v) + 4), 46);
+    ctx.textAlign = X(v) > W - 110 ? "right" : "left";
+    ctx.fillText(label, X(v) + (X(v) > W - 110 ? -6 : 6), y);
+    ctx.textAlign = "left";
   };
-  mark(pinned, PIN, "pinned");
-  mark(aw, "#1a202c", "a_w " + fmt(aw, 3));
+  mark(aw, "#1a202c", "a_w " + fmt(aw, 3) + " m/s²" + (aw > 5 ? " (off the scale)" : ""), 47);
+  mark(pinned, PIN, "pinned " + fmt(pinned, 3), 58);
 }
 
 // ---------------------------------------------------------------- animation
@@ -850,20 +852,27 @@ function drawFrame() {
   const t = anim.t;
   const res = [result, ...(state.pin ? [state.pin.result] : [])];
   const scale = 60 / Math.max(...res.map(span));
-  // The road, approaching from the right: r(t + tau), the car at tau = 0.
-  const ground = 330, pxPerS = 240;
-  ctx.strokeStyle = "#718096";
-  ctx.lineWidth = 2;
-  ctx.beginPath();
-  for (let px = 0; px <= c.width; px += 3) {
-    const tau = (px - c.width / 2) / pxPerS;
-    const y = ground - sampleAt(result, "road", Math.max(0, t + tau)) * scale;
-    if (px === 0) ctx.moveTo(px, y); else ctx.lineTo(px, y);
-  }
-  ctx.stroke();
+  // Each car's road, approaching from the right: r(t + tau), the car at tau = 0.
+  const road = (res, cx, half) => {
+    const ground = 330, pxPerS = 240;
+    ctx.strokeStyle = "#718096";
+    ctx.lineWidth = 2;
+    ctx.beginPath();
+    for (let px = cx - half; px <= cx + half; px += 3) {
+      const y = ground - sampleAt(res, "road", Math.max(0, t + (px - cx) / pxPerS)) * scale;
+      if (px === cx - half) ctx.moveTo(px, y); else ctx.lineTo(px, y);
+    }
+    ctx.stroke();
+  };
   if (state.pin) {
-    drawCar(ctx, result, t, c.width * 0.3, scale, false, "current");
-    drawCar(ctx, state.pin.result, t, c.width * 0.72, scale, true, "pinned");
+    road(result, c.width * 0.27, c.width * 0.23);
+    road(state.pin.result, c.width * 0.75, c.width * 0.23);
+  } else {
+    road(result, c.width / 2, c.width / 2);
+  }
+  if (state.pin) {
+    drawCar(ctx, result, t, c.width * 0.27, scale, false, "current");
+    drawCar(ctx, state.pin.result, t, c.width * 0.75, scale, true, "pinned");
   } else {
     drawCar(ctx, result, t, c.width / 2, scale, false, "current");
   }
