@@ -74,6 +74,20 @@ fn qcar(args: &[&str]) -> std::process::Output {
         .expect("qcar runs")
 }
 
+/// What `qcar run -c config --json out` writes.
+fn run_json(config: &Path, out: &Path) -> serde_json::Value {
+    let o = qcar(&[
+        "run",
+        "-c",
+        config.to_str().unwrap(),
+        "--json",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
+}
+
 #[test]
 fn the_explorers_numbers_are_those_of_qcar_run_and_its_export_runs() {
     let server = explore(&["--no-open", "--port", "0"]);
@@ -93,36 +107,14 @@ fn the_explorers_numbers_are_those_of_qcar_run_and_its_export_runs() {
         let body = serde_json::json!({"scenario": scenario}).to_string();
         let (status, answer) = post(&server.addr, "/api/run", &body);
         assert_eq!(status, 200, "{file}: {answer}");
-        let json = d.join(format!("{file}.json"));
-        let o = qcar(&[
-            "run",
-            "-c",
-            path.to_str().unwrap(),
-            "--json",
-            json.to_str().unwrap(),
-            "--quiet",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let ran: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let ran = run_json(&path, &d.join(format!("{file}.json")));
         assert_eq!(answer["summary"], ran, "{file}");
         // The exported scenario runs to the same numbers.
         let (status, export) = post(&server.addr, "/api/toml", &body);
         assert_eq!(status, 200);
         let exported = d.join(format!("exported-{file}"));
         std::fs::write(&exported, export["toml"].as_str().unwrap()).unwrap();
-        let again = d.join(format!("{file}.again.json"));
-        let o = qcar(&[
-            "run",
-            "-c",
-            exported.to_str().unwrap(),
-            "--json",
-            again.to_str().unwrap(),
-            "--quiet",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let ran_again: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&again).unwrap()).unwrap();
+        let ran_again = run_json(&exported, &d.join(format!("{file}.again.json")));
         assert_eq!(ran_again, ran, "{file}");
     }
 }
