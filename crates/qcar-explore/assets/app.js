@@ -378,13 +378,15 @@ async function send() {
     const fetched = performance.now();
     clearErrors();
     result = answer;
+    const r0 = performance.now();
     renderAll();
+    const rendered = performance.now() - r0;
     writeHash();
     // Drawn on the next frame: the latency counts until the browser has painted.
     await new Promise((res) => requestAnimationFrame(() => res()));
     const done = performance.now();
     const latency = done - (startedAt === null ? t0 : startedAt);
-    window.__qcar.latencies.push({ seq, total_ms: latency, round_trip_ms: fetched - t0, draw_ms: done - fetched, server_us: answer.timing_us.total, changed_at: startedAt });
+    window.__qcar.latencies.push({ seq, total_ms: latency, round_trip_ms: fetched - t0, draw_ms: done - fetched, render_ms: rendered, server_us: answer.timing_us.total, changed_at: startedAt });
     window.__qcar.updates++;
     status(`updated in ${latency.toFixed(1)} ms (server ${(answer.timing_us.total / 1000).toFixed(2)} ms, ${answer.time.length} samples)`);
   } catch (e) {
@@ -844,7 +846,7 @@ function drawCar(ctx, res, t, cx, scale, ghost, label) {
   ctx.restore();
 }
 
-function drawFrame() {
+function drawFrame(markers = true) {
   const c = $("car");
   const ctx = c.getContext("2d");
   ctx.clearRect(0, 0, c.width, c.height);
@@ -883,7 +885,7 @@ function drawFrame() {
   $("anim-time").textContent = `t = ${t.toFixed(3)} s`;
   const d = duration();
   $("scrub").value = d > 0 ? Math.round((t / d) * 1000) : 0;
-  redrawMarkers();
+  if (markers) redrawMarkers();
 }
 
 function setPlaying(on) {
@@ -911,7 +913,8 @@ function renderAll() {
   if (anim.t > duration()) anim.t = 0;
   updatePlots();
   renderNumbers();
-  drawFrame();
+  // The plots were just drawn, with the time marker.
+  drawFrame(false);
 }
 
 async function main() {

@@ -372,25 +372,24 @@ pub fn run(body: &[u8], limits: &Limits) -> Result<String, ApiError> {
     let req: RunRequest = parse(body)?;
     frf_options(&req.frf, limits)?;
     let sim = simulation(&req.scenario, limits)?;
-    let t = Instant::now();
-    let response = sim.run()?;
-    let simulate_us = micros(t);
-    let t = Instant::now();
-    // The metrics refuse what they cannot weight by the scenario's field
-    // (`output_step (digital weighting)`), which names the control to change.
-    let metrics = analyse(&response, &req.metrics).map_err(|e| {
-        let mut e = ApiError::from(e);
-        if let Some(f) = &mut e.field {
-            f.truncate(f.find(' ').unwrap_or(f.len()));
-        }
-        e
-    })?;
-    let metrics_us = micros(t);
-    let t = Instant::now();
-    let modes = qcar::modal::modes(&sim.model.car)?;
-    let points = frf::linear(&Model::linear(sim.model.car), &req.frf)
-        .map_err(|e| ApiError::from(e).prefixed("frf"))?;
-    let frf_us = micros(t);
+    // The modes and the frequency response need only the car: they are computed on a
+    // second thread while the run and its metrics take this one.
+    let car = sim.model.car;
+    let frf_options = req.frf;
+    let (ran, linear) = std::thread::scope(|scope| {
+        let linear = scope.spawn(move || {
+            let t = Instant::now();
+            let modes = qcar::modal::modes(&car).map_err(ApiError::from);
+            let points = frf::linear(&Model::linear(car), &frf_options)
+                .map_err(|e| ApiError::from(e).prefixed("frf"));
+            (modes, points, micros(t))
+        });
+        (run_and_analyse(&sim, &req.metrics), linear.join())
+    });
+    let (response, metrics, simulate_us, metrics_us) = ran?;
+    let (modes, points, frf_us) =
+        linear.map_err(|_| ApiError::new(500, "the frequency response failed"))?;
+    let (modes, points) = (modes?, points?);
     let mut summary = qcar::io::summary_json(&response, req.scenario.name.as_deref());
     summary["metrics"] = to_json(&metrics)?;
     let answer = json!({
@@ -410,6 +409,27 @@ pub fn run(body: &[u8], limits: &Limits) -> Result<String, ApiError> {
         },
     });
     Ok(answer.to_string())
+}
+
+/// The run of `sim` and its ride metrics, with the time each took, us.
+fn run_and_analyse(
+    sim: &Simulation,
+    opts: &MetricsOptions,
+) -> Result<(Response, qcar::metrics::RideMetrics, u64, u64), ApiError> {
+    let t = Instant::now();
+    let response = sim.run()?;
+    let simulate_us = micros(t);
+    let t = Instant::now();
+    // The metrics refuse what they cannot weight by the scenario's field
+    // (`output_step (digital weighting)`), which names the control to change.
+    let metrics = analyse(&response, opts).map_err(|e| {
+        let mut e = ApiError::from(e);
+        if let Some(f) = &mut e.field {
+            f.truncate(f.find(' ').unwrap_or(f.len()));
+        }
+        e
+    })?;
+    Ok((response, metrics, simulate_us, micros(t)))
 }
 
 /// The plotted signals of `r`, by name.

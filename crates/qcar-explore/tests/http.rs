@@ -147,7 +147,7 @@ fn valid_requests_give_the_librarys_numbers() {
         };
         let frf = qcar::frf::linear(&qcar::model::Model::linear(sim.model.car), &opts).unwrap();
         let col = |f: fn(&qcar::frf::FrfPoint) -> Option<f64>| -> Value {
-            json!(frf.iter().map(|p| f(p)).collect::<Vec<_>>())
+            json!(frf.iter().map(f).collect::<Vec<_>>())
         };
         assert_eq!(v["frf"]["frequency"], col(|p| Some(p.frequency)));
         assert_eq!(

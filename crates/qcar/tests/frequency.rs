@@ -93,6 +93,7 @@ fn displacement_transmissibility_tends_to_one_at_low_frequency() {
         let err = (p.sprung_displacement - 1.0).abs();
         assert!(err < 1e-3, "{}: {}", p.frequency, p.sprung_displacement);
         assert!(p.suspension_travel < 1e-3 && p.sprung_phase_deg.abs() < 1.0);
+        assert!((p.unsprung_displacement - 1.0).abs() < 1e-3);
         // Converging as f -> 0 (the error falls like f^2).
         assert!(err < last_err);
         last_err = err;
@@ -142,6 +143,7 @@ fn stepped_sine_of_a_polynomial_model_with_zero_higher_terms_is_the_linear_frf()
         );
         assert!(rel(p.sprung_acceleration, q.sprung_acceleration) < 1e-4);
         assert!(rel(p.suspension_travel, q.suspension_travel) < 1e-4);
+        assert!(rel(p.unsprung_displacement, q.unsprung_displacement) < 1e-4);
         assert!(rel(p.tyre_force, q.tyre_force) < 1e-4);
         assert!((p.sprung_phase_deg - q.sprung_phase_deg).abs() < 0.01);
     }

@@ -245,6 +245,12 @@ def test_pin_export_and_the_address_round_trip(server, browser, tmp_path):
     n = w.updates()
     page.select_option("#preset", "car-nl")
     w.wait_update(n)
+    n = w.updates()
+    page.select_option("#road-type", "bump")
+    w.wait_update(n)
+    n = w.updates()
+    page.fill("#r-speed", "8")
+    w.wait_update(n)
     page.click("#pin")
     page.wait_for_function("window.__qcar.state.pin !== null")
     pinned_aw = w.cell("a_w (weighted r.m.s.)")
@@ -325,6 +331,7 @@ def test_slider_to_redraw_latency(server, browser):
         "median_server_ms": statistics.median(server_ms),
         "median_round_trip_ms": statistics.median(x["round_trip_ms"] for x in lat),
         "median_draw_ms": statistics.median(x["draw_ms"] for x in lat),
+        "median_render_ms": statistics.median(x["render_ms"] for x in lat),
         "qcar": _qcar(),
     }
     target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
