@@ -117,6 +117,18 @@ class Watch:
     def wait_update(self, before: int, timeout: float = 10_000) -> None:
         self.page.wait_for_function(f"window.__qcar.updates > {before}", timeout=timeout)
 
+    def select(self, selector: str, value: str) -> None:
+        """Choose `value` in a menu and wait for the page to redraw."""
+        n = self.updates()
+        self.page.select_option(selector, value)
+        self.wait_update(n)
+
+    def fill(self, selector: str, value: str) -> None:
+        """Type `value` into a box and wait for the page to redraw."""
+        n = self.updates()
+        self.page.fill(selector, value)
+        self.wait_update(n)
+
     def request(self) -> dict:
         return self.page.evaluate(
             "JSON.parse(JSON.stringify({scenario: window.__qcar.state.scenario,"
@@ -201,9 +213,7 @@ def test_a_slider_move_redraws_plots_and_numbers_with_the_apis_values(server, br
     assert frf[1] == expected["frf"]["sprung_displacement"]
     assert frf[2] == expected["frf"]["unsprung_displacement"]
     # Typing a value works as the slider does; a bad one is named beside its control.
-    n = w.updates()
-    page.fill("#p-k1", "30000")
-    w.wait_update(n)
+    w.fill("#p-k1", "30000")
     assert w.request()["scenario"]["vehicle"]["k1"] == 30000
     errors = page.evaluate("window.__qcar.errors")
     page.fill("#p-k1", "-5")
@@ -217,20 +227,12 @@ def test_a_slider_move_redraws_plots_and_numbers_with_the_apis_values(server, br
             path=str(shots_dir() / "explore-error.png"),
             clip={"x": 0, "y": 0, "width": 1500, "height": 560},
         )
-    n = w.updates()
-    page.fill("#p-k1", "21500")
-    w.wait_update(n)
+    w.fill("#p-k1", "21500")
     assert not slot.is_visible() and page.locator("#banner").is_hidden()
     # A road of another kind, a field of it, and a solver.
-    n = w.updates()
-    page.select_option("#road-type", "bump")
-    w.wait_update(n)
-    n = w.updates()
-    page.fill("#r-height", "0.08")
-    w.wait_update(n)
-    n = w.updates()
-    page.select_option("#method", "dopri5")
-    w.wait_update(n)
+    w.select("#road-type", "bump")
+    w.fill("#r-height", "0.08")
+    w.select("#method", "dopri5")
     req = w.request()
     assert req["scenario"]["road"] == {"type": "bump", "height": 0.08}
     assert req["scenario"]["solver"] == {"method": "dopri5"}
@@ -242,15 +244,9 @@ def test_a_slider_move_redraws_plots_and_numbers_with_the_apis_values(server, br
 def test_pin_export_and_the_address_round_trip(server, browser, tmp_path):
     w = open_page(browser, server)
     page = w.page
-    n = w.updates()
-    page.select_option("#preset", "car-nl")
-    w.wait_update(n)
-    n = w.updates()
-    page.select_option("#road-type", "bump")
-    w.wait_update(n)
-    n = w.updates()
-    page.fill("#r-speed", "8")
-    w.wait_update(n)
+    w.select("#preset", "car-nl")
+    w.select("#road-type", "bump")
+    w.fill("#r-speed", "8")
     page.click("#pin")
     page.wait_for_function("window.__qcar.state.pin !== null")
     pinned_aw = w.cell("a_w (weighted r.m.s.)")
@@ -258,9 +254,7 @@ def test_pin_export_and_the_address_round_trip(server, browser, tmp_path):
     assert page.locator("th.pinned-col").is_visible()
     series = page.evaluate("window.__qcar.plots['plot-acc'].series.map(s => s.label)")
     assert series == ["t [s]", "a1", "a1 (pinned)"]
-    n = w.updates()
-    page.select_option("#model", "linear")
-    w.wait_update(n)
+    w.select("#model", "linear")
     press(w, "#p-c1-slider", "ArrowLeft", 30)
     assert page.locator("td.pinned-col").first.inner_text() == pinned_aw
     assert w.cell("a_w (weighted r.m.s.)") != pinned_aw
@@ -309,9 +303,7 @@ def test_slider_to_redraw_latency(server, browser):
     """A 5 s run of the non-linear car and its frequency response per slider step."""
     w = open_page(browser, server)
     page = w.page
-    n = w.updates()
-    page.select_option("#preset", "car-nl")
-    w.wait_update(n)
+    w.select("#preset", "car-nl")
     assert w.request()["scenario"]["duration"] == 5
     # Warm up, then measure each step alone: key press to the frame after the redraw.
     press(w, "#p-k1-slider", "ArrowRight", 5)
