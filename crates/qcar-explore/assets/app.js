@@ -341,7 +341,12 @@ function wireStatic() {
   });
   window.addEventListener("resize", () => { resizePlots(); });
   window.addEventListener("hashchange", () => {
-    if (location.hash !== lastHash) { readHash(); buildAll(); changed(); }
+    if (location.hash === lastHash) return;
+    readHash();
+    buildAll();
+    changed();
+    if (state.pendingPin) { const p = state.pendingPin; state.pendingPin = null; restorePin(p); }
+    else if (state.pin && !location.hash.includes("pin=")) unpin();
   });
 }
 const initialScenario = { vehicle: { preset: "car" }, road: { type: "sine" }, solver: { method: "rk4" }, duration: 5 };

@@ -81,8 +81,8 @@ impl std::fmt::Display for ServeError {
 
 impl std::error::Error for ServeError {}
 
-/// A bound server, not yet answering: [`Server::run`] answers on this thread and the
-/// workers, [`Server::spawn`] in the background.
+/// A bound server, not yet answering: [`Server::run`] answers until the process ends,
+/// [`Server::spawn`] in the background until stopped.
 pub struct Server {
     http: Arc<tiny_http::Server>,
     addr: SocketAddr,
@@ -148,7 +148,7 @@ impl Server {
         format!("http://{}/", self.addr)
     }
 
-    /// Answer requests on this thread and the other workers, until the process ends.
+    /// Answer requests on the worker threads, blocking this one, until the process ends.
     pub fn run(self) {
         let running = self.spawn();
         for w in running.workers {

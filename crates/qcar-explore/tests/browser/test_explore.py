@@ -238,6 +238,15 @@ def test_a_slider_move_redraws_plots_and_numbers_with_the_apis_values(server, br
     assert req["scenario"]["solver"] == {"method": "dopri5"}
     expected = api(server, "/api/run", req)
     assert w.cell("suspension travel peak") == fmt(expected["summary"]["metrics"]["travel"]["peak"])
+    # A choice the library refuses in combination is named beside its menu.
+    w.select("#tyre", "unilateral")
+    errors = page.evaluate("window.__qcar.errors")
+    page.select_option("#method", "exact")
+    page.wait_for_function(f"window.__qcar.errors > {errors}")
+    slot = page.locator('[data-error-for="solver.method"]')
+    assert slot.is_visible() and "unilateral tyre" in slot.inner_text()
+    w.select("#method", "dopri5")
+    assert not slot.is_visible()
     w.offline()
 
 
