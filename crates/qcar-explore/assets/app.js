@@ -385,6 +385,9 @@ async function send() {
     result = answer;
     const r0 = performance.now();
     renderAll();
+    // uPlot draws in a microtask queued by setData: wait for it, so that this counts
+    // the drawing too.
+    await Promise.resolve();
     const rendered = performance.now() - r0;
     writeHash();
     // Drawn on the next frame: the latency counts until the browser has painted.
