@@ -14,11 +14,13 @@ const state = {
   frf: { weighted: false },
   metrics: { comfort: { weighting: "wk", method: "exact" } },
   pin: null, // { request, result }
+  stepped: null, // the stepped-sine options when the model's own response is asked for
 };
 let result = null; // the last valid answer
 const plots = {}; // uPlot instances by id
 let plotsHavePin = null;
 let plotsHaveWeighted = null;
+let plotsHaveStepped = null;
 const anim = { t: 0, playing: false, speed: 0.25, last: null };
 // Requests: at most one in flight; a change made meanwhile is sent when it returns.
 const net = { inFlight: false, dirty: false, changedAt: null, seq: 0 };
@@ -268,6 +270,20 @@ function buildAnalysis() {
   const box = $("frf-fields");
   box.innerHTML = "";
   const d = meta.defaults.frf;
+  const row = document.createElement("div");
+  row.className = "row";
+  row.innerHTML = `<label for="frf-stepped">model</label><label class="check" title="The model's own response, non-linear laws and tyre contact included, by a simulation at each frequency (at most ${meta.limits.max_stepped_frequencies} frequencies; slower)"><input id="frf-stepped" type="checkbox" data-field="stepped"> stepped sine (non-linear)</label>`;
+  box.appendChild(row);
+  box.appendChild(fieldError("stepped"));
+  const check = row.querySelector("input");
+  check.checked = !!state.stepped;
+  check.addEventListener("change", () => { state.stepped = check.checked ? {} : null; buildAnalysis(); changed(); });
+  if (state.stepped) {
+    numberRow(box, {
+      id: "st-amplitude", label: "amplitude", unit: "m", field: "stepped.amplitude", placeholder: String(meta.defaults.stepped.amplitude), value: state.stepped.amplitude,
+      onValue: (x) => { if (x === undefined) delete state.stepped.amplitude; else state.stepped.amplitude = x; changed(); },
+    });
+  }
   for (const [key, unit] of [["f_min", "Hz"], ["f_max", "Hz"], ["points", ""]]) {
     numberRow(box, {
       id: "f-" + key, label: key, unit, field: "frf." + key, placeholder: String(d[key]), value: state.frf[key],
@@ -329,6 +345,7 @@ function wireStatic() {
     state.scenario = clone(initialScenario);
     state.frf = { weighted: false };
     state.metrics = { comfort: { weighting: "wk", method: "exact" } };
+    state.stepped = null;
     buildAll();
     changed();
   });
@@ -354,7 +371,9 @@ const initialScenario = { vehicle: { preset: "car" }, road: { type: "sine" }, so
 // ---------------------------------------------------------------- requests
 
 function request() {
-  return { scenario: state.scenario, frf: state.frf, metrics: state.metrics };
+  const r = { scenario: state.scenario, frf: state.frf, metrics: state.metrics };
+  if (state.stepped) r.stepped = state.stepped;
+  return r;
 }
 
 async function post(path, body, contentType = "application/json") {
@@ -453,6 +472,7 @@ function writeHash() {
   for (const [k, v] of Object.entries(state.frf)) p.set("f." + k, v);
   p.set("m.weighting", state.metrics.comfort.weighting);
   p.set("m.method", state.metrics.comfort.method);
+  if (state.stepped) p.set("stepped", JSON.stringify(state.stepped));
   if (state.pin) p.set("pin", JSON.stringify(state.pin.request));
   lastHash = "#" + p.toString();
   history.replaceState(null, "", lastHash);
@@ -466,6 +486,7 @@ function readHash() {
   const metrics = { comfort: { weighting: "wk", method: "exact" } };
   const num = (v) => (v !== "" && Number.isFinite(Number(v)) ? Number(v) : v);
   let pinReq = null;
+  let stepped = null;
   for (const [k, v] of p.entries()) {
     const [head, key] = k.includes(".") ? [k.slice(0, k.indexOf(".")), k.slice(k.indexOf(".") + 1)] : [k, null];
     if (head === "v") sc.vehicle[key] = ["preset", "model", "form", "tyre"].includes(key) ? v : num(v);
@@ -476,6 +497,7 @@ function readHash() {
     else if (k === "duration" || k === "output_step") sc[k] = num(v);
     else if (k === "name") sc.name = v;
     else if (k === "pin") { try { pinReq = JSON.parse(v); } catch (e) { pinReq = null; } }
+    else if (k === "stepped") { try { stepped = JSON.parse(v); } catch (e) { stepped = null; } }
   }
   // Road values by the registry's domain of each field.
   const kind = roadKind(sc.road.type);
@@ -490,6 +512,7 @@ function readHash() {
   state.frf = frf;
   state.metrics = metrics;
   state.pendingPin = pinReq;
+  state.stepped = stepped && typeof stepped === "object" ? stepped : null;
   lastHash = location.hash;
   return true;
 }
@@ -638,12 +661,21 @@ function frfDefs() {
   return defs;
 }
 
+const STEPPED = [
+  { label: "body |x1/r| stepped", key: "sprung_displacement", color: COLORS.x1 },
+  { label: "wheel |x2/r| stepped", key: "unsprung_displacement", color: COLORS.x2 },
+];
+
 function frfData(defs, pinned) {
   const cur = [result.frf.frequency, ...defs.map((d) => result.frf[d.key])];
-  if (!pinned) return cur;
-  const p = state.pin.result.frf;
-  const pin = [p.frequency, ...defs.map((d) => p[d.key] || p.frequency.map(() => null))];
-  return uPlot.join([cur, pin]);
+  const tables = [cur];
+  const st = result.frf_stepped;
+  if (st) tables.push([st.frequency, ...STEPPED.map((d) => st[d.key])]);
+  if (pinned) {
+    const p = state.pin.result.frf;
+    tables.push([p.frequency, ...defs.map((d) => p[d.key] || p.frequency.map(() => null))]);
+  }
+  return tables.length === 1 ? cur : uPlot.join(tables);
 }
 
 function buildPlots() {
@@ -668,11 +700,14 @@ function buildPlots() {
   const defs = frfDefs();
   const series = [{ label: "f [Hz]", value: (u, v) => (v === null ? "-" : fmt(v, 4)) }];
   for (const d of defs) series.push({ label: d.label, stroke: d.color, width: 1.5, scale: d.scale, spanGaps: true, value: (u, v) => fmt(v) });
+  if (result.frf_stepped) for (const d of STEPPED) series.push({ label: d.label, stroke: d.color, width: 1, scale: "y", paths: () => null, points: { show: true, size: 7, stroke: d.color, fill: "#fff" }, value: (u, v) => fmt(v) });
   if (pinned) for (const d of defs) series.push({ label: d.label + " (pinned)", stroke: PIN, dash: [6, 4], width: 1.2, scale: d.scale, spanGaps: true, value: (u, v) => fmt(v) });
   const axes = [{ label: "frequency [Hz]", size: 36 }, { label: "transmissibility [-]", size: 60, scale: "y", values: (u, v) => v.map((x) => fmt(x, 2)) }];
   if (defs.some((d) => d.scale === "acc")) axes.push({ side: 1, scale: "acc", label: "(m/s²)/m", size: 60, grid: { show: false }, values: (u, v) => v.map((x) => fmt(x, 2)) });
   plots["plot-frf"] = new uPlot({
-    title: "Frequency response to road displacement (linear part), modes marked",
+    title: result.frf_stepped
+      ? `Frequency response: the linear part (lines), the ${result.model.kind} model by stepped sine (dots); modes marked`
+      : "Frequency response to road displacement (linear part), modes marked",
     width: plotWidth(el),
     height: 260,
     cursor: { drag: { x: true, y: false } },
@@ -683,11 +718,12 @@ function buildPlots() {
   }, frfData(defs, pinned), el);
   plotsHavePin = pinned;
   plotsHaveWeighted = !!result.frf.weighted_acceleration;
+  plotsHaveStepped = !!result.frf_stepped;
 }
 
 function updatePlots() {
   const pinned = !!state.pin;
-  if (plotsHavePin !== pinned || plotsHaveWeighted !== !!result.frf.weighted_acceleration || !plots["plot-frf"]) return buildPlots();
+  if (plotsHavePin !== pinned || plotsHaveWeighted !== !!result.frf.weighted_acceleration || plotsHaveStepped !== !!result.frf_stepped || !plots["plot-frf"]) return buildPlots();
   for (const P of TIME_PLOTS) plots[P.id].setData(timeData(P.defs, pinned));
   plots["plot-frf"].setData(frfData(frfDefs(), pinned));
 }

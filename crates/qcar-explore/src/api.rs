@@ -16,7 +16,7 @@
 //! - [`import`]: a TOML scenario file as the JSON scenario the page holds.
 
 use qcar::error::{Allowed, Value};
-use qcar::frf::{self, FrfOptions, FrfPoint};
+use qcar::frf::{self, FrfOptions, FrfPoint, SteppedSineOptions};
 use qcar::metrics::comfort::Reaction;
 use qcar::metrics::{analyse, MetricsOptions};
 use qcar::model::{Model, ModelKind, PolynomialForm, QuarterCar, TyreContact, PARAMETERS, PRESETS};
@@ -44,6 +44,8 @@ pub struct Limits {
     pub max_steps: usize,
     /// Most frequencies of one frequency response.
     pub max_frequencies: usize,
+    /// Most frequencies of one stepped-sine response (a simulation each).
+    pub max_stepped_frequencies: usize,
     /// Largest grid of an ISO 8608 road's synthesised profile, points.
     pub max_road_grid: usize,
     /// Largest request body, bytes.
@@ -60,6 +62,7 @@ impl Default for Limits {
             max_samples: 24_001,
             max_steps: 2_000_000,
             max_frequencies: 2_000,
+            max_stepped_frequencies: 40,
             max_road_grid: 1 << 21,
             max_body_bytes: 64 * 1024,
             read_files: true,
@@ -179,6 +182,12 @@ pub struct RunRequest {
     /// Frequencies of the frequency response, and whether to weight it by Wk.
     #[serde(default)]
     pub frf: FrfOptions,
+    /// When given, also the model's own response (non-linear laws, tyre contact and
+    /// all) by stepped-sine simulation, as `qcar frf` gives it for a non-linear model:
+    /// at the road amplitude given, over `frf`'s range at no more than
+    /// [`Limits::max_stepped_frequencies`] frequencies.
+    #[serde(default)]
+    pub stepped: Option<SteppedSineOptions>,
 }
 
 /// The signals of a run the page plots, by name.
@@ -364,7 +373,8 @@ fn micros(t: Instant) -> u64 {
 /// output time; `modes`, as `qcar modes --json`; `frf`, the linear transmissibilities
 /// as columns (`frequency`, `sprung_displacement`, `unsprung_displacement`,
 /// `sprung_acceleration`, `weighted_acceleration` when asked, `suspension_travel`,
-/// `tyre_force`), as `qcar frf` computes them for the model's linear part; `scenario`
+/// `tyre_force`), as `qcar frf` computes them for the model's linear part;
+/// `frf_stepped`, the same columns of the stepped-sine response when asked; `scenario`
 /// and `model`, the scenario as read and the model it resolves to; `contact_changes`;
 /// and `timing_us`, the server's time for each part.
 pub fn run(body: &[u8], limits: &Limits) -> Result<String, ApiError> {
@@ -376,7 +386,7 @@ pub fn run(body: &[u8], limits: &Limits) -> Result<String, ApiError> {
     // second thread while the run and its metrics take this one.
     let car = sim.model.car;
     let frf_options = req.frf;
-    let (ran, linear) = std::thread::scope(|scope| {
+    let (ran, linear, stepped) = std::thread::scope(|scope| {
         let linear = scope.spawn(move || {
             let t = Instant::now();
             let modes = qcar::modal::modes(&car).map_err(ApiError::from);
@@ -384,12 +394,47 @@ pub fn run(body: &[u8], limits: &Limits) -> Result<String, ApiError> {
                 .map_err(|e| ApiError::from(e).prefixed("frf"));
             (modes, points, micros(t))
         });
-        (run_and_analyse(&sim, &req.metrics), linear.join())
+        let stepped = req.stepped.map(|sine| {
+            let model = sim.model;
+            let opts = FrfOptions {
+                points: frf_options.points.min(limits.max_stepped_frequencies),
+                ..frf_options
+            };
+            scope.spawn(move || {
+                let t = Instant::now();
+                let points = frf::stepped_sine(&model, &opts, &sine).map_err(|e| {
+                    let mut e = ApiError::from(e);
+                    // The sine's own options are the request's `stepped`, the
+                    // frequencies `frf`'s.
+                    match e.field.as_deref() {
+                        Some("f_min" | "f_max" | "points") => e = e.prefixed("frf"),
+                        Some(
+                            "amplitude" | "periods" | "settle_to" | "samples_per_period" | "rtol",
+                        ) => e = e.prefixed("stepped"),
+                        _ => {}
+                    }
+                    e
+                });
+                (points, micros(t))
+            })
+        });
+        let ran = run_and_analyse(&sim, &req.metrics);
+        let stepped = stepped.map(|h| h.join());
+        (ran, linear.join(), stepped)
     });
+
     let (response, metrics, simulate_us, metrics_us) = ran?;
     let (modes, points, frf_us) =
         linear.map_err(|_| ApiError::new(500, "the frequency response failed"))?;
     let (modes, points) = (modes?, points?);
+    let (stepped, stepped_us) = match stepped {
+        None => (None, 0),
+        Some(joined) => {
+            let (points, us) =
+                joined.map_err(|_| ApiError::new(500, "the stepped-sine response failed"))?;
+            (Some(frf_columns(&points?)), us)
+        }
+    };
     let mut summary = qcar::io::summary_json(&response, req.scenario.name.as_deref());
     summary["metrics"] = to_json(&metrics)?;
     let answer = json!({
@@ -401,10 +446,12 @@ pub fn run(body: &[u8], limits: &Limits) -> Result<String, ApiError> {
         "contact_changes": response.contact_changes,
         "modes": to_json(&modes)?,
         "frf": frf_columns(&points),
+        "frf_stepped": stepped,
         "timing_us": {
             "simulate": simulate_us,
             "metrics": metrics_us,
             "frf_and_modes": frf_us,
+            "stepped": stepped_us,
             "total": micros(start),
         },
     });
@@ -623,6 +670,7 @@ pub fn meta(limits: &Limits) -> String {
         "defaults": {
             "scenario": to_json(&Scenario::default()).unwrap_or(Json::Null),
             "frf": to_json(&FrfOptions::default()).unwrap_or(Json::Null),
+            "stepped": to_json(&SteppedSineOptions::default()).unwrap_or(Json::Null),
             "metrics": to_json(&MetricsOptions::default()).unwrap_or(Json::Null),
         },
         "limits": {
@@ -630,6 +678,7 @@ pub fn meta(limits: &Limits) -> String {
             "max_samples": limits.max_samples,
             "max_steps": limits.max_steps,
             "max_frequencies": limits.max_frequencies,
+            "max_stepped_frequencies": limits.max_stepped_frequencies,
             "max_road_grid": limits.max_road_grid,
             "max_body_bytes": limits.max_body_bytes,
         },

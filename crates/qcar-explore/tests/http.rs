@@ -460,3 +460,50 @@ fn beyond_loopback_no_file_is_read() {
     assert_eq!(profile["available"], false);
     server.stop();
 }
+
+#[test]
+fn the_stepped_sine_response_is_the_librarys_at_a_bounded_number_of_frequencies() {
+    let server = start();
+    let body = json!({
+        "scenario": {"vehicle": {"preset": "car-nl", "tyre": "unilateral"}},
+        "frf": {"f_min": 0.5, "f_max": 20, "points": 500},
+        "stepped": {"amplitude": 0.03},
+    });
+    let a = post(server.addr(), "/api/run", &body.to_string());
+    assert_eq!(a.status, 200, "{}", String::from_utf8_lossy(&a.body));
+    let v = a.json();
+    let s: Scenario = serde_json::from_value(body["scenario"].clone()).unwrap();
+    let model = s.to_simulation().unwrap().model;
+    let opts = qcar::frf::FrfOptions {
+        f_min: 0.5,
+        f_max: 20.0,
+        points: qcar_explore::api::Limits::default().max_stepped_frequencies,
+        weighted: false,
+    };
+    let sine = qcar::frf::SteppedSineOptions {
+        amplitude: 0.03,
+        ..Default::default()
+    };
+    let points = qcar::frf::stepped_sine(&model, &opts, &sine).unwrap();
+    let got = &v["frf_stepped"];
+    assert_eq!(got["frequency"].as_array().unwrap().len(), opts.points);
+    for (name, f) in [
+        (
+            "sprung_displacement",
+            (|p| p.sprung_displacement) as fn(&qcar::frf::FrfPoint) -> f64,
+        ),
+        ("unsprung_displacement", |p| p.unsprung_displacement),
+        ("tyre_force", |p| p.tyre_force),
+    ] {
+        assert_eq!(
+            got[name],
+            json!(points.iter().map(f).collect::<Vec<_>>()),
+            "{name}"
+        );
+    }
+    // Without the option there is none, and the linear response has all its points.
+    let a = post(server.addr(), "/api/run", r#"{"frf": {"points": 500}}"#);
+    assert_eq!(a.json()["frf_stepped"], Value::Null);
+    assert_eq!(a.json()["frf"]["frequency"].as_array().unwrap().len(), 500);
+    server.stop();
+}

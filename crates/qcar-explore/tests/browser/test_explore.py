@@ -247,6 +247,14 @@ def test_a_slider_move_redraws_plots_and_numbers_with_the_apis_values(server, br
     assert slot.is_visible() and "unilateral tyre" in slot.inner_text()
     w.select("#method", "dopri5")
     assert not slot.is_visible()
+    # The model's own frequency response, by stepped sine, drawn as points.
+    n = w.updates()
+    page.check("#frf-stepped")
+    w.wait_update(n)
+    labels = page.evaluate("window.__qcar.plots['plot-frf'].series.map(s => s.label)")
+    assert "body |x1/r| stepped" in labels and "wheel |x2/r| stepped" in labels
+    stepped = api(server, "/api/run", {**w.request(), "stepped": {}})["frf_stepped"]
+    assert page.evaluate("window.__qcar.result.frf_stepped") == stepped
     w.offline()
 
 
