@@ -39,10 +39,16 @@ fn explore(args: &[&str]) -> Explorer {
         .stderr(Stdio::piped())
         .spawn()
         .expect("qcar explore starts");
+    // The line with the page's address (after the listening address, beyond loopback).
+    let mut out = BufReader::new(child.stdout.take().expect("stdout"));
     let mut line = String::new();
-    BufReader::new(child.stdout.take().expect("stdout"))
-        .read_line(&mut line)
-        .expect("a line");
+    for _ in 0..3 {
+        line.clear();
+        out.read_line(&mut line).expect("a line");
+        if line.contains("http://") {
+            break;
+        }
+    }
     let addr = line
         .split("http://")
         .nth(1)
@@ -127,6 +133,7 @@ fn a_bad_flag_is_an_input_error_and_beyond_loopback_is_warned_about() {
     let o = qcar(&["explore", "--host", "nowhere", "--no-open"]);
     assert_eq!(o.status.code(), Some(2));
     let mut server = explore(&["--no-open", "--port", "0", "--host", "0.0.0.0"]);
+    assert!(server.addr.starts_with("127.0.0.1:"), "{}", server.addr);
     let mut err = String::new();
     let mut stderr = server.child.stderr.take().unwrap();
     let mut buf = [0u8; 512];
@@ -136,7 +143,6 @@ fn a_bad_flag_is_an_input_error_and_beyond_loopback_is_warned_about() {
         err.contains("warning") && err.contains("not loopback"),
         "{err}"
     );
-    let port = server.addr.rsplit(':').next().unwrap().to_string();
-    let (status, _) = post(&format!("127.0.0.1:{port}"), "/api/run", "{}");
+    let (status, _) = post(&server.addr, "/api/run", "{}");
     assert_eq!(status, 200);
 }

@@ -59,7 +59,13 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         }
         other => other?,
     };
-    let url = server.url();
+    let mut url = server.url();
+    if server.addr().ip().is_unspecified() {
+        // Every address of this machine: this one reaches it from here.
+        let local = std::net::SocketAddr::new([127, 0, 0, 1].into(), server.addr().port());
+        println!("qcar explore: listening on {}", server.addr());
+        url = format!("http://{local}/");
+    }
     println!("qcar explore: {url}  (Ctrl-C to stop)");
     if !args.no_open {
         if let Err(why) = open_browser(&url) {
