@@ -310,6 +310,9 @@ def test_pin_export_and_the_address_round_trip(server, browser, tmp_path):
     page.click("#play")
     assert page.locator("#anim-time").inner_text() != t0
     assert page.evaluate("window.__qcar.anim.t") > 0
+    # Scrubbing moves the animation to a time: the wheel on the bump.
+    page.locator("#scrub").fill("112")
+    assert page.locator("#anim-time").inner_text() == "t = 0.560 s"
     if shots_dir():
         page.locator("#top").screenshot(path=str(shots_dir() / "explore-pinned.png"))
     w.offline()
