@@ -62,6 +62,10 @@ fn worded(q: &qcar::Error) -> Option<String> {
             path.display(),
             pid.map(|p| format!(" (process {p})")).unwrap_or_default()
         )),
+        qcar::Error::Unsupported { field, element } => Some(format!(
+            "the batch engine supports polynomial laws only; `{element}` (in {field}) needs \
+             `qcar run` (or `qcar study`, `modes`, `frf`)"
+        )),
         _ => None,
     }
 }

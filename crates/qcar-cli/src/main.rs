@@ -30,6 +30,9 @@ enum Command {
     Frf(Box<commands::frf::Args>),
     /// Generate a road, write it, and check an ISO 8608 road's PSD against its class.
     Road(commands::road::Args),
+    /// Fit a damper's or spring's force law to measured data: polynomial coefficients
+    /// with standard errors, a smoothed table, a [vehicle] fragment, a figure.
+    Fit(Box<commands::fit::Args>),
     /// Run many cases (a grid, a list or a sample of parameters) through the batch
     /// engine; one CSV row of metrics per case, a trade-off map with its Pareto front.
     Sweep(Box<commands::sweep::Args>),
@@ -71,6 +74,7 @@ fn main() -> ExitCode {
         Command::Road(a) => commands::road::main(a).map(|()| 0),
         Command::Study(a) => commands::study::main(a).map(|()| 0),
         Command::Sweep(a) => commands::sweep::main(*a),
+        Command::Fit(a) => commands::fit::main(*a).map(|()| 0),
         Command::BenchBatch(a) => commands::bench::main(a).map(|()| 0),
     };
     match result {

@@ -214,3 +214,74 @@ pub fn road(title: &str, time: &[f64], road: &[(f64, f64)]) -> Figure {
         ..Figure::default()
     }
 }
+
+/// A force law fitted to measured data: the data, the fitted polynomial (and smoothed
+/// table, when there is one) against the abscissa, and the residuals beside.
+pub fn fit(title: &str, f: &qcar::fit::Fit) -> Figure {
+    let (what, unit) = f.element.abscissa();
+    let x_label = format!("{what} [{unit}]");
+    let lo = f.x.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = f.x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let grid: Vec<f64> = (0..=200)
+        .map(|i| lo + (hi - lo) * i as f64 / 200.0)
+        .collect();
+    let curve: Vec<f64> = grid.iter().map(|&x| f.eval(x)).collect();
+    let mut series = vec![
+        Series::line("measured", f.x.clone(), f.force.clone())
+            .styled(Style::Points)
+            .colored(6),
+        Series::line("polynomial fit", grid, curve).colored(0),
+    ];
+    let mut residuals = vec![Series::line(
+        "polynomial",
+        f.x.clone(),
+        f.x.iter()
+            .zip(&f.force)
+            .map(|(&x, &y)| y - f.eval(x))
+            .collect(),
+    )
+    .styled(Style::Points)
+    .colored(0)];
+    if let Some(t) = &f.table {
+        series.push(
+            Series::line("smoothed table", t.x.clone(), t.force.clone())
+                .styled(Style::Dashed)
+                .colored(1),
+        );
+        let at = |x: f64| {
+            let j = t.x.partition_point(|&k| k <= x).clamp(1, t.x.len() - 1) - 1;
+            let s = (x - t.x[j]) / (t.x[j + 1] - t.x[j]);
+            t.force[j] + s * (t.force[j + 1] - t.force[j])
+        };
+        residuals.push(
+            Series::line(
+                "table",
+                f.x.clone(),
+                f.x.iter().zip(&f.force).map(|(&x, &y)| y - at(x)).collect(),
+            )
+            .styled(Style::Points)
+            .colored(1),
+        );
+    }
+    Figure {
+        title: title.into(),
+        panels: vec![
+            Panel {
+                title: format!("{} force: data and fit", f.element.name()),
+                x_label: x_label.clone(),
+                y_label: "force [N]".into(),
+                series,
+                ..Panel::default()
+            },
+            Panel {
+                title: format!("residuals (r.m.s. {} N)", crate::table::num(f.residual_rms)),
+                x_label,
+                y_label: "measured - fitted [N]".into(),
+                series: residuals,
+                ..Panel::default()
+            },
+        ],
+        columns: 2,
+        panel_size: (640, 440),
+    }
+}

@@ -84,10 +84,11 @@ pub fn metrics() -> Vec<(&'static str, &'static str, &'static str)> {
         .collect()
 }
 
-/// Body bounce and wheel hop of the vehicle's linear part.
+/// Body bounce and wheel hop of the vehicle's linear part (a strut linearised about the
+/// static position).
 #[pyfunction]
 pub fn modes(py: Python<'_>, vehicle: VehicleArgs) -> PyResult<Py<PyAny>> {
-    let m = vehicle.model()?;
+    let m = vehicle.linear_model()?;
     let modes = qcar::modal::modes(&m.car).py()?;
     serialised(py, &modes)
 }
@@ -101,7 +102,7 @@ pub fn frf<'py>(
     frequencies: PyReadonlyArray1<'py, f64>,
     weighted: bool,
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
-    let m = vehicle.model()?;
+    let m = vehicle.linear_model()?;
     let f = frequencies.as_slice()?.to_vec();
     let points = py.detach(|| linear_at(&m, &f, weighted)).py()?;
     let (columns, units) = (PyDict::new(py), PyDict::new(py));

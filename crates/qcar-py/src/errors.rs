@@ -96,6 +96,10 @@ fn exception(py: Python<'_>, e: qcar::Error) -> PyResult<PyErr> {
              write elsewhere, or remove it",
             path.display()
         )),
+        qcar::Error::Unsupported { field, element } => PyValueError::new_err(format!(
+            "the batch engine supports polynomial laws only; `{element}` ({}) needs qcar.run",
+            python_field(&field)
+        )),
         e @ (qcar::Error::Parse { .. } | qcar::Error::NonFinite { .. }) => {
             PyValueError::new_err(e.to_string())
         }

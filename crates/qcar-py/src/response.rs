@@ -105,7 +105,7 @@ pub fn run(
 ) -> PyResult<RawResponse> {
     let start = Instant::now();
     let s = scenario(&vehicle, road(road_fields)?, &solver)?;
-    let sim = s.to_simulation().py()?;
+    let sim = s.to_setup().py()?;
     let response = py.detach(|| sim.run()).py()?;
     Ok(RawResponse {
         response,

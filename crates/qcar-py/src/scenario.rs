@@ -21,6 +21,9 @@ pub struct VehicleArgs {
     form: Option<String>,
     tyre: Option<String>,
     set: Vec<(String, f64)>,
+    /// The strut's element tables: each name (`damper`, `bump_stop`, ...) with its
+    /// fields as JSON.
+    elements: Vec<(String, String)>,
 }
 
 /// The value among `candidates` whose `name` is `text`, else an error about `field`
@@ -74,20 +77,50 @@ impl VehicleArgs {
             .as_deref()
             .map(|t| named("tyre", t, &tyres, TyreContact::name))
             .transpose()?;
+        let elements = self
+            .elements
+            .iter()
+            .map(|(name, json)| {
+                // The same deserialiser as a scenario file's tables: unknown keys and
+                // wrong shapes are refused, named by the element.
+                let spec: qcar::strut::ElementSpec = serde_json::from_str(json).map_err(|e| {
+                    crate::errors::to_py(qcar::Error::Parse {
+                        origin: name.clone(),
+                        message: e.to_string(),
+                    })
+                })?;
+                Ok((name.clone(), spec))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
         Ok(Overrides {
             preset: self.preset.clone(),
             model,
             form,
             tyre,
             set: self.set.clone(),
+            elements,
             ..Overrides::default()
         })
     }
 
-    /// The default scenario with this vehicle, validated as far as the vehicle goes.
+    /// The default scenario with this vehicle, validated as far as the vehicle goes
+    /// (its elements too: their files read, the statics solved).
     pub fn model(&self) -> PyResult<qcar::model::Model> {
         let s = Scenario::default().with(&self.overrides()?).py()?;
-        s.vehicle.to_model("vehicle").py()
+        let model = s.vehicle.to_model("vehicle").py()?;
+        s.vehicle.elements().build(&model, "vehicle").py()?;
+        Ok(model)
+    }
+
+    /// The model the linear analyses see: with real elements, the strut linearised about
+    /// the static position; else the vehicle's own model.
+    pub fn linear_model(&self) -> PyResult<qcar::model::Model> {
+        let s = Scenario::default().with(&self.overrides()?).py()?;
+        let model = s.vehicle.to_model("vehicle").py()?;
+        Ok(match s.vehicle.elements().build(&model, "vehicle").py()? {
+            Some(strut) => qcar::model::Model::linear(strut.linearised(&model.car)),
+            None => model,
+        })
     }
 }
 

@@ -92,6 +92,28 @@ pub struct Case {
     pub fixed: Simulation,
     /// The case with the reference method, on the same output grid.
     pub reference: Simulation,
+    /// The vehicle's strut of real elements (see [`qcar::strut`]), for the non-linear
+    /// case of a vehicle that has one; its linear case is the strut linearised about the
+    /// static position, a polynomial simulation.
+    pub strut: Option<qcar::strut::Strut>,
+}
+
+impl Case {
+    /// The case with the method under study, with its strut.
+    pub fn fixed_setup(&self) -> qcar::simulation::Setup {
+        qcar::simulation::Setup {
+            simulation: self.fixed.clone(),
+            strut: self.strut.clone(),
+        }
+    }
+
+    /// The case with the reference method, with its strut.
+    pub fn reference_setup(&self) -> qcar::simulation::Setup {
+        qcar::simulation::Setup {
+            simulation: self.reference.clone(),
+            strut: self.strut.clone(),
+        }
+    }
 }
 
 /// A validated study (see [`StudySpec::to_study`]).
@@ -146,7 +168,8 @@ impl Study {
             // A task per case (a few, of uneven cost), not rayon's few splits.
             .with_max_len(1)
             .map(|c| {
-                let (fixed, reference) = rayon::join(|| c.fixed.run(), || c.reference.run());
+                let (fixed, reference) =
+                    rayon::join(|| c.fixed_setup().run(), || c.reference_setup().run());
                 let fail = |method: &str, source| CaseError {
                     case: self.case_name(c),
                     method: method.to_string(),

@@ -257,16 +257,30 @@ impl StudySpec {
                         road: r.spec.clone(),
                         solver: solver.clone(),
                     };
-                    let fixed = scenario(&self.solver).to_simulation()?;
+                    let fixed = scenario(&self.solver).to_setup()?;
                     let reference = scenario(&self.reference)
-                        .to_simulation()
+                        .to_setup()
                         .map_err(|e| rename_solver(e, "reference"))?;
+                    // A vehicle with real elements: its linear case is the strut
+                    // linearised about the static position.
+                    let (fixed, reference, strut) = match (kind, fixed.strut.is_some()) {
+                        (ModelKind::Linear, true) => {
+                            let model = fixed.linearised();
+                            let linear = |s: qcar::simulation::Setup| qcar::Simulation {
+                                model,
+                                ..s.simulation
+                            };
+                            (linear(fixed), linear(reference), None)
+                        }
+                        _ => (fixed.simulation, reference.simulation, fixed.strut),
+                    };
                     cases.push(Case {
                         vehicle: vi,
                         road: ri,
                         kind,
                         fixed,
                         reference,
+                        strut,
                     });
                 }
             }

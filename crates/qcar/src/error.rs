@@ -74,6 +74,15 @@ pub enum Error {
         /// The process writing it, when it could be read from the lock.
         pid: Option<u32>,
     },
+    /// A vehicle element that this way of running cannot model (the polynomial
+    /// [`crate::Simulation`], and so the batch engine, take polynomial laws only).
+    #[error("{field}: {element} is not supported here (polynomial force laws only)")]
+    Unsupported {
+        /// The table that holds it, e.g. `vehicle.damper`.
+        field: String,
+        /// The element and its type, e.g. `damper.table`.
+        element: String,
+    },
     /// Reading or writing a file failed.
     // The cause is the error's source, so it is not repeated in the message.
     #[error("file {}", path.display())]
@@ -94,6 +103,7 @@ impl Error {
             self,
             Error::Invalid { .. }
                 | Error::Parse { .. }
+                | Error::Unsupported { .. }
                 | Error::NotResumable { .. }
                 | Error::InUse { .. }
         )

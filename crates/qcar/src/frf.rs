@@ -243,9 +243,32 @@ pub fn stepped_sine(
     opts: &FrfOptions,
     sine: &SteppedSineOptions,
 ) -> Result<Vec<FrfPoint>, Error> {
+    stepped_sine_of(model, None, opts, sine)
+}
+
+/// [`stepped_sine`] of a car whose suspension is `strut` (see [`crate::strut`]) on
+/// `model`'s masses and tyre: the response of the full non-linear strut, its stops and
+/// friction included; the settling time is set from the strut linearised about the
+/// static position.
+pub fn stepped_sine_strut(
+    model: &Model,
+    strut: &crate::strut::Strut,
+    opts: &FrfOptions,
+    sine: &SteppedSineOptions,
+) -> Result<Vec<FrfPoint>, Error> {
+    stepped_sine_of(model, Some(strut), opts, sine)
+}
+
+fn stepped_sine_of(
+    model: &Model,
+    strut: Option<&crate::strut::Strut>,
+    opts: &FrfOptions,
+    sine: &SteppedSineOptions,
+) -> Result<Vec<FrfPoint>, Error> {
     opts.validate()?;
     sine.validate()?;
-    let sigma = crate::modal::modes(&model.car)?
+    let linear = strut.map_or(model.car, |s| s.linearised(&model.car));
+    let sigma = crate::modal::modes(&linear)?
         .iter()
         .map(|m| -m.eigenvalue_re)
         .fold(f64::INFINITY, f64::min);
@@ -260,7 +283,7 @@ pub fn stepped_sine(
     let results: Vec<Result<FrfPoint, Error>> = opts
         .frequencies()
         .into_par_iter()
-        .map(|f| one_frequency(model, f, settle, opts.weighted, sine))
+        .map(|f| one_frequency(model, strut, f, settle, opts.weighted, sine))
         .collect();
     let points: Vec<FrfPoint> = results.into_iter().collect::<Result<_, _>>()?;
     points.iter().try_for_each(FrfPoint::check_finite)?;
@@ -269,6 +292,7 @@ pub fn stepped_sine(
 
 fn one_frequency(
     model: &Model,
+    strut: Option<&crate::strut::Strut>,
     f: f64,
     settle: f64,
     weighted: bool,
@@ -297,7 +321,11 @@ fn one_frequency(
     };
     // A frequency too low or too high for a stepped-sine run is an input error naming
     // the end of the frequency range it comes from.
-    let r = sim.run().map_err(|e| match e {
+    let setup = crate::simulation::Setup {
+        simulation: sim,
+        strut: strut.cloned(),
+    };
+    let r = setup.run().map_err(|e| match e {
         Error::Solve(SolveError::TooManySteps { max_steps, .. }) => invalid(
             "f_min",
             f,

@@ -293,9 +293,9 @@ pub fn write_road_csv(
 }
 
 /// The JSON summary of a response: what was simulated, solver work, and peak / min / max /
-/// r.m.s. of every signal.
+/// r.m.s. of every signal, and with real elements what each did (`elements`).
 pub fn summary_json(r: &Response, name: Option<&str>) -> serde_json::Value {
-    serde_json::json!({
+    let mut v = serde_json::json!({
         "name": name,
         "model": r.model,
         "road": r.road,
@@ -304,5 +304,9 @@ pub fn summary_json(r: &Response, name: Option<&str>) -> serde_json::Value {
         "samples": r.len(),
         "duration_s": r.time.last().copied().unwrap_or(0.0),
         "signals": r.summaries(),
-    })
+    });
+    if let Some(e) = &r.elements {
+        v["elements"] = serde_json::to_value(e).unwrap_or_default();
+    }
+    v
 }

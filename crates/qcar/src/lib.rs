@@ -51,8 +51,10 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod fit;
 pub mod frf;
 pub mod input;
+mod interp;
 pub mod io;
 pub mod linear;
 pub mod metrics;
@@ -67,6 +69,7 @@ pub mod simd;
 pub mod simulation;
 pub mod solver;
 pub mod spectrum;
+pub mod strut;
 
 pub use error::Error;
 pub use response::{Response, Signal};

@@ -60,6 +60,11 @@ impl<'r, F: ForceLaw, R: Road> QuarterCarProblem<'r, F, R> {
         }
     }
 
+    /// The force law.
+    pub fn forces(&self) -> &F {
+        &self.forces
+    }
+
     /// The road.
     pub fn road(&self) -> &'r R {
         self.road
@@ -183,14 +188,27 @@ impl<F: ForceLaw, R: Road> OdeProblem<4> for QuarterCarProblem<'_, F, R> {
         ABSURD_STATE
     }
 
-    const HAS_EVENTS: bool = F::CAN_LEAVE_ROAD;
+    const HAS_EVENTS: bool = F::CAN_LEAVE_ROAD || F::HAS_KINKS;
 
-    const AFFINE: bool = F::LINEAR && !F::CAN_LEAVE_ROAD;
+    const AFFINE: bool = F::LINEAR && !F::CAN_LEAVE_ROAD && !F::HAS_KINKS;
 
-    /// The tyre's contact margin (total load of the unclamped law, N).
+    /// The tyre's contact margin (total load of the unclamped law, N), times the
+    /// suspension's kink margin when its law has kinks: the product changes sign where
+    /// either does.
     #[inline(always)]
     fn switch(&self, _t: f64, u: &RoadInput, y: &State) -> f64 {
-        self.forces
-            .contact_margin(y[2] - u.elevation, y[3] - u.rate)
+        if F::HAS_KINKS {
+            let kinks = self.forces.kink_margin(y[0] - y[2], y[1] - y[3]);
+            if F::CAN_LEAVE_ROAD {
+                self.forces
+                    .contact_margin(y[2] - u.elevation, y[3] - u.rate)
+                    * kinks
+            } else {
+                kinks
+            }
+        } else {
+            self.forces
+                .contact_margin(y[2] - u.elevation, y[3] - u.rate)
+        }
     }
 }

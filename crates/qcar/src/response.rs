@@ -2,6 +2,7 @@
 
 use crate::model::Model;
 use crate::solver::SolverStats;
+use crate::strut::ElementsSummary;
 use serde::Serialize;
 
 macro_rules! signals {
@@ -83,6 +84,9 @@ pub struct Response {
     /// (a unilateral tyre's contact changes); `None` when the run located none (a
     /// bilateral tyre, or a response assembled from samples alone).
     pub contact_changes: Option<Vec<f64>>,
+    /// The strut's elements and what they did, for a run with real elements (see
+    /// [`crate::strut`]); `None` for the polynomial laws.
+    pub elements: Option<ElementsSummary>,
 }
 
 /// Peak, extremes and r.m.s. of one signal.
@@ -125,6 +129,7 @@ impl Response {
             solver,
             stats,
             contact_changes: None,
+            elements: None,
         }
     }
 

@@ -26,8 +26,9 @@ use crate::error::{invalid, Allowed, Error};
 use crate::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, TyreContact, PARAMETERS};
 use crate::propagator::Exact;
 use crate::road::RoadSpec;
-use crate::simulation::{Method, Simulation};
+use crate::simulation::{Method, Setup, Simulation};
 use crate::solver::{Dopri5, Rk4};
+use crate::strut::{ElementSpec, StrutSpec};
 use serde::{Deserialize, Serialize};
 
 /// A complete scenario, as written in a TOML file. Every field has a default: the empty
@@ -125,6 +126,41 @@ pub struct VehicleSpec {
     /// Tyre damping ct, N s/m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ct: Option<f64>,
+    /// `[vehicle.spring]`: the main spring as a real element (see [`crate::strut`]).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::input::some_table"
+    )]
+    pub spring: Option<ElementSpec>,
+    /// `[vehicle.damper]`: a tabulated, digressive or polynomial damper.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::input::some_table"
+    )]
+    pub damper: Option<ElementSpec>,
+    /// `[vehicle.bump_stop]`: an end stop in compression.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::input::some_table"
+    )]
+    pub bump_stop: Option<ElementSpec>,
+    /// `[vehicle.rebound_stop]`: an end stop in extension.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::input::some_table"
+    )]
+    pub rebound_stop: Option<ElementSpec>,
+    /// `[vehicle.friction]`: smoothed Coulomb friction in the strut.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::input::some_table"
+    )]
+    pub friction: Option<ElementSpec>,
 }
 
 impl VehicleSpec {
@@ -178,6 +214,65 @@ impl VehicleSpec {
                 "vehicle",
                 name,
                 Allowed::OneOf(PARAMETERS.iter().map(|p| p.name.to_string()).collect()),
+            )),
+        }
+    }
+
+    /// The strut's element tables.
+    pub fn elements(&self) -> StrutSpec<'_> {
+        StrutSpec {
+            tables: [
+                self.spring.as_ref(),
+                self.damper.as_ref(),
+                self.bump_stop.as_ref(),
+                self.rebound_stop.as_ref(),
+                self.friction.as_ref(),
+            ],
+        }
+    }
+
+    /// The slot of element table `name` (see [`crate::strut::KINDS`]).
+    fn element_slot(&mut self, name: &str) -> Option<&mut Option<ElementSpec>> {
+        Some(match name {
+            "spring" => &mut self.spring,
+            "damper" => &mut self.damper,
+            "bump_stop" => &mut self.bump_stop,
+            "rebound_stop" => &mut self.rebound_stop,
+            "friction" => &mut self.friction,
+            _ => return None,
+        })
+    }
+
+    /// Take every element table's relative `file` from `dir` (the folder of the scenario
+    /// file that names it), so that a scenario and its data travel together.
+    pub fn resolve_files(&mut self, dir: &std::path::Path) {
+        for name in crate::strut::KINDS.iter().map(|k| k.name) {
+            if let Some(Some(spec)) = self.element_slot(name) {
+                if let Some(f) = spec.file.as_mut().filter(|f| f.is_relative()) {
+                    *f = dir.join(&*f);
+                }
+            }
+        }
+    }
+
+    /// Set element table `name` (`spring`, `damper`, `bump_stop`, `rebound_stop`,
+    /// `friction`); an unknown name is an [`Error::Invalid`] listing them. The element is
+    /// checked by [`Scenario::to_setup`], not here.
+    pub fn set_element(&mut self, name: &str, spec: ElementSpec) -> Result<(), Error> {
+        match self.element_slot(name) {
+            Some(s) => {
+                *s = Some(spec);
+                Ok(())
+            }
+            None => Err(invalid(
+                "vehicle",
+                name,
+                Allowed::OneOf(
+                    crate::strut::KINDS
+                        .iter()
+                        .map(|k| k.name.to_string())
+                        .collect(),
+                ),
             )),
         }
     }
@@ -386,6 +481,9 @@ pub struct Overrides {
     /// Vehicle parameters by name (see [`PARAMETERS`]), each in its unit (kg, N/m,
     /// N s/m, ...), set in order after the preset.
     pub set: Vec<(String, f64)>,
+    /// The strut's element tables by name (see [`crate::strut::KINDS`]), each replacing
+    /// the scenario's.
+    pub elements: Vec<(String, ElementSpec)>,
     /// The road, replacing the scenario's whole (see [`RoadSpec::parse`] for the
     /// one-line form).
     pub road: Option<RoadSpec>,
@@ -420,6 +518,9 @@ impl Overrides {
         vehicle.tyre = self.tyre.or(vehicle.tyre);
         for (name, value) in &self.set {
             vehicle.set(name, *value)?;
+        }
+        for (name, spec) in &self.elements {
+            vehicle.set_element(name, spec.clone())?;
         }
         s.vehicle = vehicle;
         if let Some(r) = &self.road {
@@ -464,7 +565,11 @@ impl Scenario {
                     source,
                 }
             })?;
-        Self::from_toml(&text, &path.display().to_string())
+        let mut s = Self::from_toml(&text, &path.display().to_string())?;
+        if let Some(dir) = path.parent() {
+            s.vehicle.resolve_files(dir);
+        }
+        Ok(s)
     }
 
     /// This scenario as TOML.
@@ -472,8 +577,36 @@ impl Scenario {
         toml::to_string(self).unwrap_or_default()
     }
 
-    /// Validate everything and build the [`Simulation`].
+    /// Validate everything and build the [`Simulation`] of the polynomial laws. A
+    /// vehicle with real elements (`[vehicle.damper]`, stops, ...) is refused with
+    /// [`Error::Unsupported`] naming the first: build a [`Setup`] with
+    /// [`Scenario::to_setup`] for it.
     pub fn to_simulation(&self) -> Result<Simulation, Error> {
+        if let Some((field, element)) = self.vehicle.elements().first_element("vehicle") {
+            return Err(Error::Unsupported { field, element });
+        }
+        self.build_simulation()
+    }
+
+    /// Validate everything and build the [`Setup`]: the simulation, with the strut of
+    /// the vehicle's real elements when it has any.
+    pub fn to_setup(&self) -> Result<Setup, Error> {
+        let simulation = self.build_simulation()?;
+        let strut = self
+            .vehicle
+            .elements()
+            .build(&simulation.model, "vehicle")?;
+        if strut.is_some() && matches!(simulation.method, Method::Exact(_)) {
+            return Err(invalid(
+                "solver.method",
+                "exact",
+                "rk4 or dopri5 for a vehicle with real elements (the exact propagator is for the linear model only)",
+            ));
+        }
+        Ok(Setup { simulation, strut })
+    }
+
+    fn build_simulation(&self) -> Result<Simulation, Error> {
         let model = self.vehicle.to_model("vehicle")?;
         let road = self.road.build("road")?;
         let method = self.solver.to_method("solver")?;

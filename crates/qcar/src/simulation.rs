@@ -7,6 +7,7 @@ use crate::propagator::Exact;
 use crate::response::{Response, Signal};
 use crate::road::{BuiltRoad, Road, RoadVisitor};
 use crate::solver::{Dopri5, OutputGrid, Rk4, SolveError, Trajectory};
+use crate::strut::{ElementsSummary, StopSummary, Strut};
 
 /// A solver choice with its options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,11 +95,24 @@ impl Simulation {
         self.model.with_forces(Forces { sim: self, v })
     }
 
-    /// Integrate `problem` with this simulation's method over its grid.
+    /// Integrate `problem` with this simulation's method over its grid. The
+    /// trajectory's events are the tyre's contact changes.
     pub fn solve<F: ForceLaw, R: Road>(
         &self,
         problem: &QuarterCarProblem<'_, F, R>,
     ) -> Result<Trajectory<4>, Error> {
+        self.solve_classified(problem).map(|(traj, _)| traj)
+    }
+
+    /// [`Simulation::solve`], also returning where the suspension law changed form
+    /// (a stop engaging or leaving, a knee passed), for laws with
+    /// [`ForceLaw::HAS_KINKS`]. Each located event is put down to the switching factor
+    /// nearest zero there: the tyre's contact margin over the static load, or the law's
+    /// dimensionless kink margin.
+    pub fn solve_classified<F: ForceLaw, R: Road>(
+        &self,
+        problem: &QuarterCarProblem<'_, F, R>,
+    ) -> Result<(Trajectory<4>, Vec<f64>), Error> {
         let grid = self.grid();
         if grid.len() > Self::MAX_SAMPLES {
             return Err(crate::error::invalid(
@@ -127,9 +141,41 @@ impl Simulation {
                         "rk4 or dopri5 for the non-linear model (exact is for the linear model only)",
                     ));
                 }
+                if F::HAS_KINKS {
+                    return Err(invalid(
+                        "solver.method",
+                        "exact",
+                        "rk4 or dopri5 for a strut with real elements (exact is for the linear model only)",
+                    ));
+                }
                 m.solve(&self.model.car, problem.road(), &grid)
+                    .map(|traj| (traj, Vec::new()))
             }
         };
+        let static_load = self.model.car.static_wheel_load();
+        let is_contact = |t: f64, y: &State| -> bool {
+            if !F::HAS_KINKS {
+                return true;
+            }
+            if !F::CAN_LEAVE_ROAD {
+                return false;
+            }
+            let u = problem.road_at(t);
+            let f = problem.forces();
+            let contact = f.contact_margin(y[2] - u.elevation, y[3] - u.rate) / static_load;
+            contact.abs() <= f.kink_margin(y[0] - y[2], y[1] - y[3]).abs()
+        };
+        let result = result.map(|(mut traj, located)| {
+            let mut kinks = Vec::new();
+            for (t, y) in located {
+                if is_contact(t, &y) {
+                    traj.events.push(t);
+                } else {
+                    kinks.push(t);
+                }
+            }
+            (traj, kinks)
+        });
         result.map_err(|e| match e {
             SolveError::Diverged { t, state } if state.len() == 4 => {
                 road_at_fault(problem.road(), &grid, t).unwrap_or(Error::Diverged {
@@ -143,15 +189,15 @@ impl Simulation {
     }
 }
 
-/// The solution of `solve(sink, on_event)` over `samples` output times, with the events
-/// the solver located.
+/// The solution of `solve(sink, on_event)` over `samples` output times (with no events),
+/// and the events the solver located with the state at each.
 fn with_events(
     samples: usize,
     solve: impl FnOnce(
         &mut dyn FnMut(f64, &State),
         &mut dyn FnMut(f64, &State),
     ) -> Result<crate::solver::SolverStats, SolveError>,
-) -> Result<Trajectory<4>, SolveError> {
+) -> Result<(Trajectory<4>, Vec<(f64, State)>), SolveError> {
     // Reserve up front, but never more than a modest amount before the solver has
     // checked its step budget.
     let reserve = samples.min(1 << 20);
@@ -162,14 +208,17 @@ fn with_events(
             t.push(ti);
             y.push(*yi);
         },
-        &mut |te, _| events.push(te),
+        &mut |te, ye| events.push((te, *ye)),
     )?;
-    Ok(Trajectory {
-        t,
-        y,
-        stats,
+    Ok((
+        Trajectory {
+            t,
+            y,
+            stats,
+            events: Vec::new(),
+        },
         events,
-    })
+    ))
 }
 
 /// The road as the cause of a divergence at `t_end`: its elevation or rate, at an output
@@ -221,6 +270,21 @@ impl ProblemVisitor for RunResponse {
     ) -> Self::Output {
         let traj = sim.solve(problem)?;
         assemble(sim, problem, traj)
+    }
+}
+
+/// The response and where the suspension law changed form.
+struct RunClassified;
+
+impl ProblemVisitor for RunClassified {
+    type Output = Result<(Response, Vec<f64>), Error>;
+    fn visit<F: ForceLaw, R: Road>(
+        self,
+        sim: &Simulation,
+        problem: &QuarterCarProblem<'_, F, R>,
+    ) -> Self::Output {
+        let (traj, kinks) = sim.solve_classified(problem)?;
+        Ok((assemble(sim, problem, traj)?, kinks))
     }
 }
 
@@ -320,4 +384,120 @@ fn assemble<F: ForceLaw, R: Road>(
     } else {
         response
     })
+}
+
+/// A simulation whose suspension may be a strut of real elements (see [`crate::strut`]):
+/// what [`crate::scenario::Scenario::to_setup`] builds, and what front ends run.
+///
+/// Without a strut it runs exactly as its [`Simulation`] (the polynomial laws, the same
+/// code and numbers); with one, the strut replaces the model's spring and damper and the
+/// simulation supplies the masses, the tyre, the road, the method and the horizon.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setup {
+    /// Masses, tyre, road, method and horizon (and the polynomial laws, without a strut).
+    pub simulation: Simulation,
+    /// The strut, when the vehicle has real elements.
+    pub strut: Option<Strut>,
+}
+
+impl Setup {
+    /// Run and return every signal on the output grid; with a strut, the response's
+    /// [`Response::elements`] says what each element did.
+    pub fn run(&self) -> Result<Response, Error> {
+        let Some(strut) = &self.strut else {
+            return self.simulation.run();
+        };
+        let (mut response, law_changes) = self.with_problem(RunClassified)?;
+        response.elements = Some(ElementsSummary {
+            description: strut.describe(),
+            statics: strut.statics().copied(),
+            stops: strut.stops().map(|s| stop_summary(s, &response)).collect(),
+            law_changes,
+        });
+        Ok(response)
+    }
+
+    /// Run and return only the states `[x1, v1, x2, v2]` on the output grid.
+    pub fn run_states(&self) -> Result<Trajectory<4>, Error> {
+        self.with_problem(RunStates)
+    }
+
+    /// [`Simulation::with_problem`], with the strut's force law when there is one.
+    pub fn with_problem<V: ProblemVisitor>(&self, v: V) -> V::Output {
+        let sim = &self.simulation;
+        let Some(strut) = &self.strut else {
+            return sim.with_problem(v);
+        };
+        let forces = strut.forces(&sim.model);
+        let visitor = Forces { sim, v };
+        match sim.model.tyre {
+            crate::model::TyreContact::Unilateral => visitor.visit(crate::model::Unilateral::new(
+                forces,
+                sim.model.car.static_wheel_load(),
+            )),
+            _ => visitor.visit(forces),
+        }
+    }
+
+    /// The model the linear analyses (modes, frequency responses) see: the strut
+    /// linearised about the static position ([`Strut::linearised`]), or the simulation's
+    /// own model linearised.
+    pub fn linearised(&self) -> Model {
+        let car = match &self.strut {
+            Some(strut) => strut.linearised(&self.simulation.model.car),
+            None => self.simulation.model.car.linearised(),
+        };
+        Model {
+            car,
+            ..Model::linear(car)
+        }
+    }
+}
+
+/// What stop `s` did over `r`: contact from the suspension travel and relative
+/// velocity samples, through the stop's own law.
+fn stop_summary(s: &crate::strut::Stop, r: &Response) -> StopSummary {
+    let d = r.get(Signal::SuspensionTravel);
+    let (v1, v2) = (
+        r.get(Signal::SprungVelocity),
+        r.get(Signal::UnsprungVelocity),
+    );
+    let mut out = StopSummary {
+        side: s.side.name(),
+        gap: s.gap,
+        engagements: 0,
+        contact_time: 0.0,
+        peak_penetration: 0.0,
+        peak_force: 0.0,
+        peak_force_time: r.time.first().copied().unwrap_or(0.0),
+    };
+    let mut prev: Option<(f64, f64)> = None;
+    for (i, &t) in r.time.iter().enumerate() {
+        let (p, rate) = s.penetration(d[i], v1[i] - v2[i]);
+        let force = s.push(p, rate);
+        if force > out.peak_force {
+            out.peak_force = force;
+            out.peak_force_time = t;
+        }
+        out.peak_penetration = out.peak_penetration.max(p);
+        match prev {
+            None if p > 0.0 => out.engagements += 1,
+            Some((tp, pp)) => {
+                if pp <= 0.0 && p > 0.0 {
+                    out.engagements += 1;
+                }
+                // Time with p > 0 on this interval, p linear between the samples.
+                let dt = t - tp;
+                out.contact_time += match (pp > 0.0, p > 0.0) {
+                    (true, true) => dt,
+                    (false, false) => 0.0,
+                    (true, false) => dt * pp / (pp - p),
+                    (false, true) => dt * p / (p - pp),
+                };
+            }
+            None => {}
+        }
+        prev = Some((t, p));
+    }
+    out
 }

@@ -62,7 +62,8 @@ pub fn main(args: Args) -> anyhow::Result<()> {
     if let Some(p) = &args.plot {
         figure_format("--plot", p)?;
     }
-    let (model, name) = args.vehicle.model()?;
+    let (model, name, note) = args.vehicle.model()?;
+    let strut = args.vehicle.strut()?;
     let opts = FrfOptions {
         f_min: args.f_min,
         f_max: args.f_max,
@@ -78,13 +79,17 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         None => e,
     };
     let linear = frf::linear(&Model::linear(model.car), &opts).map_err(flagged)?;
-    let stepped = args.stepped || model.kind == ModelKind::Nonlinear;
+    let stepped = args.stepped || model.kind == ModelKind::Nonlinear || strut.is_some();
     let curves = if stepped {
         let s = SteppedSineOptions {
             amplitude: args.amplitude,
             ..SteppedSineOptions::default()
         };
-        frf::stepped_sine(&model, &opts, &s).map_err(flagged)?
+        match &strut {
+            Some((m, strut)) => frf::stepped_sine_strut(m, strut, &opts, &s),
+            None => frf::stepped_sine(&model, &opts, &s),
+        }
+        .map_err(flagged)?
     } else {
         linear.clone()
     };
@@ -97,7 +102,12 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         )
         .into());
     }
-    let what = if stepped {
+    let what = if strut.is_some() {
+        format!(
+            "the strut with every element, stepped sine at A = {} m; the reference curve is the strut linearised about the static position",
+            args.amplitude
+        )
+    } else if stepped {
         format!(
             "{} model, stepped sine at A = {} m",
             model.kind.name(),
@@ -115,6 +125,9 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         write_figure(&recipes::frf(&title, &curves, reference), p)?;
     }
     if !args.quiet {
+        if let Some(n) = &note {
+            println!("{n}");
+        }
         print!("{}", render(&name, &what, &curves));
         for (p, w) in [(&args.csv, "curves"), (&args.plot, "plot")] {
             if let Some(p) = p {

@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod fit;
 pub mod frf;
 pub mod modes;
 pub mod presets;

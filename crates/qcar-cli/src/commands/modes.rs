@@ -33,13 +33,16 @@ pub fn main(args: Args) -> anyhow::Result<()> {
     if let Some(p) = &args.json {
         output_file("--json", p)?;
     }
-    let (model, name) = args.vehicle.model()?;
+    let (model, name, note) = args.vehicle.model()?;
     let m = modes(&model.car)?;
     if let Some(p) = &args.json {
         let text = serde_json::to_string_pretty(&m)?;
         io::write_text(p, &text).with_context(writing("--json"))?;
     }
     if !args.quiet {
+        if let Some(n) = &note {
+            println!("{n}");
+        }
         print!("{}", render(&name, &m));
         if let Some(p) = &args.json {
             println!("wrote modes: {}", p.display());

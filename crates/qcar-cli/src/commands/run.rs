@@ -169,8 +169,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         figure_format("--plot", p)?;
     }
     let scenario = args.scenario()?;
-    let sim = scenario.to_simulation()?;
-    let response = sim.run()?;
+    let response = scenario.to_setup()?.run()?;
     let mut opts = MetricsOptions::default();
     opts.comfort.weighting = match args.weighting {
         WeightingArg::Wk => Weighting::Wk,
@@ -238,10 +237,18 @@ pub fn render(scenario: &Scenario, r: &Response) -> String {
     } else {
         ""
     };
-    out.push_str(&format!(
-        "vehicle  {preset} ({} model{form}{tyre})\n",
-        m.kind.name()
-    ));
+    if r.elements.is_some() {
+        // The strut replaces the polynomial spring and damper; masses and tyre stay.
+        out.push_str(&format!(
+            "vehicle  {preset} (a strut of real elements on the {} model's masses and tyre{tyre})\n",
+            m.kind.name()
+        ));
+    } else {
+        out.push_str(&format!(
+            "vehicle  {preset} ({} model{form}{tyre})\n",
+            m.kind.name()
+        ));
+    }
     out.push_str(&format!("road     {}\n", r.road));
     out.push_str(&format!(
         "solver   {}: {} steps, {} rejected, {} evaluations\n",
@@ -253,6 +260,9 @@ pub fn render(scenario: &Scenario, r: &Response) -> String {
         num(r.sample_interval()),
         num(r.time.last().copied().unwrap_or(0.0))
     ));
+    if let Some(e) = &r.elements {
+        out.push_str(&render_elements(e));
+    }
     let mut t = Table::new([
         "signal", "unit", "min", "max", "peak |x|", "at t [s]", "r.m.s.",
     ]);
@@ -268,6 +278,61 @@ pub fn render(scenario: &Scenario, r: &Response) -> String {
         ]);
     }
     out.push_str(&t.render());
+    out
+}
+
+/// The strut's elements, its static position and what each stop did.
+pub fn render_elements(e: &qcar::strut::ElementsSummary) -> String {
+    let mut out = String::from(
+        "strut    (replaces the model's spring and damper)
+",
+    );
+    for line in &e.description {
+        out.push_str(&format!(
+            "  {line}
+"
+        ));
+    }
+    if let Some(s) = &e.statics {
+        out.push_str(&format!(
+            "  static: suspension {} m and tyre {} m from free, ride height {} m, spring force {} N, stiffness {} N/m
+",
+            num(s.suspension_deflection),
+            num(s.tyre_deflection),
+            num(s.ride_height),
+            num(s.spring_force),
+            num(s.stiffness)
+        ));
+    }
+    if !e.stops.is_empty() {
+        let mut t = Table::new([
+            "stop",
+            "gap [m]",
+            "engagements",
+            "contact [s]",
+            "peak penetration [m]",
+            "peak force [N]",
+            "at t [s]",
+        ]);
+        for s in &e.stops {
+            t.row([
+                s.side.to_string(),
+                num(s.gap),
+                s.engagements.to_string(),
+                num(s.contact_time),
+                num(s.peak_penetration),
+                num(s.peak_force),
+                format!("{:.3}", s.peak_force_time),
+            ]);
+        }
+        out.push_str(&t.render());
+    }
+    out.push_str(&format!(
+        "  the solver located {} change(s) of the strut's law (stop contacts, knees, table points)
+
+",
+        e.law_changes.len()
+    ));
     out
 }
 

@@ -101,10 +101,37 @@ pub struct ScenarioVehicle {
 }
 
 impl ScenarioVehicle {
-    /// The model of the validated scenario, with its preset's name for display.
-    pub fn model(&self) -> anyhow::Result<(Model, String)> {
+    /// The vehicle's model (masses, tyre) and strut, when it has real elements.
+    pub fn strut(&self) -> anyhow::Result<Option<(Model, qcar::strut::Strut)>> {
         let s = scenario(self.config.as_deref(), &self.vehicle.overrides())?;
-        let model = s.to_simulation()?.model;
-        Ok((model, s.vehicle.preset_name().to_string()))
+        let setup = s.to_setup()?;
+        Ok(setup.strut.map(|strut| (setup.simulation.model, strut)))
+    }
+
+    /// The model of the validated scenario, with its preset's name for display; for a
+    /// vehicle with real elements, the strut linearised about the static position, and
+    /// a note saying so.
+    pub fn model(&self) -> anyhow::Result<(Model, String, Option<String>)> {
+        let s = scenario(self.config.as_deref(), &self.vehicle.overrides())?;
+        let setup = s.to_setup()?;
+        let name = s.vehicle.preset_name().to_string();
+        Ok(match &setup.strut {
+            None => (setup.simulation.model, name, None),
+            Some(strut) => {
+                let m = setup.linearised();
+                let note = format!(
+                    "the strut ({}) linearised about the static position: k1 = {} N/m, c1 = {} N s/m{}",
+                    strut.describe().join("; "),
+                    qcar_present::table::num(m.car.k1),
+                    qcar_present::table::num(m.car.c1),
+                    if strut.friction().is_some() {
+                        " (friction counts as its slope at rest, F0/v0)"
+                    } else {
+                        ""
+                    }
+                );
+                (m, name, Some(note))
+            }
+        })
     }
 }

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import numbers
 from typing import Any, Dict, List, Optional, Tuple
 
@@ -17,6 +18,31 @@ def _number(keyword: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(f"{keyword} must be a number, got {type(value).__name__} {value!r}")
     return float(value)
+
+
+#: The strut's element tables a vehicle takes, as keywords (see ``docs/elements.md``).
+ELEMENTS: Tuple[str, ...] = ("spring", "damper", "bump_stop", "rebound_stop", "friction")
+
+
+def _element(keyword: str, value: Any) -> Optional[Dict[str, Any]]:
+    """An element table: a dict of its fields (``points`` as a list of pairs)."""
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise TypeError(f"{keyword} must be a dict of its fields, got {type(value).__name__} {value!r}")
+    fields: Dict[str, Any] = {}
+    for k, v in value.items():
+        if not isinstance(k, str):
+            raise TypeError(f"{keyword} keys must be field names (str), got {k!r}")
+        if k == "points":
+            try:
+                v = [[float(a) for a in p] for p in v]
+            except (TypeError, ValueError):
+                raise TypeError(f"{keyword}['points'] must be pairs of numbers, got {v!r}") from None
+        elif k == "file":
+            v = str(v)
+        fields[k] = v
+    return fields
 
 
 def _name(keyword: str, value: Any) -> Optional[str]:
@@ -39,6 +65,12 @@ class Vehicle:
     form of the even powers (``"literal"`` or ``"sign-preserving"``), ``tyre``
     ``"bilateral"`` (default) or ``"unilateral"`` (the wheel may leave the road).
 
+    ``spring``, ``damper``, ``bump_stop``, ``rebound_stop`` and ``friction`` make the
+    suspension a strut of real elements: each a dict of the fields a scenario file's
+    ``[vehicle.damper]`` (and so on) table takes, e.g.
+    ``damper={"type": "digressive", "bump_low": 1100.0, ...}`` or
+    ``bump_stop={"gap": 0.05, "points": [[0, 0], [0.01, 400], [0.02, 1800]]}``.
+
     Values are checked by qcar when the vehicle is made: a bad one raises
     :class:`qcar.InvalidArgument` (a ``ValueError``) naming the keyword, the value and
     what is allowed; an unknown keyword raises ``TypeError``.
@@ -48,7 +80,7 @@ class Vehicle:
     25000.0
     """
 
-    __slots__ = ("_preset", "_model", "_form", "_tyre", "_set", "_resolved", "_given")
+    __slots__ = ("_preset", "_model", "_form", "_tyre", "_set", "_elements", "_resolved", "_given")
 
     def __init__(
         self,
@@ -69,6 +101,11 @@ class Vehicle:
         kt1: Optional[float] = None,
         kt2: Optional[float] = None,
         ct: Optional[float] = None,
+        spring: Optional[Dict[str, Any]] = None,
+        damper: Optional[Dict[str, Any]] = None,
+        bump_stop: Optional[Dict[str, Any]] = None,
+        rebound_stop: Optional[Dict[str, Any]] = None,
+        friction: Optional[Dict[str, Any]] = None,
     ) -> None:
         given = dict(
             ms=ms,
@@ -89,6 +126,10 @@ class Vehicle:
         self._form = _name("form", form)
         self._tyre = _name("tyre", tyre)
         self._set = [(k, _number(k, v)) for k, v in given.items() if v is not None]
+        elements = dict(
+            spring=spring, damper=damper, bump_stop=bump_stop, rebound_stop=rebound_stop, friction=friction
+        )
+        self._elements = [(k, e) for k, v in elements.items() if (e := _element(k, v)) is not None]
         self._resolve()
 
     def _resolve(self) -> None:
@@ -99,6 +140,7 @@ class Vehicle:
             "form": self._form,
             "tyre": self._tyre,
             "set": self._set,
+            "elements": [(k, json.dumps(v)) for k, v in self._elements],
         }
         self._resolved: Dict[str, Any] = _qcar.resolve_vehicle(self._given)
 
@@ -114,6 +156,7 @@ class Vehicle:
             preset=self._preset, model=self._model, form=self._form, tyre=self._tyre
         )
         kw.update(dict(self._set))
+        kw.update(dict(self._elements))
         kw.update(changes)
         return Vehicle(**kw)
 
@@ -145,6 +188,11 @@ class Vehicle:
         """The preset this vehicle starts from."""
         return str(self._preset)
 
+    @property
+    def elements(self) -> Dict[str, Dict[str, Any]]:
+        """The strut's element tables given (``damper``, ``bump_stop``, ...), by name."""
+        return {k: dict(v) for k, v in self._elements}
+
     def __getstate__(self) -> Dict[str, Any]:
         return dict(self._given)
 
@@ -152,10 +200,15 @@ class Vehicle:
         self._preset, self._model = state["preset"], state["model"]
         self._form, self._tyre = state["form"], state["tyre"]
         self._set = [tuple(x) for x in state["set"]]
+        self._elements = [(k, json.loads(v)) for k, v in state.get("elements", [])]
         self._resolve()
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, Vehicle) and self._resolved == other._resolved
+        return (
+            isinstance(other, Vehicle)
+            and self._resolved == other._resolved
+            and self._elements == other._elements
+        )
 
     def __hash__(self) -> int:
         return hash(repr(self))
@@ -167,6 +220,7 @@ class Vehicle:
             if v is not None:
                 parts.append(f"{k}={v!r}")
         parts += [f"{k}={v!r}" for k, v in self._set]
+        parts += [f"{k}={v!r}" for k, v in self._elements]
         return f"Vehicle({', '.join(parts)})"
 
 

@@ -57,6 +57,7 @@ impl<F: ForceLaw> Unilateral<F> {
 impl<F: ForceLaw> ForceLaw for Unilateral<F> {
     const USES_ROAD_RATE: bool = F::USES_ROAD_RATE;
     const CAN_LEAVE_ROAD: bool = true;
+    const HAS_KINKS: bool = F::HAS_KINKS;
 
     #[inline(always)]
     fn suspension_parts(&self, d: f64, w: f64) -> (f64, f64) {
@@ -65,6 +66,10 @@ impl<F: ForceLaw> ForceLaw for Unilateral<F> {
     #[inline(always)]
     fn tyre(&self, e: f64, e_rate: f64) -> f64 {
         self.inner.tyre(e, e_rate).min(self.static_load)
+    }
+    #[inline(always)]
+    fn kink_margin(&self, d: f64, w: f64) -> f64 {
+        self.inner.kink_margin(d, w)
     }
     #[inline(always)]
     fn contact_margin(&self, e: f64, e_rate: f64) -> f64 {

@@ -39,6 +39,19 @@ pub trait ForceLaw: Copy + Send + Sync + std::fmt::Debug {
     /// [`crate::solver::OdeProblem::AFFINE`]).
     const LINEAR: bool = false;
 
+    /// Whether the suspension law's slope jumps somewhere in `(d, w)` (an end stop
+    /// engaging, a damper's knee), marked by [`Self::kink_margin`]. Known at compile time;
+    /// the problem then has state events where the margin changes sign.
+    const HAS_KINKS: bool = false;
+
+    /// A continuous function of deflection and relative velocity whose sign changes
+    /// exactly where the suspension law's slope jumps. Only meaningful when
+    /// [`Self::HAS_KINKS`].
+    #[inline(always)]
+    fn kink_margin(&self, _d: f64, _w: f64) -> f64 {
+        1.0
+    }
+
     /// How far the tyre is from losing contact: the total load its unclamped law would
     /// give, N (positive in contact). Only meaningful when [`Self::CAN_LEAVE_ROAD`].
     #[inline(always)]

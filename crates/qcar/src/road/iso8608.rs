@@ -394,15 +394,7 @@ impl RandomProfile {
         let k = if j + 1 == m { 0 } else { j + 1 };
         let (y0, y1) = (self.values[j], self.values[k]);
         let (m0, m1) = (self.slopes[j] * self.dx, self.slopes[k] * self.dx);
-        let s2 = s * s;
-        let s3 = s2 * s;
-        let h = (2.0 * s3 - 3.0 * s2 + 1.0) * y0
-            + (s3 - 2.0 * s2 + s) * m0
-            + (3.0 * s2 - 2.0 * s3) * y1
-            + (s3 - s2) * m1;
-        let dh = (6.0 * s2 - 6.0 * s) * (y0 - y1)
-            + (3.0 * s2 - 4.0 * s + 1.0) * m0
-            + (3.0 * s2 - 2.0 * s) * m1;
+        let (h, dh) = crate::interp::hermite(y0, y1, m0, m1, s);
         (h, dh / self.dx)
     }
 

@@ -78,74 +78,7 @@ impl ProfileSpec {
 
 /// Parse profile text; errors name the file and line.
 pub fn parse_profile(text: &str, origin: &Path) -> Result<(Vec<f64>, Vec<f64>), Error> {
-    let err = |line: usize, message: String| Error::Parse {
-        origin: format!("{}:{line}", origin.display()),
-        message,
-    };
-    let mut x: Vec<f64> = Vec::new();
-    let mut y: Vec<f64> = Vec::new();
-    let mut seen_data_or_header = false;
-    // A byte-order mark (spreadsheets write one) is not part of the first cell.
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    for (i, raw) in text.lines().enumerate() {
-        let line_no = i + 1;
-        let line = raw.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        let nums: Vec<Result<f64, _>> = cells.iter().map(|c| c.parse::<f64>()).collect();
-        // A header names columns: no cell of it is a number. A first row with one
-        // number and one typo (`0,O.05`) is data with an error, reported below.
-        if !seen_data_or_header && nums.iter().all(Result::is_err) {
-            seen_data_or_header = true;
-            continue;
-        }
-        seen_data_or_header = true;
-        if cells.len() != 2 {
-            return Err(err(
-                line_no,
-                format!(
-                    "expected 2 columns (distance,elevation), found {}",
-                    cells.len()
-                ),
-            ));
-        }
-        let mut v = [0.0; 2];
-        for (k, (cell, n)) in cells.iter().zip(nums).enumerate() {
-            let name = ["distance", "elevation"][k];
-            v[k] = n.map_err(|_| err(line_no, format!("{name} {cell:?} is not a number")))?;
-            if !v[k].is_finite() {
-                return Err(err(line_no, format!("{name} {cell} is not finite")));
-            }
-        }
-        if let Some(&last) = x.last() {
-            if v[0] == last {
-                return Err(err(
-                    line_no,
-                    format!(
-                        "duplicate distance {} m (distances must strictly increase)",
-                        v[0]
-                    ),
-                ));
-            }
-            if v[0] < last {
-                return Err(err(line_no, format!("distance {} m is less than the previous {last} m (rows must be sorted by distance)", v[0])));
-            }
-        }
-        x.push(v[0]);
-        y.push(v[1]);
-    }
-    if x.len() < 2 {
-        return Err(Error::Parse {
-            origin: origin.display().to_string(),
-            message: format!(
-                "a profile needs at least 2 rows of distance,elevation; found {}",
-                x.len()
-            ),
-        });
-    }
-    Ok((x, y))
+    crate::input::parse_pairs(text, origin, ["distance", "elevation"], "m", true)
 }
 
 /// A measured profile crossed at constant speed from its first point.
@@ -201,14 +134,7 @@ impl Profile {
             self.slope[j] * h,
             self.slope[j + 1] * h,
         );
-        let (s2, s3) = (s * s, s * s * s);
-        let v = (2.0 * s3 - 3.0 * s2 + 1.0) * y0
-            + (s3 - 2.0 * s2 + s) * m0
-            + (3.0 * s2 - 2.0 * s3) * y1
-            + (s3 - s2) * m1;
-        let dv = (6.0 * s2 - 6.0 * s) * (y0 - y1)
-            + (3.0 * s2 - 4.0 * s + 1.0) * m0
-            + (3.0 * s2 - 2.0 * s) * m1;
+        let (v, dv) = crate::interp::hermite(y0, y1, m0, m1, s);
         (v, dv / h)
     }
 }

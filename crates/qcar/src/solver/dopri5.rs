@@ -347,6 +347,9 @@ impl Dopri5 {
                         yo
                     };
                     let mut g1 = 1.0;
+                    // A crossing bisected to the step's very end: the step already ends
+                    // on it, so it is accepted as it is and the event reported there.
+                    let mut event_at_end = false;
                     if P::HAS_EVENTS && !to_event {
                         let g = |theta: f64, yy: &[f64; N]| {
                             let tt = (t + theta * h).min(t_max);
@@ -388,6 +391,7 @@ impl Dopri5 {
                                 to_event = true;
                                 continue;
                             }
+                            event_at_end = hi * h > EVENT_GAP * scale;
                         }
                     }
                     fac_old = err.max(1e-4);
@@ -408,6 +412,9 @@ impl Dopri5 {
                     h = if last_rejected { h_new.min(h) } else { h_new };
                     last_rejected = false;
                     if P::HAS_EVENTS {
+                        if event_at_end {
+                            on_event(t, &y);
+                        }
                         if to_event {
                             on_event(t, &y);
                             // Restart: the derivative of the right-hand side jumps here.

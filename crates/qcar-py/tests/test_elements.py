@@ -1,0 +1,104 @@
+"""A vehicle with real elements (tables, a digressive damper, stops, friction): the
+program's numbers from Python, strict input, and refusal by the batch engine."""
+
+from __future__ import annotations
+
+import json
+import pickle
+
+import pytest
+import qcar
+from qcar import roads
+
+DAMPER = {
+    "type": "digressive",
+    "bump_low": 1100.0,
+    "bump_high": 500.0,
+    "bump_knee": 0.12,
+    "rebound_low": 2600.0,
+    "rebound_high": 1200.0,
+    "rebound_knee": 0.15,
+}
+BUMP_STOP = {"gap": 0.03, "points": [[0, 0], [0.01, 400], [0.02, 1800], [0.03, 7000]]}
+FRICTION = {"force": 40.0, "velocity_scale": 0.01}
+
+SCENARIO = """
+duration = 2.0
+[vehicle]
+preset = "car"
+[vehicle.damper]
+type = "digressive"
+bump_low = 1100.0
+bump_high = 500.0
+bump_knee = 0.12
+rebound_low = 2600.0
+rebound_high = 1200.0
+rebound_knee = 0.15
+[vehicle.bump_stop]
+gap = 0.03
+points = [[0, 0], [0.01, 400], [0.02, 1800], [0.03, 7000]]
+[vehicle.friction]
+force = 40.0
+velocity_scale = 0.01
+[road]
+type = "bump"
+height = 0.1
+speed = 8.0
+"""
+
+
+def strut_car() -> qcar.Vehicle:
+    return qcar.Vehicle(damper=DAMPER, bump_stop=BUMP_STOP, friction=FRICTION)
+
+
+def test_a_strut_in_python_gives_the_programs_summary(cli, tmp_path):
+    scenario = tmp_path / "strut.toml"
+    scenario.write_text(SCENARIO)
+    out = tmp_path / "run.json"
+    cli("run", "-c", str(scenario), "--json", str(out), "--quiet")
+    expected = json.loads(out.read_text())
+    r = qcar.run(strut_car(), roads.Bump(height=0.1, speed=8.0), duration=2.0)
+    got = r.summary()
+    got["metrics"] = r.metrics
+    assert got == expected
+    stops = got["elements"]["stops"]
+    assert stops[0]["side"] == "bump" and stops[0]["engagements"] >= 1
+    assert stops[0]["peak_force"] > 0 and stops[0]["contact_time"] > 0
+
+
+def test_the_elements_survive_pickling_and_replace():
+    car = strut_car()
+    again = pickle.loads(pickle.dumps(car))
+    assert again == car and again.elements["damper"] == DAMPER
+    softer = car.replace(friction={"force": 10.0})
+    assert softer.elements["friction"] == {"force": 10.0}
+    assert softer != car
+
+
+def test_modes_see_the_strut_linearised_about_rest():
+    plain = qcar.modes(qcar.Vehicle())
+    strut = qcar.modes(strut_car())
+    # Same spring; damping at rest is the mean of the low-speed slopes plus F0/v0.
+    assert strut[0]["natural_frequency"] == pytest.approx(plain[0]["natural_frequency"])
+    assert strut[0]["damping_ratio"] > plain[0]["damping_ratio"]
+
+
+@pytest.mark.parametrize(
+    "element, fields, match",
+    [
+        ("damper", {"type": "digressive", "bump_lo": 1.0}, "unknown field `bump_lo`"),
+        ("damper", {"type": "spline"}, "damper.type = spline"),
+        ("bump_stop", {"gap": -0.01, "k1": 1e5}, "bump_stop.gap = -0.01"),
+        ("bump_stop", {"gap": 0.02, "points": [[0, 0], [0.01]]}, r"bump_stop.points\[1\]"),
+        ("damper", {"points": [[0, 0], [-1, 5]]}, r"damper.points\[1\] = -1"),
+        ("friction", {"force": 10.0, "gap": 0.1}, "friction.gap"),
+    ],
+)
+def test_bad_elements_name_the_field_and_the_value(element, fields, match):
+    with pytest.raises(ValueError, match=match):
+        qcar.Vehicle(**{element: fields})
+
+
+def test_the_batch_engine_refuses_a_strut_naming_the_element():
+    with pytest.raises(ValueError, match="damper.digressive"):
+        qcar.sweep(strut_car(), roads.Sine(), grid={"c1": [1000.0, 2000.0]})

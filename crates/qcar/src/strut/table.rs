@@ -1,0 +1,468 @@
+//! Tabulated force laws: force against deflection or velocity, from points.
+//!
+//! A [`Table`] holds points `(x_i, y_i)` with strictly increasing finite abscissae (at
+//! least two) and interpolates them either piecewise linearly or by the monotone cubic
+//! Hermite interpolant of Fritsch and Carlson (PCHIP: slopes by the weighted harmonic
+//! mean of the neighbouring secants, zero at local extrema, so the curve never overshoots
+//! the data between points). Beyond the ends it continues along a straight line with the
+//! end slope (the last segment's for linear interpolation, the end derivative for PCHIP,
+//! so that PCHIP stays continuously differentiable there).
+//!
+//! Evaluation is a pure function of the table and `x`; tables are shared behind [`Arc`]
+//! so that a strut, and every copy of it, holds one set of points.
+
+use crate::error::{invalid, Error};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// How a [`Table`] interpolates between its points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum Interpolation {
+    /// Monotone piecewise cubic (Fritsch-Carlson, PCHIP): continuous slope, no overshoot.
+    #[default]
+    Pchip,
+    /// Straight lines between points: the slope jumps at every point.
+    Linear,
+}
+
+impl Interpolation {
+    /// Name used in files: `pchip` or `linear`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Pchip => "pchip",
+            Self::Linear => "linear",
+        }
+    }
+}
+
+#[derive(Debug, PartialEq)]
+struct Points {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    /// Derivative at each point (PCHIP) or slope of the segment starting there (linear;
+    /// the last entry repeats the last segment's).
+    m: Vec<f64>,
+}
+
+/// A validated, interpolated table `y(x)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    points: Arc<Points>,
+    interpolation: Interpolation,
+}
+
+/// Why points do not make a table: which point (0-based) and what is wrong with it.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum TableError {
+    /// Fewer than two points.
+    TooFew {
+        /// How many were given.
+        count: usize,
+    },
+    /// A non-finite abscissa or value.
+    NonFinite {
+        /// The point's index.
+        index: usize,
+        /// The offending number.
+        value: f64,
+    },
+    /// An abscissa not greater than the one before it.
+    NotIncreasing {
+        /// The point's index.
+        index: usize,
+        /// Its abscissa.
+        x: f64,
+        /// The previous point's.
+        previous: f64,
+    },
+}
+
+impl TableError {
+    /// This error as an [`Error::Invalid`] about the points in `field` (`field[i]` for a
+    /// point). `what` names the abscissa, e.g. `velocity`.
+    pub fn for_points(&self, field: &str, what: &str) -> Error {
+        match *self {
+            TableError::TooFew { count } => invalid(
+                field,
+                format!("{count} point(s)"),
+                "at least 2 points [x, force]",
+            ),
+            TableError::NonFinite { index, value } => {
+                invalid(format!("{field}[{index}]"), value, "finite numbers")
+            }
+            TableError::NotIncreasing { index, x, previous } => invalid(
+                format!("{field}[{index}]"),
+                x,
+                format!(
+                    "a {what} greater than the previous point's {previous} (strictly increasing)"
+                ),
+            ),
+        }
+    }
+}
+
+impl Table {
+    /// A table through `(x[i], y[i])`. The abscissae must strictly increase and every
+    /// number be finite; at least two points.
+    pub fn new(x: Vec<f64>, y: Vec<f64>, interpolation: Interpolation) -> Result<Self, TableError> {
+        let n = x.len().min(y.len());
+        if n < 2 {
+            return Err(TableError::TooFew { count: n });
+        }
+        for i in 0..n {
+            for v in [x[i], y[i]] {
+                if !v.is_finite() {
+                    return Err(TableError::NonFinite { index: i, value: v });
+                }
+            }
+            if i > 0 && x[i] <= x[i - 1] {
+                return Err(TableError::NotIncreasing {
+                    index: i,
+                    x: x[i],
+                    previous: x[i - 1],
+                });
+            }
+        }
+        let (x, y) = (x[..n].to_vec(), y[..n].to_vec());
+        let secant: Vec<f64> = (0..n - 1)
+            .map(|i| (y[i + 1] - y[i]) / (x[i + 1] - x[i]))
+            .collect();
+        // A steep enough table overflows its secants: refused as a non-finite slope.
+        if let Some(i) = secant.iter().position(|s| !s.is_finite()) {
+            return Err(TableError::NonFinite {
+                index: i + 1,
+                value: secant[i],
+            });
+        }
+        let m = match interpolation {
+            Interpolation::Linear => {
+                let mut m = secant.clone();
+                m.push(secant[n - 2]);
+                m
+            }
+            Interpolation::Pchip => pchip_slopes(&x, &secant),
+        };
+        Ok(Self {
+            points: Arc::new(Points { x, y, m }),
+            interpolation,
+        })
+    }
+
+    /// The abscissae.
+    pub fn x(&self) -> &[f64] {
+        &self.points.x
+    }
+
+    /// The values.
+    pub fn y(&self) -> &[f64] {
+        &self.points.y
+    }
+
+    /// How it interpolates.
+    pub fn interpolation(&self) -> Interpolation {
+        self.interpolation
+    }
+
+    /// The same points with every value multiplied by `factor`.
+    pub fn scaled(&self, factor: f64) -> Self {
+        let p = &self.points;
+        Self {
+            points: Arc::new(Points {
+                x: p.x.clone(),
+                y: p.y.iter().map(|v| v * factor).collect(),
+                m: p.m.iter().map(|v| v * factor).collect(),
+            }),
+            interpolation: self.interpolation,
+        }
+    }
+
+    /// Index `j` of the segment `[x_j, x_{j+1}]` holding `x` (`0` before the first point,
+    /// `n - 2` after the last).
+    #[inline(always)]
+    fn segment(&self, x: f64) -> usize {
+        let xs = &self.points.x;
+        let n = xs.len();
+        // partition_point on all but the ends: a handful of comparisons for real tables.
+        xs[1..n - 1].partition_point(|&v| v <= x)
+    }
+
+    /// The value at `x`.
+    #[inline]
+    pub fn eval(&self, x: f64) -> f64 {
+        self.eval_with_slope(x).0
+    }
+
+    /// The value and derivative at `x`. At a point of a linear table, the derivative is
+    /// that of the segment to its right.
+    #[inline]
+    pub fn eval_with_slope(&self, x: f64) -> (f64, f64) {
+        let p = &*self.points;
+        let n = p.x.len();
+        if x <= p.x[0] {
+            return (p.y[0] + p.m[0] * (x - p.x[0]), p.m[0]);
+        }
+        if x >= p.x[n - 1] {
+            return (p.y[n - 1] + p.m[n - 1] * (x - p.x[n - 1]), p.m[n - 1]);
+        }
+        let j = self.segment(x);
+        let (x0, x1) = (p.x[j], p.x[j + 1]);
+        let dx = x - x0;
+        match self.interpolation {
+            Interpolation::Linear => (p.y[j] + p.m[j] * dx, p.m[j]),
+            Interpolation::Pchip => {
+                let h = x1 - x0;
+                let s = dx / h;
+                let (v, dv) =
+                    crate::interp::hermite(p.y[j], p.y[j + 1], p.m[j] * h, p.m[j + 1] * h, s);
+                (v, dv / h)
+            }
+        }
+    }
+
+    /// The mean of the one-sided derivatives at `x`: the derivative where the curve is
+    /// smooth, the average of the two slopes at a point of a linear table.
+    pub fn mean_slope(&self, x: f64) -> f64 {
+        let right = self.eval_with_slope(x).1;
+        if self.interpolation == Interpolation::Pchip {
+            return right;
+        }
+        let p = &*self.points;
+        match p.x.iter().position(|&v| v == x) {
+            Some(i) if i > 0 => 0.5 * (p.m[i - 1] + right),
+            _ => right,
+        }
+    }
+
+    /// Whether the slope jumps at the points (linear interpolation).
+    pub fn has_kinks(&self) -> bool {
+        self.interpolation == Interpolation::Linear && self.points.x.len() > 2
+    }
+
+    /// A continuous function of `x` that changes sign at each interior point of a linear
+    /// table, and only there: `(-1)^j` times the distance to the nearer end of segment
+    /// `j`, over that segment's length (so the switching function the solvers bisect
+    /// sees every kink). `1` for a table without kinks.
+    #[inline]
+    pub fn kink_margin(&self, x: f64) -> f64 {
+        if !self.has_kinks() {
+            return 1.0;
+        }
+        let p = &*self.points;
+        let n = p.x.len();
+        let j = self.segment(x);
+        let (x0, x1) = (p.x[j], p.x[j + 1]);
+        // The end segments reach to infinity on their outer side.
+        let left = if j == 0 { f64::INFINITY } else { x - x0 };
+        let right = if j == n - 2 { f64::INFINITY } else { x1 - x };
+        let d = left.min(right) / (x1 - x0);
+        let d = if d.is_finite() { d } else { 1.0 };
+        if j % 2 == 0 {
+            d
+        } else {
+            -d
+        }
+    }
+
+    /// The integral of the table from `a` to `b`, exact for both interpolations (the
+    /// Hermite cubic integrates in closed form).
+    pub fn integral(&self, a: f64, b: f64) -> f64 {
+        if b < a {
+            return -self.integral(b, a);
+        }
+        let p = &*self.points;
+        let n = p.x.len();
+        // Breakpoints inside (a, b), then the pieces between them.
+        let mut cuts = vec![a];
+        cuts.extend(p.x.iter().copied().filter(|&v| v > a && v < b));
+        cuts.push(b);
+        let mut total = 0.0;
+        for w in cuts.windows(2) {
+            let (u, v) = (w[0], w[1]);
+            let mid = 0.5 * (u + v);
+            if mid <= p.x[0] || mid >= p.x[n - 1] || self.interpolation == Interpolation::Linear {
+                // A straight piece: the trapezoid is exact.
+                total += 0.5 * (self.eval(u) + self.eval(v)) * (v - u);
+            } else {
+                // A cubic piece: Simpson's rule is exact for cubics.
+                total += (self.eval(u) + 4.0 * self.eval(mid) + self.eval(v)) * (v - u) / 6.0;
+            }
+        }
+        total
+    }
+}
+
+/// Fritsch-Carlson derivatives at the points (in the form of Fritsch and Butland, as in
+/// SciPy's `PchipInterpolator`): the weighted harmonic mean of the two secants where they
+/// have the same sign, zero where they do not; at the ends the three-point estimate,
+/// limited so as to keep the shape.
+fn pchip_slopes(x: &[f64], secant: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    if n == 2 {
+        return vec![secant[0]; 2];
+    }
+    let h: Vec<f64> = (0..n - 1).map(|i| x[i + 1] - x[i]).collect();
+    let mut m = vec![0.0; n];
+    for k in 1..n - 1 {
+        let (d0, d1) = (secant[k - 1], secant[k]);
+        if d0 * d1 > 0.0 {
+            let w1 = 2.0 * h[k] + h[k - 1];
+            let w2 = h[k] + 2.0 * h[k - 1];
+            m[k] = (w1 + w2) / (w1 / d0 + w2 / d1);
+        }
+    }
+    let edge = |h0: f64, h1: f64, d0: f64, d1: f64| {
+        let m = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+        if m.signum() != d0.signum() || d0 == 0.0 {
+            0.0
+        } else if d0.signum() != d1.signum() && m.abs() > 3.0 * d0.abs() {
+            3.0 * d0
+        } else {
+            m
+        }
+    };
+    m[0] = edge(h[0], h[1], secant[0], secant[1]);
+    m[n - 1] = edge(h[n - 2], h[n - 3], secant[n - 2], secant[n - 3]);
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn table(x: &[f64], y: &[f64], i: Interpolation) -> Table {
+        Table::new(x.to_vec(), y.to_vec(), i).expect("valid")
+    }
+
+    #[test]
+    fn both_interpolations_pass_through_the_points_and_extrapolate_linearly() {
+        let (x, y) = (
+            [-1.0, -0.2, 0.0, 0.3, 1.5],
+            [-900.0, -300.0, 0.0, 600.0, 1500.0],
+        );
+        for i in [Interpolation::Linear, Interpolation::Pchip] {
+            let t = table(&x, &y, i);
+            for k in 0..x.len() {
+                assert_eq!(t.eval(x[k]), y[k], "{i:?} at {}", x[k]);
+            }
+            let (_, m_end) = t.eval_with_slope(1.5);
+            assert!((t.eval(2.5) - (1500.0 + m_end)).abs() < 1e-9, "{i:?}");
+            let (_, m0) = t.eval_with_slope(-1.0);
+            assert!((t.eval(-3.0) - (-900.0 - 2.0 * m0)).abs() < 1e-9, "{i:?}");
+        }
+        // The linear table's end slopes are its end segments'.
+        let t = table(&x, &y, Interpolation::Linear);
+        assert_eq!(t.eval(-2.0), -900.0 - 750.0);
+        assert_eq!(t.eval(0.15), 300.0);
+    }
+
+    #[test]
+    fn a_table_of_a_line_is_that_line_everywhere() {
+        let x = [-0.5, -0.1, 0.0, 0.2, 0.7];
+        let y: Vec<f64> = x.iter().map(|v| 1500.0 * v).collect();
+        for i in [Interpolation::Linear, Interpolation::Pchip] {
+            let t = table(&x, &y, i);
+            for k in -40..=40 {
+                let v = k as f64 * 0.025;
+                assert!((t.eval(v) - 1500.0 * v).abs() < 1e-10, "{i:?} {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn bad_points_are_refused_with_their_index() {
+        let lin = Interpolation::Linear;
+        assert_eq!(
+            Table::new(vec![0.0], vec![1.0], lin),
+            Err(TableError::TooFew { count: 1 })
+        );
+        assert_eq!(
+            Table::new(vec![0.0, 1.0, 1.0], vec![0.0, 1.0, 2.0], lin),
+            Err(TableError::NotIncreasing {
+                index: 2,
+                x: 1.0,
+                previous: 1.0
+            })
+        );
+        assert!(matches!(
+            Table::new(vec![0.0, f64::NAN], vec![0.0, 1.0], lin),
+            Err(TableError::NonFinite { index: 1, value }) if value.is_nan()
+        ));
+        let e = TableError::NotIncreasing {
+            index: 2,
+            x: 0.1,
+            previous: 0.2,
+        }
+        .for_points("vehicle.damper.points", "velocity");
+        assert_eq!(
+            e.to_string(),
+            "invalid vehicle.damper.points[2] = 0.1: expected a velocity greater than the previous point's 0.2 (strictly increasing)"
+        );
+    }
+
+    #[test]
+    fn the_kink_margin_changes_sign_at_every_interior_point_only() {
+        let t = table(
+            &[0.0, 1.0, 3.0, 4.0],
+            &[0.0, 1.0, 0.0, 2.0],
+            Interpolation::Linear,
+        );
+        let sign = |v: f64| t.kink_margin(v) > 0.0;
+        assert!(sign(-5.0) && sign(0.5) && sign(0.99));
+        assert!(!sign(1.01) && !sign(2.0) && !sign(2.99));
+        assert!(sign(3.01) && sign(10.0));
+        assert!(t.kink_margin(1.0).abs() < 1e-15 && t.kink_margin(3.0).abs() < 1e-15);
+        let smooth = table(&[0.0, 1.0, 3.0], &[0.0, 1.0, 0.0], Interpolation::Pchip);
+        assert_eq!(smooth.kink_margin(1.0), 1.0);
+    }
+
+    #[test]
+    fn integrals_are_exact_for_lines_and_cubics() {
+        let x = [-1.0, 0.0, 0.5, 2.0];
+        let y = [-3.0, 0.0, 1.0, 1.5];
+        let lin = table(&x, &y, Interpolation::Linear);
+        // Trapezoids: -1.5 + 0.25 + 1.875, and the extrapolated piece past 2 (slope 1/3).
+        assert!((lin.integral(-1.0, 2.0) - 0.625).abs() < 1e-14);
+        assert!((lin.integral(2.0, 3.0) - (1.5 + 1.0 / 6.0)).abs() < 1e-14);
+        let p = table(&x, &y, Interpolation::Pchip);
+        let fine: f64 = (0..200_000)
+            .map(|k| {
+                let v = -1.5 + (k as f64 + 0.5) * 4.0e-5;
+                p.eval(v) * 4.0e-5
+            })
+            .sum();
+        assert!((p.integral(-1.5, 6.5) - fine).abs() < 1e-6, "{fine}");
+    }
+
+    proptest! {
+        #[test]
+        fn pchip_preserves_monotone_data_and_never_leaves_the_data_range(
+            steps in prop::collection::vec((0.01f64..2.0, 0.0f64..5.0), 2..12),
+            x0 in -3.0f64..3.0,
+            y0 in -100.0f64..100.0,
+        ) {
+            let mut x = vec![x0];
+            let mut y = vec![y0];
+            for (dx, dy) in &steps {
+                x.push(x.last().unwrap() + dx);
+                y.push(y.last().unwrap() + dy);
+            }
+            let t = Table::new(x.clone(), y.clone(), Interpolation::Pchip).unwrap();
+            let (lo, hi) = (x[0], *x.last().unwrap());
+            let mut prev = t.eval(lo);
+            for k in 1..=400 {
+                let v = lo + (hi - lo) * k as f64 / 400.0;
+                let f = t.eval(v);
+                prop_assert!(f >= prev - 1e-9 * (1.0 + prev.abs()), "{} < {} at {}", f, prev, v);
+                prev = f;
+                // Within the segment's end values: no overshoot.
+                let j = x.partition_point(|&a| a <= v).clamp(1, x.len() - 1) - 1;
+                let (a, b) = (y[j].min(y[j + 1]), y[j].max(y[j + 1]));
+                prop_assert!(f >= a - 1e-9 * (1.0 + a.abs()) && f <= b + 1e-9 * (1.0 + b.abs()));
+            }
+        }
+    }
+}
