@@ -23,6 +23,10 @@
 //!    working space); and of the linear model: [`modal`], [`frf`];
 //! 6. [`io`]: CSV and JSON, written without ever destroying what is there.
 //!
+//! [`strut`] holds the real suspension elements (tables, digressive dampers, end stops,
+//! friction, springs about their free length) as a force law of their own, which a
+//! [`simulation::Setup`] runs; [`fit`] fits force laws to measured data.
+//!
 //! [`linear`] holds the exact solution of the linear model, the oracle for the solvers,
 //! and [`propagator`] its exact discrete-time propagator. [`spectrum`] estimates power
 //! spectral densities (for ISO 8608 roads). [`simd`] holds the lanes of `f64` that single

@@ -127,6 +127,20 @@ impl Simulation {
         }
         let y0: State = [0.0; 4];
         let result = match self.method {
+            // RK4 steps through a strut's kinks without stopping: locating them would
+            // only report them, at the cost of probing every step. Contact changes are
+            // still located.
+            Method::Rk4(m) if F::HAS_KINKS && !F::CAN_LEAVE_ROAD => {
+                with_events(grid.len(), |sink, _| {
+                    crate::solver::Solver::solve_with(
+                        &m,
+                        &crate::solver::WithoutEvents(problem),
+                        y0,
+                        &grid,
+                        sink,
+                    )
+                })
+            }
             Method::Rk4(m) => with_events(grid.len(), |sink, on_event| {
                 m.solve_with_events(problem, y0, &grid, sink, on_event)
             }),
@@ -428,14 +442,24 @@ impl Setup {
         let Some(strut) = &self.strut else {
             return sim.with_problem(v);
         };
-        let forces = strut.forces(&sim.model);
-        let visitor = Forces { sim, v };
-        match sim.model.tyre {
-            crate::model::TyreContact::Unilateral => visitor.visit(crate::model::Unilateral::new(
-                forces,
-                sim.model.car.static_wheel_load(),
-            )),
-            _ => visitor.visit(forces),
+        fn tyre<D: crate::model::TyreDamping, V: ProblemVisitor>(
+            sim: &Simulation,
+            strut: &Strut,
+            v: V,
+        ) -> V::Output {
+            let forces = strut.forces::<D>(&sim.model);
+            let visitor = Forces { sim, v };
+            match sim.model.tyre {
+                crate::model::TyreContact::Unilateral => visitor.visit(
+                    crate::model::Unilateral::new(forces, sim.model.car.static_wheel_load()),
+                ),
+                _ => visitor.visit(forces),
+            }
+        }
+        if sim.model.car.ct == 0.0 {
+            tyre::<crate::model::Undamped, V>(sim, strut, v)
+        } else {
+            tyre::<crate::model::Damped, V>(sim, strut, v)
         }
     }
 

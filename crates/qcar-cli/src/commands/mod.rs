@@ -22,12 +22,14 @@ pub fn read_input(path: &Path) -> anyhow::Result<String> {
         .map_err(|e| InputError(format!("cannot read {}: {e}", path.display())).into())
 }
 
-/// Read and parse a scenario file; an unreadable one is an input error.
+/// Read and parse a scenario file; an unreadable one is an input error. Its element
+/// tables' files are named from its folder, as [`Scenario::from_file`] reads them.
 pub fn read_scenario(path: &Path) -> anyhow::Result<Scenario> {
-    Ok(Scenario::from_toml(
-        &read_input(path)?,
-        &path.display().to_string(),
-    )?)
+    let mut s = Scenario::from_toml(&read_input(path)?, &path.display().to_string())?;
+    if let Some(dir) = path.parent() {
+        s.vehicle.resolve_files(dir);
+    }
+    Ok(s)
 }
 
 /// The scenario of a file (the default one without), with the flags' overrides applied;

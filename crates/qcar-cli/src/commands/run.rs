@@ -283,20 +283,13 @@ pub fn render(scenario: &Scenario, r: &Response) -> String {
 
 /// The strut's elements, its static position and what each stop did.
 pub fn render_elements(e: &qcar::strut::ElementsSummary) -> String {
-    let mut out = String::from(
-        "strut    (replaces the model's spring and damper)
-",
-    );
+    let mut out = String::from("strut    (replaces the model's spring and damper)\n");
     for line in &e.description {
-        out.push_str(&format!(
-            "  {line}
-"
-        ));
+        out.push_str(&format!("  {line}\n"));
     }
     if let Some(s) = &e.statics {
         out.push_str(&format!(
-            "  static: suspension {} m and tyre {} m from free, ride height {} m, spring force {} N, stiffness {} N/m
-",
+            "  static: suspension {} m and tyre {} m from free, ride height {} m, spring force {} N, stiffness {} N/m\n",
             num(s.suspension_deflection),
             num(s.tyre_deflection),
             num(s.ride_height),
@@ -328,9 +321,8 @@ pub fn render_elements(e: &qcar::strut::ElementsSummary) -> String {
         out.push_str(&t.render());
     }
     out.push_str(&format!(
-        "  the solver located {} change(s) of the strut's law (stop contacts, knees, table points)
-
-",
+        "  the solver located {} change(s) of the strut's law (stop contacts, knees, table \
+         points; DOPRI5 locates them, RK4 steps through)\n\n",
         e.law_changes.len()
     ));
     out

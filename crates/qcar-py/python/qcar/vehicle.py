@@ -29,7 +29,9 @@ def _element(keyword: str, value: Any) -> Optional[Dict[str, Any]]:
     if value is None:
         return None
     if not isinstance(value, dict):
-        raise TypeError(f"{keyword} must be a dict of its fields, got {type(value).__name__} {value!r}")
+        raise TypeError(
+            f"{keyword} must be a dict of its fields, got {type(value).__name__} {value!r}"
+        )
     fields: Dict[str, Any] = {}
     for k, v in value.items():
         if not isinstance(k, str):
@@ -38,7 +40,9 @@ def _element(keyword: str, value: Any) -> Optional[Dict[str, Any]]:
             try:
                 v = [[float(a) for a in p] for p in v]
             except (TypeError, ValueError):
-                raise TypeError(f"{keyword}['points'] must be pairs of numbers, got {v!r}") from None
+                raise TypeError(
+                    f"{keyword}['points'] must be pairs of numbers, got {v!r}"
+                ) from None
         elif k == "file":
             v = str(v)
         fields[k] = v
@@ -127,7 +131,11 @@ class Vehicle:
         self._tyre = _name("tyre", tyre)
         self._set = [(k, _number(k, v)) for k, v in given.items() if v is not None]
         elements = dict(
-            spring=spring, damper=damper, bump_stop=bump_stop, rebound_stop=rebound_stop, friction=friction
+            spring=spring,
+            damper=damper,
+            bump_stop=bump_stop,
+            rebound_stop=rebound_stop,
+            friction=friction,
         )
         self._elements = [(k, e) for k, v in elements.items() if (e := _element(k, v)) is not None]
         self._resolve()

@@ -82,6 +82,34 @@ pub trait OdeProblem<const N: usize> {
     }
 }
 
+/// `P` with its state events ignored: for a method that would only report them (RK4
+/// steps through events without stopping), so that it does not pay for locating them.
+#[derive(Debug, Clone, Copy)]
+pub struct WithoutEvents<'a, P>(pub &'a P);
+
+impl<const N: usize, P: OdeProblem<N>> OdeProblem<N> for WithoutEvents<'_, P> {
+    type Input = P::Input;
+    #[inline(always)]
+    fn input(&self, t: f64) -> Self::Input {
+        self.0.input(t)
+    }
+    #[inline(always)]
+    fn input2(&self, t: [f64; 2]) -> [Self::Input; 2] {
+        self.0.input2(t)
+    }
+    #[inline(always)]
+    fn rhs_with(&self, t: f64, u: &Self::Input, y: &[f64; N]) -> [f64; N] {
+        self.0.rhs_with(t, u, y)
+    }
+    fn discontinuities(&self, t0: f64, t1: f64) -> Vec<f64> {
+        self.0.discontinuities(t0, t1)
+    }
+    fn state_bound(&self) -> f64 {
+        self.0.state_bound()
+    }
+    const AFFINE: bool = P::AFFINE;
+}
+
 /// Why a solution could not be completed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]

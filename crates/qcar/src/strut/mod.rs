@@ -35,7 +35,7 @@ pub use spec::{ElementKind, ElementSpec, StrutSpec, KINDS};
 pub use table::{Interpolation, Table, TableError};
 
 use crate::error::{invalid, Error};
-use crate::model::{ForceLaw, Model, PolynomialForm, QuarterCar, GRAVITY};
+use crate::model::{ForceLaw, Model, PolynomialForm, QuarterCar, TyreDamping, GRAVITY};
 
 /// Where a spring law's deflection is measured from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -377,8 +377,9 @@ impl Strut {
         lines
     }
 
-    /// The strut on `model`'s tyre, as a force law.
-    pub fn forces<'a>(&'a self, model: &Model) -> StrutForces<'a> {
+    /// The strut on `model`'s tyre, as a force law; `D` is the tyre's damping
+    /// ([`crate::model::Undamped`] when `ct = 0`, so that the road's rate is not needed).
+    pub fn forces<'a, D: TyreDamping>(&'a self, model: &Model) -> StrutForces<'a, D> {
         StrutForces {
             strut: self,
             kt: [
@@ -389,7 +390,7 @@ impl Strut {
                     model.car.kt2
                 },
             ],
-            ct: model.car.ct,
+            damping: D::new(model.car.ct),
             sign_preserving: model.form == PolynomialForm::SignPreserving,
         }
     }
@@ -438,22 +439,22 @@ fn solve_down(f: impl Fn(f64) -> f64, target: f64) -> Option<f64> {
 /// every stop engagement, knee and linear-table point and restarts there, as it does at
 /// a wheel's lift-off.
 #[derive(Debug, Clone, Copy)]
-pub struct StrutForces<'a> {
+pub struct StrutForces<'a, D: TyreDamping> {
     strut: &'a Strut,
     kt: [f64; 2],
-    ct: f64,
+    damping: D,
     sign_preserving: bool,
 }
 
-impl StrutForces<'_> {
+impl<D: TyreDamping> StrutForces<'_, D> {
     /// The strut.
     pub fn strut(&self) -> &Strut {
         self.strut
     }
 }
 
-impl ForceLaw for StrutForces<'_> {
-    const USES_ROAD_RATE: bool = true;
+impl<D: TyreDamping> ForceLaw for StrutForces<'_, D> {
+    const USES_ROAD_RATE: bool = D::PRESENT;
     const HAS_KINKS: bool = true;
 
     #[inline(always)]
@@ -464,7 +465,7 @@ impl ForceLaw for StrutForces<'_> {
     #[inline(always)]
     fn tyre(&self, e: f64, e_rate: f64) -> f64 {
         let s = if self.sign_preserving { e.abs() } else { e };
-        e * (self.kt[0] + s * self.kt[1]) + self.ct * e_rate
+        e * (self.kt[0] + s * self.kt[1]) + self.damping.force(e_rate)
     }
 
     #[inline(always)]

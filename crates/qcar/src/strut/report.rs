@@ -34,6 +34,8 @@ pub struct ElementsSummary {
     /// Each stop present.
     pub stops: Vec<StopSummary>,
     /// Where the solver located a change of form of the strut's law (a stop engaging
-    /// or leaving, a knee or table point passed), s, ascending.
+    /// or leaving, a knee or table point passed), s, ascending. DOPRI5 locates them;
+    /// RK4, which steps through them, leaves this empty unless the tyre can leave the
+    /// road (then it locates every event, for the contact changes).
     pub law_changes: Vec<f64>,
 }

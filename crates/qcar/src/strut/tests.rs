@@ -138,7 +138,12 @@ fn a_stop_never_lets_the_deflection_pass_the_gap_by_more_than_its_stiffness_allo
             height: 0.0,
             time: 0.0,
         };
-        let p = QuarterCarProblem::new(model.car.ms, model.car.mus, strut.forces(&model), &road);
+        let p = QuarterCarProblem::new(
+            model.car.ms,
+            model.car.mus,
+            strut.forces::<crate::model::Undamped>(&model),
+            &road,
+        );
         let v = 1.5;
         let grid = OutputGrid::new(0.0, 0.6, 1e-4);
         let traj = Dopri5::with_tolerances(1e-10, 1e-12)
