@@ -42,6 +42,25 @@ pub fn resolve_vehicle(py: Python<'_>, vehicle: VehicleArgs) -> PyResult<Py<PyAn
     serialised(py, &m)
 }
 
+/// The strut's element tables of the library's registry (`qcar::strut::KINDS`): for
+/// each its name, description and types, each type with its fields (name, unit, what).
+#[pyfunction]
+pub fn element_kinds(py: Python<'_>) -> PyResult<Py<PyAny>> {
+    let list = PyList::empty(py);
+    for k in qcar::strut::KINDS {
+        let d = PyDict::new(py);
+        d.set_item("name", k.name)?;
+        d.set_item("description", k.description)?;
+        let types = PyDict::new(py);
+        for (ty, fields) in k.types {
+            types.set_item(*ty, fields.to_vec())?;
+        }
+        d.set_item("types", types)?;
+        list.append(d)?;
+    }
+    Ok(list.into_any().unbind())
+}
+
 /// The road kinds of the library's registry: for each its name, description and fields
 /// (name, unit, kind of value, default, documentation, names taken).
 #[pyfunction]

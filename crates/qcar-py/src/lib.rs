@@ -27,6 +27,7 @@ fn _qcar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::presets, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::resolve_vehicle, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::road_kinds, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::element_kinds, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::metrics, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::modes, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::frf, m)?)?;

@@ -16,8 +16,10 @@ def keywords(f):
 
 def test_vehicle_keywords_are_the_librarys_parameters():
     names = [p[0] for p in qcar.PARAMETERS]
-    assert keywords(qcar.Vehicle.__init__)[4:] == names
+    elements = [k["name"] for k in _qcar.element_kinds()]
+    assert keywords(qcar.Vehicle.__init__)[4:] == names + elements
     assert names[:3] == ["ms", "mus", "k1"]
+    assert elements == ["spring", "damper", "bump_stop", "rebound_stop", "friction"]
 
 
 @pytest.mark.parametrize(

@@ -76,11 +76,13 @@ def test_the_elements_survive_pickling_and_replace():
 
 
 def test_modes_see_the_strut_linearised_about_rest():
-    plain = qcar.modes(qcar.Vehicle())
-    strut = qcar.modes(strut_car())
-    # Same spring; damping at rest is the mean of the low-speed slopes plus F0/v0.
-    assert strut[0]["natural_frequency"] == pytest.approx(plain[0]["natural_frequency"])
-    assert strut[0]["damping_ratio"] > plain[0]["damping_ratio"]
+    strut = qcar.modes(qcar.Vehicle(damper=DAMPER, bump_stop=BUMP_STOP))
+    # The same spring (the stop is clear at rest), and the damping at rest is the mean
+    # of the digressive damper's low-speed slopes: (1100 + 2600) / 2 = 1850 N s/m.
+    assert strut == qcar.modes(qcar.Vehicle(c1=1850.0))
+    # Friction adds its slope at rest, F0 / v0.
+    rubbing = qcar.modes(strut_car())
+    assert rubbing == qcar.modes(qcar.Vehicle(c1=1850.0 + 40.0 / 0.01))
 
 
 @pytest.mark.parametrize(

@@ -20,8 +20,9 @@ def _number(keyword: str, value: Any) -> float:
     return float(value)
 
 
-#: The strut's element tables a vehicle takes, as keywords (see ``docs/elements.md``).
-ELEMENTS: Tuple[str, ...] = ("spring", "damper", "bump_stop", "rebound_stop", "friction")
+#: The strut's element tables a vehicle takes, as keywords, from the library's registry
+#: (see ``docs/elements.md``).
+ELEMENTS: Tuple[str, ...] = tuple(k["name"] for k in _qcar.element_kinds())
 
 
 def _element(keyword: str, value: Any) -> Optional[Dict[str, Any]]:
