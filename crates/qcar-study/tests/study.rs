@@ -544,3 +544,50 @@ fn peaks_at_the_stated_speed_are_the_exact_ones_there() {
     assert!(study.peaks_at_omega(2, w).is_none());
     assert!(study.peaks_at_omega(0, -1.0).unwrap().is_err());
 }
+
+#[test]
+fn a_variant_with_real_elements_runs_them_non_linear_and_their_linearisation_linear() {
+    let text = r#"
+duration = 1.0
+[[vehicles]]
+name = "strut"
+preset = "car"
+[vehicles.damper]
+type = "digressive"
+bump_low = 1100.0
+bump_high = 500.0
+bump_knee = 0.12
+rebound_low = 2600.0
+rebound_high = 1200.0
+rebound_knee = 0.15
+[vehicles.bump_stop]
+gap = 0.02
+k1 = 1e5
+[[roads]]
+name = "bump"
+type = "bump"
+height = 0.08
+speed = 8.0
+"#;
+    let study = StudySpec::from_toml(text, "variant")
+        .unwrap()
+        .to_study()
+        .unwrap();
+    assert_eq!(study.cases.len(), 2);
+    for c in &study.cases {
+        match c.kind {
+            // The strut linearised about rest: the mean of the low-speed slopes.
+            ModelKind::Linear => {
+                assert!(c.strut.is_none());
+                assert_eq!(c.fixed.model.car.c1, 1850.0);
+            }
+            _ => {
+                let strut = c.strut.as_ref().expect("strut");
+                assert_eq!(strut.bump_stop().expect("stop").gap, 0.02);
+                let r = c.fixed_setup().run().unwrap();
+                let stops = &r.elements.as_ref().expect("elements").stops;
+                assert!(stops[0].engagements >= 1, "{stops:?}");
+            }
+        }
+    }
+}
