@@ -42,6 +42,25 @@ pub fn resolve_vehicle(py: Python<'_>, vehicle: VehicleArgs) -> PyResult<Py<PyAn
     serialised(py, &m)
 }
 
+/// The strut's element tables of the library's registry (`qcar::strut::KINDS`): for
+/// each its name, description and types, each type with its fields (name, unit, what).
+#[pyfunction]
+pub fn element_kinds(py: Python<'_>) -> PyResult<Py<PyAny>> {
+    let list = PyList::empty(py);
+    for k in qcar::strut::KINDS {
+        let d = PyDict::new(py);
+        d.set_item("name", k.name)?;
+        d.set_item("description", k.description)?;
+        let types = PyDict::new(py);
+        for (ty, fields) in k.types {
+            types.set_item(*ty, fields.to_vec())?;
+        }
+        d.set_item("types", types)?;
+        list.append(d)?;
+    }
+    Ok(list.into_any().unbind())
+}
+
 /// The road kinds of the library's registry: for each its name, description and fields
 /// (name, unit, kind of value, default, documentation, names taken).
 #[pyfunction]
@@ -84,10 +103,11 @@ pub fn metrics() -> Vec<(&'static str, &'static str, &'static str)> {
         .collect()
 }
 
-/// Body bounce and wheel hop of the vehicle's linear part.
+/// Body bounce and wheel hop of the vehicle's linear part (a strut linearised about the
+/// static position).
 #[pyfunction]
 pub fn modes(py: Python<'_>, vehicle: VehicleArgs) -> PyResult<Py<PyAny>> {
-    let m = vehicle.model()?;
+    let m = vehicle.linear_model()?;
     let modes = qcar::modal::modes(&m.car).py()?;
     serialised(py, &modes)
 }
@@ -101,7 +121,7 @@ pub fn frf<'py>(
     frequencies: PyReadonlyArray1<'py, f64>,
     weighted: bool,
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
-    let m = vehicle.model()?;
+    let m = vehicle.linear_model()?;
     let f = frequencies.as_slice()?.to_vec();
     let points = py.detach(|| linear_at(&m, &f, weighted)).py()?;
     let (columns, units) = (PyDict::new(py), PyDict::new(py));
