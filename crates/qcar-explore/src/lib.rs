@@ -17,7 +17,7 @@
 //!
 //! let server = serve(&ExploreOptions::default())?;
 //! println!("explorer at {}", server.url());
-//! server.run(); // answers requests until the process ends
+//! server.run()?; // answers requests until the process ends
 //! # Ok::<(), qcar_explore::ServeError>(())
 //! ```
 

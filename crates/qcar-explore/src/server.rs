@@ -67,6 +67,11 @@ pub enum ServeError {
         /// Whether the port is taken by another program.
         in_use: bool,
     },
+    /// A worker thread could not be started (the system's limit on threads).
+    Threads {
+        /// The cause, in words.
+        message: String,
+    },
 }
 
 impl std::fmt::Display for ServeError {
@@ -74,6 +79,9 @@ impl std::fmt::Display for ServeError {
         match self {
             ServeError::Bind { addr, message, .. } => {
                 write!(f, "cannot listen on {addr}: {message}")
+            }
+            ServeError::Threads { message } => {
+                write!(f, "cannot start the server's threads: {message}")
             }
         }
     }
@@ -149,31 +157,42 @@ impl Server {
     }
 
     /// Answer requests on the worker threads, blocking this one, until the process ends.
-    pub fn run(self) {
-        let running = self.spawn();
+    pub fn run(self) -> Result<(), ServeError> {
+        let running = self.spawn()?;
         for w in running.workers {
             let _ = w.join();
         }
+        Ok(())
     }
 
     /// Answer requests on background threads; the handle stops them.
-    pub fn spawn(self) -> Running {
-        let stop = Arc::new(AtomicBool::new(false));
-        let workers = (0..self.threads)
-            .map(|i| {
-                let (http, state, stop) = (self.http.clone(), self.state.clone(), stop.clone());
-                std::thread::Builder::new()
-                    .name(format!("qcar-explore-{i}"))
-                    .spawn(move || worker(&http, &state, &stop))
-                    .expect("a thread of the explorer's server starts")
-            })
-            .collect();
-        Running {
+    pub fn spawn(self) -> Result<Running, ServeError> {
+        let mut running = Running {
             http: self.http,
             addr: self.addr,
-            stop,
-            workers,
+            stop: Arc::new(AtomicBool::new(false)),
+            workers: Vec::with_capacity(self.threads),
+        };
+        for i in 0..self.threads {
+            let (http, state, stop) = (
+                running.http.clone(),
+                self.state.clone(),
+                running.stop.clone(),
+            );
+            let started = std::thread::Builder::new()
+                .name(format!("qcar-explore-{i}"))
+                .spawn(move || worker(&http, &state, &stop));
+            match started {
+                Ok(w) => running.workers.push(w),
+                Err(e) => {
+                    running.stop();
+                    return Err(ServeError::Threads {
+                        message: e.to_string(),
+                    });
+                }
+            }
         }
+        Ok(running)
     }
 }
 

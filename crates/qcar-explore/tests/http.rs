@@ -14,7 +14,10 @@ fn start() -> Running {
         port: 0,
         ..ExploreOptions::default()
     };
-    serve(&options).expect("binds a free loopback port").spawn()
+    serve(&options)
+        .expect("binds a free loopback port")
+        .spawn()
+        .expect("starts its threads")
 }
 
 struct Answer {
@@ -442,7 +445,7 @@ fn beyond_loopback_no_file_is_read() {
         port: 0,
         ..ExploreOptions::default()
     };
-    let server = serve(&options).expect("binds").spawn();
+    let server = serve(&options).expect("binds").spawn().expect("starts");
     let addr = SocketAddr::from(([127, 0, 0, 1], server.addr().port()));
     let a = post(
         addr,

@@ -72,6 +72,6 @@ pub fn main(args: Args) -> anyhow::Result<()> {
             println!("could not open a browser ({why}): open {url} yourself");
         }
     }
-    server.run();
+    server.run()?;
     Ok(())
 }
