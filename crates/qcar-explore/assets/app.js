@@ -7,6 +7,10 @@ const $ = (id) => document.getElementById(id);
 const SLIDER_STEPS = 1000;
 const COLORS = { road: "#8a8a8a", x1: "#2b6cb0", x2: "#c05621", a1: "#2b6cb0", travel: "#2f855a", load: "#6b46c1", weighted: "#b7791f" };
 const PIN = "#d53f8c";
+// Plotted lines are one pixel wide: a rasteriser without a GPU (headless Chromium, many
+// laptops' canvases) strokes them as hairlines, which halves the time of a redraw
+// against 1.5 px lines.
+const LINE = 1;
 
 let meta = null;
 const state = {
@@ -628,8 +632,8 @@ function plotWidth(el) { return Math.max(280, el.clientWidth - 4); }
 // One time-history plot: the current signals, and the pinned one's beside them.
 function timeSeries(defs, pinned) {
   const series = [{ label: "t [s]", value: (u, v) => (v === null ? "-" : v.toFixed(3)) }];
-  for (const d of defs) series.push({ label: d.label, stroke: d.color, width: 1.5, spanGaps: true, value: (u, v) => fmt(v) });
-  if (pinned) for (const d of defs.filter((d) => d.pin !== false)) series.push({ label: d.label + " (pinned)", stroke: PIN, dash: [6, 4], width: 1.2, spanGaps: true, value: (u, v) => fmt(v) });
+  for (const d of defs) series.push({ label: d.label, stroke: d.color, width: LINE, spanGaps: true, value: (u, v) => fmt(v) });
+  if (pinned) for (const d of defs.filter((d) => d.pin !== false)) series.push({ label: d.label + " (pinned)", stroke: PIN, dash: [6, 4], width: LINE, spanGaps: true, value: (u, v) => fmt(v) });
   return series;
 }
 
@@ -699,9 +703,9 @@ function buildPlots() {
   el.innerHTML = "";
   const defs = frfDefs();
   const series = [{ label: "f [Hz]", value: (u, v) => (v === null ? "-" : fmt(v, 4)) }];
-  for (const d of defs) series.push({ label: d.label, stroke: d.color, width: 1.5, scale: d.scale, spanGaps: true, value: (u, v) => fmt(v) });
+  for (const d of defs) series.push({ label: d.label, stroke: d.color, width: LINE, scale: d.scale, spanGaps: true, value: (u, v) => fmt(v) });
   if (result.frf_stepped) for (const d of STEPPED) series.push({ label: d.label, stroke: d.color, width: 1, scale: "y", paths: () => null, points: { show: true, size: 7, stroke: d.color, fill: "#fff" }, value: (u, v) => fmt(v) });
-  if (pinned) for (const d of defs) series.push({ label: d.label + " (pinned)", stroke: PIN, dash: [6, 4], width: 1.2, scale: d.scale, spanGaps: true, value: (u, v) => fmt(v) });
+  if (pinned) for (const d of defs) series.push({ label: d.label + " (pinned)", stroke: PIN, dash: [6, 4], width: LINE, scale: d.scale, spanGaps: true, value: (u, v) => fmt(v) });
   const axes = [{ label: "frequency [Hz]", size: 36 }, { label: "transmissibility [-]", size: 60, scale: "y", values: (u, v) => v.map((x) => fmt(x, 2)) }];
   if (defs.some((d) => d.scale === "acc")) axes.push({ side: 1, scale: "acc", label: "(m/s²)/m", size: 60, grid: { show: false }, values: (u, v) => v.map((x) => fmt(x, 2)) });
   plots["plot-frf"] = new uPlot({

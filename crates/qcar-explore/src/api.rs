@@ -201,6 +201,42 @@ pub const PLOTTED: [Signal; 7] = [
     Signal::TyreLoad,
 ];
 
+/// The digits of its largest magnitude to which each series of [`PLOTTED`] (and the
+/// output times) is given in the answer of [`run`].
+///
+/// The summary and the metrics carry every digit; the plotted series need far fewer
+/// than a plot can show (a thousandth of its height), and the shortest form of a number
+/// rounded so is about half as long, which halves the answer the page fetches and
+/// parses on every slider move.
+pub const PLOTTED_DIGITS: i32 = 7;
+
+/// `x` as [`run`] answers it: every value rounded to a multiple of `10^-k`, with `k`
+/// chosen so that the largest magnitude has [`PLOTTED_DIGITS`] digits before the
+/// point. Each value moves by at most half a unit of that place, which is at most
+/// `5e-7` of the largest magnitude. An all-zero series, one with a value that is not
+/// finite, and one whose place is beyond `10^±22` (where powers of ten stop being exact
+/// doubles) are left as they are.
+pub fn plotted(x: &[f64]) -> Vec<f64> {
+    let peak = x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    if !(peak > 0.0 && peak.is_finite()) || x.iter().any(|v| !v.is_finite()) {
+        return x.to_vec();
+    }
+    let k = PLOTTED_DIGITS - 1 - peak.log10().floor() as i32;
+    // Powers of ten to 10^22 are exact, and dividing an integer by one rounds to the
+    // double nearest the decimal, whose shortest form then has no more digits than it.
+    match k {
+        0..=22 => {
+            let s = 10_f64.powi(k);
+            x.iter().map(|v| (v * s).round() / s).collect()
+        }
+        -22..=-1 => {
+            let s = 10_f64.powi(-k);
+            x.iter().map(|v| (v / s).round() * s).collect()
+        }
+        _ => x.to_vec(),
+    }
+}
+
 /// Parse a request body as JSON into `T`; every error names the field at fault.
 pub fn parse<T: DeserializeOwned>(body: &[u8]) -> Result<T, ApiError> {
     let text = std::str::from_utf8(body)
@@ -370,7 +406,8 @@ fn micros(t: Instant) -> u64 {
 /// The answer holds `summary`, exactly what `qcar run --json` writes for the same
 /// scenario (every signal's extremes, peak and r.m.s. under `signals`, the ride metrics
 /// under `metrics`); `time` and `signals`, the plotted signals ([`PLOTTED`]) at every
-/// output time; `modes`, as `qcar modes --json`; `frf`, the linear transmissibilities
+/// output time, each to [`PLOTTED_DIGITS`] digits of its largest magnitude
+/// ([`plotted`]); `modes`, as `qcar modes --json`; `frf`, the linear transmissibilities
 /// as columns (`frequency`, `sprung_displacement`, `unsprung_displacement`,
 /// `sprung_acceleration`, `weighted_acceleration` when asked, `suspension_travel`,
 /// `tyre_force`), as `qcar frf` computes them for the model's linear part;
@@ -441,7 +478,7 @@ pub fn run(body: &[u8], limits: &Limits) -> Result<String, ApiError> {
         "scenario": to_json(&req.scenario)?,
         "model": to_json(&sim.model)?,
         "summary": summary,
-        "time": response.time,
+        "time": plotted(&response.time),
         "signals": signals(&response),
         "contact_changes": response.contact_changes,
         "modes": to_json(&modes)?,
@@ -483,7 +520,7 @@ fn run_and_analyse(
 fn signals(r: &Response) -> Json {
     let mut m = Map::new();
     for s in PLOTTED {
-        m.insert(s.name().to_string(), json!(r.get(s)));
+        m.insert(s.name().to_string(), json!(plotted(r.get(s))));
     }
     Json::Object(m)
 }
@@ -761,6 +798,22 @@ mod tests {
             assert_eq!(e.field.as_deref(), Some(field), "{body}: {e:?}");
             assert!(e.message.contains(field), "{body}: {}", e.message);
         }
+    }
+
+    #[test]
+    fn plotted_series_keep_seven_digits_of_their_largest_magnitude() {
+        let text = |x: &[f64]| serde_json::to_string(&plotted(x)).unwrap();
+        assert_eq!(
+            text(&[0.0123456789, -0.05, 1e-9, 0.015000000000000001]),
+            "[0.01234568,-0.05,0.0,0.015]"
+        );
+        assert_eq!(text(&[3000.5, 1234.56789]), "[3000.5,1234.568]");
+        assert_eq!(text(&[1.23456789e9, 5.0]), "[1234568000.0,0.0]");
+        // Left as they are: nothing to scale by, or nothing finite to round.
+        assert_eq!(plotted(&[0.0, -0.0]), [0.0, -0.0]);
+        assert_eq!(plotted(&[1e-30, 2e-30]), [1e-30, 2e-30]);
+        assert_eq!(plotted(&[]), Vec::<f64>::new());
+        assert!(plotted(&[1.0, f64::NAN])[1].is_nan());
     }
 
     #[test]

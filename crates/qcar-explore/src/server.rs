@@ -18,7 +18,8 @@
 
 use crate::api::{self, ApiError, Limits};
 use crate::assets;
-use std::io::Read;
+use socket2::{Domain, Protocol, Socket, Type};
+use std::io::{ErrorKind, Read};
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -109,16 +110,15 @@ struct State {
 /// measured-profile road is allowed only on a loopback address.
 pub fn serve(options: &ExploreOptions) -> Result<Server, ServeError> {
     let addr = SocketAddr::new(options.host, options.port);
-    let http = tiny_http::Server::http(addr).map_err(|e| {
-        let in_use = e
-            .downcast_ref::<std::io::Error>()
-            .is_some_and(|io| io.kind() == std::io::ErrorKind::AddrInUse);
-        ServeError::Bind {
-            addr,
-            message: e.to_string(),
-            in_use,
-        }
-    })?;
+    let bind_error = |message: String, in_use: bool| ServeError::Bind {
+        addr,
+        message,
+        in_use,
+    };
+    let listener =
+        listen(addr).map_err(|e| bind_error(e.to_string(), e.kind() == ErrorKind::AddrInUse))?;
+    let http = tiny_http::Server::from_listener(listener, None)
+        .map_err(|e| bind_error(e.to_string(), false))?;
     let addr = http
         .server_addr()
         .to_ip()
@@ -143,6 +143,20 @@ pub fn serve(options: &ExploreOptions) -> Result<Server, ServeError> {
         state: Arc::new(State { limits, hosts }),
         threads: options.threads.max(1),
     })
+}
+
+/// A socket listening on `addr` as `std::net::TcpListener::bind` makes one (address
+/// reuse on Unix, where a restarted server would otherwise wait out the old sockets),
+/// with `TCP_NODELAY` set: see this crate's manifest for why.
+fn listen(addr: SocketAddr) -> std::io::Result<std::net::TcpListener> {
+    let socket = Socket::new(Domain::for_address(addr), Type::STREAM, Some(Protocol::TCP))?;
+    if cfg!(unix) {
+        socket.set_reuse_address(true)?;
+    }
+    socket.set_tcp_nodelay(true)?;
+    socket.bind(&addr.into())?;
+    socket.listen(128)?;
+    Ok(socket.into())
 }
 
 impl Server {

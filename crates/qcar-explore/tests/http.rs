@@ -3,6 +3,7 @@
 
 use qcar::metrics::{analyse, MetricsOptions};
 use qcar::Scenario;
+use qcar_explore::api::plotted;
 use qcar_explore::{serve, ExploreOptions, Running};
 use serde_json::{json, Value};
 use std::io::{Read, Write};
@@ -127,18 +128,27 @@ fn valid_requests_give_the_librarys_numbers() {
         );
         let v = a.json();
         assert_eq!(v["summary"], library_summary(&scenario, &metrics), "{text}");
-        // The plotted signals are the response's, sample for sample.
-        let s: Scenario = serde_json::from_value(scenario.clone()).unwrap();
+        // The plotted signals are the response's, sample for sample, to the digits
+        // the API gives them.
+        let s: Scenario = serde_json::from_str(text).unwrap();
         let sim = s.to_simulation().unwrap();
         let r = sim.run().unwrap();
-        assert_eq!(v["time"], json!(r.time), "{text}");
+        let series = |name: &str, got: &Value, exact: &[f64]| {
+            assert_eq!(*got, json!(plotted(exact)), "{text}: {name}");
+            let peak = exact.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let got = got.as_array().unwrap();
+            assert_eq!(got.len(), exact.len());
+            for (g, e) in got.iter().zip(exact) {
+                let g = g.as_f64().unwrap();
+                assert!(
+                    (g - e).abs() <= 5e-7 * peak * (1.0 + 1e-12),
+                    "{text}: {name}: {g} for {e}, peak {peak}"
+                );
+            }
+        };
+        series("time", &v["time"], &r.time);
         for sig in qcar_explore::api::PLOTTED {
-            assert_eq!(
-                v["signals"][sig.name()],
-                json!(r.get(sig)),
-                "{text}: {}",
-                sig.name()
-            );
+            series(sig.name(), &v["signals"][sig.name()], r.get(sig));
         }
         // Modes and frequency response as `qcar modes` and `qcar frf` compute them.
         let modes = qcar::modal::modes(&sim.model.car).unwrap();

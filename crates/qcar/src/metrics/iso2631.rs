@@ -284,7 +284,8 @@ impl DigitalWeighting {
 pub const EXACT_PADDING_S: f64 = 12.0;
 
 /// Weight `x` (sampled at `sample_rate_hz`) exactly in the frequency domain: the record,
-/// zero-padded by [`EXACT_PADDING_S`], is transformed, each bin multiplied by the analogue
+/// zero-padded by at least [`EXACT_PADDING_S`] (up to the next length whose prime
+/// factors are 2, 3 and 5, for which the FFT is fast), is transformed, each bin multiplied by the analogue
 /// `W(f)` and transformed back. This is the analogue weighting filter applied to the
 /// record with the body at rest before it, for a signal band-limited to Nyquist.
 ///
@@ -306,8 +307,8 @@ pub fn weight_exact(w: Weighting, x: &[f64], sample_rate_hz: f64) -> Result<Vec<
             ),
         ));
     }
-    // Cannot overflow or truncate: `padded` is at most MAX_EXACT_POINTS.
-    let n = padded as usize;
+    // Cannot overflow or truncate: `padded` is at most MAX_EXACT_POINTS, a power of two.
+    let n = smooth_length(padded as usize);
     let mut buf: Vec<Complex<f64>> = x
         .iter()
         .map(|&v| Complex::new(v, 0.0))
@@ -333,6 +334,28 @@ pub fn weight_exact(w: Weighting, x: &[f64], sample_rate_hz: f64) -> Result<Vec<
     Ok(buf.iter().take(x.len()).map(|c| c.re * scale).collect())
 }
 
+/// The least `m >= n` with no prime factor but 2, 3 and 5. A longer padding changes
+/// nothing but rounding (the ringing has decayed by then), while an FFT of a length with
+/// a large prime factor (1001 + 2400 samples = 19 x 179) runs several times slower.
+fn smooth_length(n: usize) -> usize {
+    let mut best = n.next_power_of_two();
+    let mut p5 = 1;
+    while p5 < best {
+        let mut p35 = p5;
+        while p35 < best {
+            // The least power-of-two multiple of p35 that is at least n.
+            let mut m = p35;
+            while m < n {
+                m *= 2;
+            }
+            best = best.min(m);
+            p35 *= 3;
+        }
+        p5 *= 5;
+    }
+    best
+}
+
 /// Most samples of a zero-padded record [`weight_exact`] transforms (2^24: 256 MiB of
 /// complex samples).
 pub const MAX_EXACT_POINTS: usize = 1 << 24;
@@ -340,6 +363,25 @@ pub const MAX_EXACT_POINTS: usize = 1 << 24;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_fft_length_is_the_least_5_smooth_length_not_below_the_padded_record() {
+        let smooth = |mut m: usize| {
+            for p in [2, 3, 5] {
+                while m % p == 0 {
+                    m /= p;
+                }
+            }
+            m == 1
+        };
+        for n in 1..5000 {
+            let m = smooth_length(n);
+            assert!(m >= n && smooth(m), "{n} -> {m}");
+            assert!((n..m).all(|k| !smooth(k)), "{n} -> {m}");
+        }
+        assert_eq!(smooth_length(1001 + 2400), 3456);
+        assert_eq!(smooth_length(MAX_EXACT_POINTS), MAX_EXACT_POINTS);
+    }
 
     /// standards.md's check table.
     const FREQ: [f64; 11] = [0.5, 1.0, 2.0, 4.0, 5.0, 6.3, 8.0, 10.0, 16.0, 31.5, 80.0];
