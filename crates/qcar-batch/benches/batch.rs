@@ -25,6 +25,7 @@ fn cases(name: &str, road: impl Fn(f64) -> BuiltRoad) -> Vec<Case> {
                     ..car
                 },
                 road: road(f),
+                strut: None,
             }
         })
         .collect()

@@ -1,7 +1,9 @@
 //! Choosing the instruction set at run time and packing cases into lane groups.
 
 use crate::exact;
-use crate::forces::{LaneForces, LinearLanes, PolynomialLanes, UnilateralLanes};
+use crate::forces::{
+    FromCars, LaneForces, LinearLanes, PolynomialLanes, StrutLanes, UnilateralLanes,
+};
 use crate::metrics::Metrics;
 use crate::rk4::System;
 use crate::road::{LaneRoad, RoadTable, ScalarLanes, SineLanes, StepLanes, TableLanes};
@@ -17,6 +19,8 @@ use qcar::simd::lanes::Fused;
 use qcar::simd::lanes::{Lanes, MulAdd, Separate};
 use qcar::simulation::{Method, Simulation};
 use qcar::solver::{Rk4, SolveError};
+use qcar::strut::Strut;
+use std::sync::Arc;
 
 /// An instruction set the batch kernel is compiled for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -110,7 +114,8 @@ struct Job<'a> {
     groups: &'a Groups<'a>,
 }
 
-pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveError>]) {
+/// The cases of `cases` that `pick` takes, grouped by road.
+fn groups<'a>(batch: &'a Batch, cases: &'a [Case], pick: impl Fn(&Case) -> bool) -> Groups<'a> {
     let t_end = batch.spec.duration;
     let mut groups = Groups {
         shared: Vec::new(),
@@ -119,11 +124,11 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         other: Vec::new(),
         scalar: Vec::new(),
     };
-    let shared = shared_roads(cases, t_end, batch.steps.len());
+    let shared = shared_roads(cases.iter().filter(|c| pick(c)), t_end, batch.steps.len());
     let mut shared_cases = vec![Vec::new(); shared.len()];
     let mut last = 0;
     let unilateral = batch.spec.tyre == TyreContact::Unilateral;
-    for (i, c) in cases.iter().enumerate() {
+    for (i, c) in cases.iter().enumerate().filter(|(_, c)| pick(c)) {
         // Under a unilateral tyre with damping, the single-run analysis judges lift-off
         // with the road's rate estimated from its samples, which the lanes do not
         // reproduce: such cases run through the scalar solver and its metrics.
@@ -149,15 +154,16 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
         .zip(shared_cases)
         .map(|(road, idx)| (batch.tables.get(road, &batch.steps), idx))
         .collect();
-    for &i in &groups.scalar {
-        out[i] = scalar_case(batch, &cases[i]);
+    groups
+}
+
+pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveError>]) {
+    if cases.iter().any(|c| c.strut.is_some()) {
+        run_struts(batch, cases, out);
     }
-    let job = Job {
-        batch,
-        cases,
-        groups: &groups,
-    };
-    if unilateral {
+    let groups = groups(batch, cases, |c| c.strut.is_none());
+    let job = Job::new(batch, cases, &groups, out);
+    if batch.spec.tyre == TyreContact::Unilateral {
         // The unilateral kernels have entry points of their own, so the bilateral ones
         // compile as they would alone; they are built for AVX2 and the baseline only
         // (`Batch::kernel_isa` says which runs), which keeps the build time down.
@@ -190,6 +196,31 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
                 job.run::<4, true, false, Separate, _, AnyLaws>(out, target::Baseline)
             }
         },
+    }
+}
+
+/// The cases with a strut ([`Case::strut`]), in lanes of [`StrutLanes`] grouped by road
+/// as the others are. The strut's laws (tables, stops, knees) are evaluated lane by lane
+/// with the scalar law's operations, which wider registers would not speed up, so these
+/// kernels are built once, for the target's baseline, at one register of lanes.
+fn run_struts(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveError>]) {
+    if batch.spec.method == BatchMethod::Exact {
+        for (i, _) in cases.iter().enumerate().filter(|(_, c)| c.strut.is_some()) {
+            out[i] = Err(SolveError::InvalidOption {
+                name: "method",
+                value: f64::NAN,
+                allowed:
+                    "rk4 for a case with a strut (the exact propagator is for the linear model)",
+            });
+        }
+        return;
+    }
+    let groups = groups(batch, cases, |c| c.strut.is_some());
+    let job = Job::new(batch, cases, &groups, out);
+    if batch.spec.tyre == TyreContact::Unilateral {
+        job.run::<4, false, true, Separate, _, Struts>(out, target::Baseline)
+    } else {
+        job.run::<4, false, false, Separate, _, Struts>(out, target::Baseline)
     }
 }
 
@@ -259,6 +290,8 @@ trait Laws {
     const LINEAR: bool;
     /// The polynomial laws' kernels.
     const POLYNOMIAL: bool;
+    /// The struts' kernels ([`StrutLanes`]), and no other.
+    const STRUT: bool = false;
 }
 
 /// Both kinds of laws.
@@ -267,6 +300,15 @@ struct AnyLaws;
 impl Laws for AnyLaws {
     const LINEAR: bool = true;
     const POLYNOMIAL: bool = true;
+}
+
+/// The struts' laws only.
+struct Struts;
+
+impl Laws for Struts {
+    const LINEAR: bool = false;
+    const POLYNOMIAL: bool = false;
+    const STRUT: bool = true;
 }
 
 /// The linear laws only.
@@ -289,7 +331,24 @@ impl Laws for Polynomial {
     const POLYNOMIAL: bool = true;
 }
 
-impl Job<'_> {
+impl<'a> Job<'a> {
+    /// The job of `groups`, its cases for the scalar solver run at once into `out`.
+    fn new(
+        batch: &'a Batch,
+        cases: &'a [Case],
+        groups: &'a Groups<'a>,
+        out: &mut [Result<Metrics, SolveError>],
+    ) -> Self {
+        for &i in &groups.scalar {
+            out[i] = scalar_case(batch, &cases[i]);
+        }
+        Self {
+            batch,
+            cases,
+            groups,
+        }
+    }
+
     /// Whether a kernel built with FMA fuses its products-plus-sums: RK4 with the linear
     /// laws only, and only when a_w and VDV are not wanted. (The exact propagator never
     /// fuses: measured, it gained nothing.) Fused lanes differ from the scalar solver by
@@ -401,6 +460,9 @@ impl Job<'_> {
         out: &mut [Result<Metrics, SolveError>],
         target: T,
     ) {
+        if S::STRUT {
+            return self.struts::<L, UNI, T, R>(road, idx, used, out, target);
+        }
         let cars: [QuarterCar; L] = std::array::from_fn(|i| self.cases[idx[i]].car);
         let idx = &idx[..used];
         let spec = &self.batch.spec;
@@ -426,6 +488,65 @@ impl Job<'_> {
         }
     }
 
+    /// The lanes of cases with a strut, on the bilateral tyre or (`UNI`) the unilateral
+    /// one.
+    #[inline(always)]
+    fn struts<const L: usize, const UNI: bool, T: Target, R: LaneRoad<L>>(
+        &self,
+        road: &R,
+        idx: &[usize; L],
+        used: usize,
+        out: &mut [Result<Metrics, SolveError>],
+        target: T,
+    ) {
+        let cars: [QuarterCar; L] = std::array::from_fn(|i| self.cases[idx[i]].car);
+        let struts: [Arc<Strut>; L] = std::array::from_fn(|i| {
+            let strut = &self.cases[idx[i]].strut;
+            Arc::clone(
+                strut
+                    .as_ref()
+                    .expect("the strut groups hold cases with a strut"),
+            )
+        });
+        let idx = &idx[..used];
+        let kind = self.batch.spec.kind;
+        match self.batch.spec.form {
+            PolynomialForm::Literal => {
+                let f = StrutLanes::<L, Literal>::new(&cars, struts, kind);
+                self.strut_contact::<L, UNI, T, _, _>(f, road, &cars, idx, out, target)
+            }
+            PolynomialForm::SignPreserving | _ => {
+                let f = StrutLanes::<L, SignPreserving>::new(&cars, struts, kind);
+                self.strut_contact::<L, UNI, T, _, _>(f, road, &cars, idx, out, target)
+            }
+        }
+    }
+
+    /// [`Job::struts`] with the laws made.
+    #[inline(always)]
+    fn strut_contact<
+        const L: usize,
+        const UNI: bool,
+        T: Target,
+        F: LaneForces<L>,
+        R: LaneRoad<L>,
+    >(
+        &self,
+        forces: F,
+        road: &R,
+        cars: &[QuarterCar; L],
+        idx: &[usize],
+        out: &mut [Result<Metrics, SolveError>],
+        target: T,
+    ) {
+        if UNI {
+            let forces = UnilateralLanes::wrap(forces, cars);
+            self.lanes::<L, false, T, _, _>(&forces, road, cars, idx, out, target)
+        } else {
+            self.lanes::<L, false, T, _, _>(&forces, road, cars, idx, out, target)
+        }
+    }
+
     /// The lanes with the bilateral law `F`, or (`UNI`) with `F` clamped by a unilateral
     /// tyre, chosen at compile time. The exact propagator is for the bilateral tyre only
     /// (checked by `Batch::new`), so it compiles no unilateral kernel.
@@ -434,7 +555,7 @@ impl Job<'_> {
         const L: usize,
         const EXACT: bool,
         const UNI: bool,
-        F: LaneForces<L>,
+        F: LaneForces<L> + FromCars<L>,
         T: Target,
         R: LaneRoad<L>,
     >(
@@ -523,7 +644,15 @@ fn scalar_case(batch: &Batch, c: &Case) -> Result<Metrics, SolveError> {
         t,
         state: Vec::new(),
     };
-    match sim.run() {
+    let ran = match &c.strut {
+        None => sim.run(),
+        Some(strut) => qcar::simulation::Setup {
+            simulation: sim,
+            strut: Some(Strut::clone(strut)),
+        }
+        .run(),
+    };
+    match ran {
         Ok(r) => {
             Metrics::of_response_weighted(&r, spec.weighted).map_err(|_| failed(spec.duration))
         }
@@ -552,7 +681,11 @@ const TABLE_BUDGET: usize = 256 << 20;
 /// The roads of `cases` that enough cases share to be worth a [`RoadTable`]: any kind
 /// but the step (cheaper in registers than in a table) and roads with several jumps
 /// (which go through the scalar solver).
-fn shared_roads(cases: &[Case], t_end: f64, steps: usize) -> Vec<&BuiltRoad> {
+fn shared_roads<'a>(
+    cases: impl Iterator<Item = &'a Case>,
+    t_end: f64,
+    steps: usize,
+) -> Vec<&'a BuiltRoad> {
     let mut candidates: Vec<(&BuiltRoad, usize)> = Vec::new();
     let mut last = 0;
     for c in cases {
@@ -615,10 +748,11 @@ mod tests {
             .map(|_| Case {
                 car,
                 road: road.clone(),
+                strut: None,
             })
             .collect();
-        assert_eq!(shared_roads(&cases, 5.0, 1001).len(), 1);
+        assert_eq!(shared_roads(cases.iter(), 5.0, 1001).len(), 1);
         // A table of this many steps alone would exceed the budget.
-        assert!(shared_roads(&cases, 5.0, TABLE_BUDGET / 32 + 1).is_empty());
+        assert!(shared_roads(cases.iter(), 5.0, TABLE_BUDGET / 32 + 1).is_empty());
     }
 }

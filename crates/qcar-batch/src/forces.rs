@@ -5,9 +5,11 @@
 //! reproduces the scalar force for case `i` bit for bit, under
 //! [`qcar::simd::lanes::Fused`] to rounding.
 
-use qcar::model::{EvenPower, QuarterCar};
+use qcar::model::{EvenPower, ModelKind, QuarterCar};
 use qcar::simd::lanes::{Lanes, MulAdd, Separate};
+use qcar::strut::Strut;
 use std::marker::PhantomData;
+use std::sync::Arc;
 
 /// Suspension and tyre forces for `L` cases at once; see [`qcar::model::ForceLaw`].
 pub trait LaneForces<const L: usize>: Sized {
@@ -26,8 +28,6 @@ pub trait LaneForces<const L: usize>: Sized {
     /// The same laws with products-plus-sums never fused: for kernel code left out of
     /// line, which is compiled without the entry point's FMA.
     type Unfused: LaneForces<L, Arith = Separate>;
-    /// The laws of `cars` (one per lane).
-    fn new(cars: &[QuarterCar; L]) -> Self;
     /// These laws as [`LaneForces::Unfused`].
     fn unfused(&self) -> Self::Unfused;
     /// Spring and damper forces for deflection `d` and relative velocity `w`, N.
@@ -44,6 +44,12 @@ pub trait LaneForces<const L: usize>: Sized {
     }
 }
 
+/// Laws made from the cars' parameters alone (one car per lane).
+pub trait FromCars<const L: usize> {
+    /// The laws of `cars`.
+    fn new(cars: &[QuarterCar; L]) -> Self;
+}
+
 fn lanes<const L: usize>(cars: &[QuarterCar; L], f: impl Fn(&QuarterCar) -> f64) -> Lanes<L> {
     Lanes::from_fn(|i| f(&cars[i]))
 }
@@ -58,6 +64,18 @@ pub struct LinearLanes<const L: usize, M = Separate> {
     arith: PhantomData<M>,
 }
 
+impl<const L: usize, M> FromCars<L> for LinearLanes<L, M> {
+    fn new(cars: &[QuarterCar; L]) -> Self {
+        Self {
+            k1: lanes(cars, |c| c.k1),
+            c1: lanes(cars, |c| c.c1),
+            kt1: lanes(cars, |c| c.kt1),
+            ct: lanes(cars, |c| c.ct),
+            arith: PhantomData,
+        }
+    }
+}
+
 impl<const L: usize, M: MulAdd> LaneForces<L> for LinearLanes<L, M> {
     type Arith = M;
     type Unfused = LinearLanes<L, Separate>;
@@ -68,15 +86,6 @@ impl<const L: usize, M: MulAdd> LaneForces<L> for LinearLanes<L, M> {
             c1: self.c1,
             kt1: self.kt1,
             ct: self.ct,
-            arith: PhantomData,
-        }
-    }
-    fn new(cars: &[QuarterCar; L]) -> Self {
-        Self {
-            k1: lanes(cars, |c| c.k1),
-            c1: lanes(cars, |c| c.c1),
-            kt1: lanes(cars, |c| c.kt1),
-            ct: lanes(cars, |c| c.ct),
             arith: PhantomData,
         }
     }
@@ -108,18 +117,7 @@ impl<const L: usize, E: EvenPower, M> PolynomialLanes<L, E, M> {
     }
 }
 
-impl<const L: usize, E: EvenPower, M: MulAdd> LaneForces<L> for PolynomialLanes<L, E, M> {
-    type Arith = M;
-    type Unfused = PolynomialLanes<L, E, Separate>;
-    fn unfused(&self) -> Self::Unfused {
-        PolynomialLanes {
-            k: self.k,
-            c: self.c,
-            kt: self.kt,
-            ct: self.ct,
-            form: PhantomData,
-        }
-    }
+impl<const L: usize, E: EvenPower, M> FromCars<L> for PolynomialLanes<L, E, M> {
     fn new(cars: &[QuarterCar; L]) -> Self {
         Self {
             k: [
@@ -135,6 +133,20 @@ impl<const L: usize, E: EvenPower, M: MulAdd> LaneForces<L> for PolynomialLanes<
             ],
             kt: [lanes(cars, |c| c.kt1), lanes(cars, |c| c.kt2)],
             ct: lanes(cars, |c| c.ct),
+            form: PhantomData,
+        }
+    }
+}
+
+impl<const L: usize, E: EvenPower, M: MulAdd> LaneForces<L> for PolynomialLanes<L, E, M> {
+    type Arith = M;
+    type Unfused = PolynomialLanes<L, E, Separate>;
+    fn unfused(&self) -> Self::Unfused {
+        PolynomialLanes {
+            k: self.k,
+            c: self.c,
+            kt: self.kt,
+            ct: self.ct,
             form: PhantomData,
         }
     }
@@ -166,6 +178,22 @@ pub struct UnilateralLanes<const L: usize, F> {
     static_load: Lanes<L>,
 }
 
+impl<const L: usize, F> UnilateralLanes<L, F> {
+    /// The laws `inner` of `cars`, clamped at each car's static wheel load.
+    pub fn wrap(inner: F, cars: &[QuarterCar; L]) -> Self {
+        Self {
+            inner,
+            static_load: lanes(cars, QuarterCar::static_wheel_load),
+        }
+    }
+}
+
+impl<const L: usize, F: FromCars<L>> FromCars<L> for UnilateralLanes<L, F> {
+    fn new(cars: &[QuarterCar; L]) -> Self {
+        Self::wrap(F::new(cars), cars)
+    }
+}
+
 impl<const L: usize, F: LaneForces<L>> LaneForces<L> for UnilateralLanes<L, F> {
     type Arith = F::Arith;
     type Unfused = UnilateralLanes<L, F::Unfused>;
@@ -177,12 +205,6 @@ impl<const L: usize, F: LaneForces<L>> LaneForces<L> for UnilateralLanes<L, F> {
     }
     const LINEAR: bool = F::LINEAR;
     const CAN_LEAVE_ROAD: bool = true;
-    fn new(cars: &[QuarterCar; L]) -> Self {
-        Self {
-            inner: F::new(cars),
-            static_load: lanes(cars, QuarterCar::static_wheel_load),
-        }
-    }
     #[inline(always)]
     fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
         self.inner.suspension_parts(d, w)
@@ -195,5 +217,57 @@ impl<const L: usize, F: LaneForces<L>> LaneForces<L> for UnilateralLanes<L, F> {
     fn tyre_parts(&self, e: Lanes<L>, e_rate: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
         let free = self.inner.tyre(e, e_rate);
         (free.min(self.static_load), free)
+    }
+}
+
+/// [`qcar::strut::StrutForces`] per lane: each lane's strut (spring, stops, damper,
+/// friction) evaluated for its case alone, with the scalar law's operations, and the
+/// polynomial tyre of `E` in lanes. The struts' tables are shared, not copied: lanes of
+/// one sweep hold the same curves. Never fused, so every lane reproduces its single run
+/// bit for bit.
+#[derive(Debug, Clone)]
+pub struct StrutLanes<const L: usize, E> {
+    struts: [Arc<Strut>; L],
+    kt: [Lanes<L>; 2],
+    ct: Lanes<L>,
+    form: PhantomData<E>,
+}
+
+impl<const L: usize, E: EvenPower> StrutLanes<L, E> {
+    /// The struts of `cases` on their cars' tyres; `kind` decides, as for single runs,
+    /// whether the tyre's quadratic term counts.
+    pub fn new(cars: &[QuarterCar; L], struts: [Arc<Strut>; L], kind: ModelKind) -> Self {
+        let linear = kind == ModelKind::Linear;
+        Self {
+            struts,
+            kt: [
+                lanes(cars, |c| c.kt1),
+                lanes(cars, |c| if linear { 0.0 } else { c.kt2 }),
+            ],
+            ct: lanes(cars, |c| c.ct),
+            form: PhantomData,
+        }
+    }
+}
+
+impl<const L: usize, E: EvenPower> LaneForces<L> for StrutLanes<L, E> {
+    type Arith = Separate;
+    type Unfused = Self;
+    fn unfused(&self) -> Self {
+        self.clone()
+    }
+    #[inline(always)]
+    fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        let mut spring = Lanes::splat(0.0);
+        let mut damper = Lanes::splat(0.0);
+        for i in 0..L {
+            (spring.0[i], damper.0[i]) = self.struts[i].parts(d.0[i], w.0[i]);
+        }
+        (spring, damper)
+    }
+    #[inline(always)]
+    fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
+        // The scalar law's order: e (kt1 + s kt2) + ct e_rate.
+        e * (self.kt[0] + e.map(E::s) * self.kt[1]) + self.ct * e_rate
     }
 }

@@ -28,6 +28,7 @@
 //!     .map(|i| Case {
 //!         car: qcar::model::QuarterCar { c1: 500.0 + 20.0 * i as f64, ..car },
 //!         road: BuiltRoad::Sine(Sine { amplitude: 0.15, omega: 30.0 }),
+//!         strut: None,
 //!     })
 //!     .collect();
 //! let results = Batch::new(BatchSpec::default())?.run(&cases);
@@ -52,6 +53,7 @@ use qcar::error::{invalid, Error};
 use qcar::model::{ModelKind, PolynomialForm, QuarterCar, TyreContact};
 use qcar::road::BuiltRoad;
 use qcar::solver::{OutputGrid, SolveError};
+use qcar::strut::Strut;
 use std::sync::Arc;
 
 /// Integration method of a batch.
@@ -117,13 +119,18 @@ impl Default for BatchSpec {
     }
 }
 
-/// One case: a car and its road.
+/// One case: a car, its road and, for a vehicle with real elements, its strut.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Case {
     /// Parameters (validated by the caller, e.g. with [`QuarterCar::validate`]).
     pub car: QuarterCar,
     /// The road.
     pub road: BuiltRoad,
+    /// The strut (spring, stops, damper, friction) in place of the car's polynomial
+    /// suspension laws, built for this car ([`qcar::Scenario::to_setup`] makes one); the
+    /// tyre stays the car's, of the batch's kind and form. Cases with a strut run with
+    /// RK4 only, and their tables are shared, not copied, by clones of the strut.
+    pub strut: Option<Arc<Strut>>,
 }
 
 /// A validated batch configuration, ready to run any number of cases.

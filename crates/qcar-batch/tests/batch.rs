@@ -5,6 +5,9 @@ use qcar::model::{preset, Model, ModelKind, PolynomialForm, QuarterCar, TyreCont
 use qcar::road::{BuiltRoad, Sine, Step};
 use qcar::simulation::{Method, Simulation};
 use qcar::solver::Rk4;
+mod common;
+
+use common::assert_close;
 use qcar_batch::{Batch, BatchMethod, BatchSpec, Case, Isa, Metric, Metrics};
 
 fn scalar(spec: &BatchSpec, case: &Case) -> Option<Metrics> {
@@ -29,31 +32,6 @@ fn scalar(spec: &BatchSpec, case: &Case) -> Option<Metrics> {
     sim.run()
         .ok()
         .map(|r| Metrics::of_response_weighted(&r, spec.weighted).expect("metrics"))
-}
-
-/// Every metric within `rel` of the reference, relative to the metric's own size (with
-/// a floor for metrics that are zero by symmetry). The smallest wheel load is the static
-/// load less the largest tyre force, two nearly equal numbers when the tyre almost
-/// lifts off, so it is judged against the static load.
-fn assert_close(got: &Metrics, want: &Metrics, static_load: f64, rel: f64, what: &str) {
-    for &m in Metric::ALL {
-        let (g, w) = (got.get(m), want.get(m));
-        if g.is_nan() && w.is_nan() {
-            // a_w and VDV, not wanted.
-            continue;
-        }
-        let scale = if m == Metric::MinWheelLoad {
-            w.abs().max(static_load)
-        } else {
-            w.abs().max(1e-9)
-        };
-        assert!(
-            (g - w).abs() <= rel * scale,
-            "{what}: {} = {g:e}, scalar {w:e} (rel {:e})",
-            m.name(),
-            (g - w).abs() / scale
-        );
-    }
 }
 
 fn check(spec: BatchSpec, cases: &[Case]) {
@@ -154,7 +132,11 @@ proptest! {
         spec in spec_strategy(),
         cases in prop::collection::vec((car_strategy(), road_strategy()), 1..40),
     ) {
-        let cases: Vec<Case> = cases.into_iter().map(|(car, road)| Case { car, road }).collect();
+        let cases: Vec<Case> = cases.into_iter().map(|(car, road)| Case {
+            car,
+            road,
+            strut: None,
+        }).collect();
         check(spec, &cases);
     }
 
@@ -164,7 +146,11 @@ proptest! {
         cases in prop::collection::vec((car_strategy(), road_strategy()), 1..40),
     ) {
         let spec = BatchSpec { tyre: TyreContact::Unilateral, ..spec };
-        let cases: Vec<Case> = cases.into_iter().map(|(car, road)| Case { car, road }).collect();
+        let cases: Vec<Case> = cases.into_iter().map(|(car, road)| Case {
+            car,
+            road,
+            strut: None,
+        }).collect();
         check(spec, &cases);
     }
 
@@ -174,7 +160,11 @@ proptest! {
         cases in prop::collection::vec((car_strategy(), road_strategy()), 1..40),
     ) {
         let spec = BatchSpec { kind: ModelKind::Linear, method: BatchMethod::Exact, ..spec };
-        let cases: Vec<Case> = cases.into_iter().map(|(car, road)| Case { car, road }).collect();
+        let cases: Vec<Case> = cases.into_iter().map(|(car, road)| Case {
+            car,
+            road,
+            strut: None,
+        }).collect();
         check(spec, &cases);
     }
 }
@@ -189,6 +179,7 @@ fn study_cases_and_a_diverging_case() {
                 height: 0.15,
                 time: 1.0,
             }),
+            strut: None,
         },
         Case {
             car,
@@ -196,6 +187,7 @@ fn study_cases_and_a_diverging_case() {
                 amplitude: 0.15,
                 omega: 30.0,
             }),
+            strut: None,
         },
     ];
     // A spring softening so fast the sprung mass runs away: the scalar solver reports
@@ -206,6 +198,7 @@ fn study_cases_and_a_diverging_case() {
             height: 0.15,
             time: 0.5,
         }),
+        strut: None,
     });
     for form in [PolynomialForm::Literal, PolynomialForm::SignPreserving] {
         let spec = BatchSpec {
@@ -276,6 +269,7 @@ fn shared_roads_reproduce_single_runs() {
                 ..car
             },
             road: if i < 40 { sine.clone() } else { chirp.clone() },
+            strut: None,
         })
         .collect();
     cases.push(Case {
@@ -284,6 +278,7 @@ fn shared_roads_reproduce_single_runs() {
             amplitude: 0.05,
             omega: 22.0,
         }),
+        strut: None,
     });
     for (kind, method) in [
         (ModelKind::Linear, BatchMethod::Rk4),
@@ -325,6 +320,7 @@ fn unweighted_batches_leave_out_only_aw_and_vdv() {
                     time: 0.3 + 0.01 * i as f64,
                 })
             },
+            strut: None,
         })
         .collect();
     for (kind, method) in [
@@ -409,6 +405,7 @@ fn lift_off_cases(car: QuarterCar) -> (Vec<Case>, Vec<Case>) {
                 amplitude: 0.15,
                 omega: 30.0,
             }),
+            strut: None,
         },
         Case {
             car,
@@ -416,6 +413,7 @@ fn lift_off_cases(car: QuarterCar) -> (Vec<Case>, Vec<Case>) {
                 height: -0.15,
                 time: 0.2,
             }),
+            strut: None,
         },
         Case {
             car: QuarterCar {
@@ -426,6 +424,7 @@ fn lift_off_cases(car: QuarterCar) -> (Vec<Case>, Vec<Case>) {
                 amplitude: 0.08,
                 omega: 60.0,
             }),
+            strut: None,
         },
     ];
     let grounded = vec![
@@ -435,6 +434,7 @@ fn lift_off_cases(car: QuarterCar) -> (Vec<Case>, Vec<Case>) {
                 amplitude: 0.01,
                 omega: 10.0,
             }),
+            strut: None,
         },
         Case {
             car,
@@ -442,6 +442,7 @@ fn lift_off_cases(car: QuarterCar) -> (Vec<Case>, Vec<Case>) {
                 height: 0.005,
                 time: 0.3,
             }),
+            strut: None,
         },
     ];
     (lifting, grounded)
@@ -534,6 +535,7 @@ fn weighted_kernels_agree_bit_for_bit_on_every_instruction_set() {
                 amplitude: 0.05,
                 omega: 6.0 + i as f64,
             }),
+            strut: None,
         })
         .collect();
     for (kind, method, tyre) in [
@@ -667,6 +669,7 @@ fn the_yardstick_computes_what_the_engine_computes() {
                 let case = Case {
                     car: *c,
                     road: BuiltRoad::Sine(road),
+                    strut: None,
                 };
                 let want = scalar(&spec, &case).unwrap();
                 // Unfused and in another order than the single run: rounding apart.

@@ -148,6 +148,14 @@ fn bad_tables_files_and_parameters_exit_2_naming_the_field_line_and_value() {
             &["vehicle.spring.preload = 9000", "topped out"][..],
         ),
         (
+            "[vehicle.damper]\npoints = [[0.0, 0.0], [1.0, 1.0]]\nscale = 0.0\n",
+            &["vehicle.damper.scale = 0", "a factor > 0"][..],
+        ),
+        (
+            "[vehicle.friction]\nforce = 40.0\nscale = 2.0\n",
+            &["vehicle.friction.scale", "takes force, velocity_scale"][..],
+        ),
+        (
             "vehicle = { damper = [1.0, 2.0] }\n",
             &["expected a table"][..],
         ),
@@ -162,25 +170,24 @@ fn bad_tables_files_and_parameters_exit_2_naming_the_field_line_and_value() {
 }
 
 #[test]
-fn the_batch_engine_refuses_a_strut_naming_the_element() {
+fn a_strut_sweeps_through_the_batch_engine() {
     let s = scenario("sweep", "[vehicle.bump_stop]\ngap = 0.03\nk1 = 1e5\n");
     let out = s.with_file_name("sweep.csv");
-    refused(
-        &[
-            "sweep",
-            "--base",
-            s.to_str().unwrap(),
-            "--grid",
-            "c1=1000,2000",
-            "-o",
-            out.to_str().unwrap(),
-        ],
-        &[
-            "the batch engine supports polynomial laws only",
-            "`bump_stop.polynomial`",
-            "qcar run",
-        ],
-    );
+    ok(&[
+        "sweep",
+        "--base",
+        s.to_str().unwrap(),
+        "--grid",
+        "c1=1000,2000",
+        "--grid",
+        "bump_stop.gap=0.01,0.03",
+        "--quiet",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let csv = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(csv.lines().count(), 5, "{csv}");
+    assert!(csv.starts_with("case,c1,bump_stop.gap,"), "{csv}");
 }
 
 #[test]
@@ -294,5 +301,43 @@ fn fit_refuses_data_it_cannot_fit_honestly() {
     refused(
         &["fit", "damper", "examples/dyno.csv", "--terms", "4"],
         &["--terms = 4", "1 to 3"],
+    );
+}
+
+#[test]
+fn the_elements_plot_draws_the_struts_laws_and_needs_a_strut() {
+    let d = temp_dir("elements-plot");
+    let png = d.join("laws.png");
+    let svg = d.join("laws.svg");
+    for p in [&png, &svg] {
+        ok(&[
+            "run",
+            "-c",
+            "scenarios/car-strut-bump.toml",
+            "-q",
+            "--elements-plot",
+            p.to_str().unwrap(),
+        ]);
+    }
+    assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for words in ["spring and stops", "damper and friction", "digressive"] {
+        assert!(text.contains(words), "{words}");
+    }
+    let none = d.join("none.png");
+    refused(
+        &["run", "--elements-plot", none.to_str().unwrap()],
+        &["--elements-plot", "a vehicle with real elements"],
+    );
+    assert!(!none.exists());
+    refused(
+        &[
+            "run",
+            "-c",
+            "scenarios/car-strut-bump.toml",
+            "--elements-plot",
+            d.join("laws.gif").to_str().unwrap(),
+        ],
+        &["--elements-plot", ".svg or .png"],
     );
 }

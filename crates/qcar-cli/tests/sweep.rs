@@ -972,3 +972,181 @@ fn a_piped_stderr_gets_plain_progress_lines() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `scenarios/car-strut-bump.toml` on a sine road with RK4 at 2 ms for 1.5 s, with
+/// `edit` applied to its text.
+fn strut_scenario(edit: impl Fn(String) -> String) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/car-strut-bump.toml");
+    let text = std::fs::read_to_string(path).expect("scenario");
+    let body = text.split("[road]").next().expect("vehicle").to_string();
+    let body = body
+        .replace("output_step = 0.001\n", "")
+        .replace("duration = 3.0", "duration = 1.5");
+    edit(body)
+        + "[road]\ntype = \"sine\"\namplitude = 0.04\nomega = 25.0\n\n[solver]\nmethod = \"rk4\"\nstep = 0.002\n"
+}
+
+#[test]
+fn strut_sweeps_vary_damper_scale_and_stop_gap_and_give_the_rows_of_single_runs() {
+    let d = dir("strut");
+    let base = d.join("base.toml");
+    std::fs::write(&base, strut_scenario(|s| s)).expect("base");
+    succeeds(
+        qcar()
+            .args(["sweep", "--base"])
+            .arg(&base)
+            .args([
+                "--grid",
+                "damper.scale=0.7,1.4",
+                "--grid",
+                "bump_stop.gap=0.012,0.12",
+            ])
+            .args([
+                "--metrics",
+                "peak_a1,peak_travel,rms_tyre_load",
+                "--check",
+                "2",
+            ])
+            .args(["--quiet", "-o"])
+            .arg(d.join("s.csv")),
+    );
+    let csv = std::fs::read_to_string(d.join("s.csv")).expect("csv");
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "case,damper.scale,bump_stop.gap,peak_a1,peak_travel,rms_tyre_load,status"
+    );
+    assert_eq!(lines.len(), 5);
+    let mut travels = Vec::new();
+    for line in &lines[1..] {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f[6], "ok", "{line}");
+        // The same case written as a scenario and run alone.
+        let case = d.join(format!("case-{}.toml", f[0]));
+        let text = strut_scenario(|s| {
+            s.replace(
+                "[vehicle.damper]\n",
+                &format!("[vehicle.damper]\nscale = {}\n", f[1]),
+            )
+            .replace("gap = 0.06 ", &format!("gap = {} ", f[2]))
+        });
+        std::fs::write(&case, text).expect("case");
+        let json = d.join(format!("run-{}.json", f[0]));
+        succeeds(
+            qcar()
+                .arg("run")
+                .arg("-c")
+                .arg(&case)
+                .args(["-q", "--json"])
+                .arg(&json),
+        );
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("parses");
+        let stops = &v["elements"]["stops"];
+        assert_eq!(stops[0]["gap"].as_f64(), f[2].parse().ok(), "{v}");
+        let want = [
+            peak(&json, "sprung_acceleration"),
+            peak(&json, "suspension_travel"),
+        ];
+        for (k, want) in (3..5).zip(want) {
+            let got: f64 = f[k].parse().expect("number");
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs(),
+                "{line}: column {k} {got} vs {want}"
+            );
+        }
+        travels.push((
+            f[2].to_string(),
+            stops[0]["peak_penetration"].as_f64().expect("depth"),
+        ));
+    }
+    // The near stop is reached and the far one is not: the gap changes the case.
+    assert!(
+        travels.iter().any(|(g, p)| g == "0.012" && *p > 0.0),
+        "{travels:?}"
+    );
+    assert!(
+        travels.iter().any(|(g, p)| g == "0.12" && *p == 0.0),
+        "{travels:?}"
+    );
+
+    // A damper scale on a car of polynomial laws is its damping scaled.
+    let common = [
+        "sweep",
+        "--duration",
+        "1",
+        "--road",
+        "sine:amplitude=0.05,omega=20",
+        "--metrics",
+        "peak_a1,rms_travel",
+        "--quiet",
+    ];
+    for (grid, out) in [
+        ("damper.scale=0.5,2", "scaled.csv"),
+        ("c1=700,2800", "c1.csv"),
+    ] {
+        succeeds(
+            qcar()
+                .args(common)
+                .args(["--grid", grid, "-o"])
+                .arg(d.join(out)),
+        );
+    }
+    let rows = |p: &str| -> Vec<Vec<f64>> {
+        std::fs::read_to_string(d.join(p))
+            .expect("csv")
+            .lines()
+            .skip(1)
+            .map(|l| {
+                l.split(',')
+                    .skip(2)
+                    .take(2)
+                    .map(|x| x.parse().expect("number"))
+                    .collect()
+            })
+            .collect()
+    };
+    let (scaled, c1) = (rows("scaled.csv"), rows("c1.csv"));
+    assert_eq!(scaled.len(), 2);
+    for (a, b) in scaled.iter().flatten().zip(c1.iter().flatten()) {
+        assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} vs {b}");
+    }
+
+    // Bad element values and fields exit 2 naming them.
+    let refused = |base: Option<&Path>, grid: &str, words: &[&str]| {
+        let mut cmd = qcar();
+        cmd.arg("sweep");
+        if let Some(b) = base {
+            cmd.arg("--base").arg(b);
+        }
+        let o = cmd
+            .args(["--grid", grid, "--quiet", "-o"])
+            .arg(d.join("bad.csv"))
+            .output()
+            .expect("runs");
+        assert_eq!(o.status.code(), Some(2), "{grid}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        for w in words {
+            assert!(err.contains(w), "{grid}: {w}: {err}");
+        }
+    };
+    refused(
+        Some(&base),
+        "bump_stop.gap=0.02,-0.01",
+        &["grid.bump_stop.gap", "-0.01"],
+    );
+    refused(Some(&base), "damper.scale=0", &["grid.damper.scale"]);
+    refused(
+        Some(&base),
+        "rebound_stop.scale=nan",
+        &["grid.rebound_stop.scale"],
+    );
+    refused(
+        None,
+        "bump_stop.gap=0.02",
+        &["vehicle.bump_stop", "base scenario"],
+    );
+    refused(None, "damper.gap=0.02", &["damper.gap", "bump_stop.gap"]);
+    assert!(!d.join("bad.csv").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}

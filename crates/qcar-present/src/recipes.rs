@@ -1,6 +1,7 @@
 //! Figure recipes shared by every front end: the same data always drawn the same way.
 //! Time histories of responses ([`time_histories`]), transmissibility curves ([`frf`]),
-//! an ISO 8608 road's PSD check ([`psd_check`]) and a road against time ([`road`]).
+//! an ISO 8608 road's PSD check ([`psd_check`]), a road against time ([`road`]), a fitted
+//! law ([`fit`]) and a strut's force laws ([`elements`]).
 
 use crate::figure::{Figure, Panel, Series, Style};
 use qcar::frf::{FrfPoint, TRANSMISSIBILITIES};
@@ -284,4 +285,88 @@ pub fn fit(title: &str, f: &qcar::fit::Fit) -> Figure {
         columns: 2,
         panel_size: (640, 440),
     }
+}
+
+/// A strut's force laws: the spring with the stops against deflection from the static
+/// position (extension positive), and the damper with the friction against relative
+/// velocity (rebound positive), each also drawn alone (dashed) where something adds to
+/// it. The deflection runs 4 cm past each stop's gap (±10 cm without one), the velocity
+/// over ±1 m/s, the span of a damper dyno.
+pub fn elements(title: &str, strut: &qcar::strut::Strut) -> Figure {
+    let grid = |lo: f64, hi: f64| -> Vec<f64> {
+        (0..=400)
+            .map(|i| lo + (hi - lo) * i as f64 / 400.0)
+            .collect()
+    };
+    let d = grid(
+        strut.bump_stop().map_or(-0.1, |s| -(s.gap + 0.04)),
+        strut.rebound_stop().map_or(0.1, |s| s.gap + 0.04),
+    );
+    let w = grid(-1.0, 1.0);
+    let mut elastic = vec![Series::line(
+        "spring and stops",
+        d.clone(),
+        d.iter()
+            .map(|&d| strut.spring_force(d) + strut.stop_force(d, 0.0))
+            .collect(),
+    )
+    .colored(0)];
+    if strut.stops().next().is_some() {
+        elastic.push(
+            Series::line(
+                "spring alone",
+                d.clone(),
+                d.iter().map(|&d| strut.spring_force(d)).collect(),
+            )
+            .styled(Style::Dashed)
+            .colored(1),
+        );
+    }
+    let mut damping = vec![Series::line(
+        if strut.friction().is_some() {
+            "damper and friction"
+        } else {
+            "damper"
+        },
+        w.clone(),
+        w.iter().map(|&w| strut.damping_force(w)).collect(),
+    )
+    .colored(2)];
+    if strut.friction().is_some() {
+        damping.push(
+            Series::line(
+                "damper alone",
+                w.clone(),
+                w.iter().map(|&w| strut.damper().eval(w)).collect(),
+            )
+            .styled(Style::Dashed)
+            .colored(3),
+        );
+    }
+    Figure {
+        title: title.into(),
+        panels: vec![
+            Panel {
+                title: format!("spring: {}", short(&strut.spring().law.describe())),
+                x_label: "deflection from the static position [m] (extension +)".into(),
+                y_label: "force [N]".into(),
+                series: elastic,
+                ..Panel::default()
+            },
+            Panel {
+                title: format!("damper: {}", short(&strut.damper().describe())),
+                x_label: "relative velocity [m/s] (rebound +)".into(),
+                y_label: "force [N]".into(),
+                series: damping,
+                ..Panel::default()
+            },
+        ],
+        columns: 2,
+        panel_size: (640, 440),
+    }
+}
+
+/// A law's description up to its parenthesis: `table of 7 points`, `digressive`.
+fn short(description: &str) -> &str {
+    description.split(" (").next().unwrap_or(description)
 }

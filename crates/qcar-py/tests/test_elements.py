@@ -1,5 +1,5 @@
 """A vehicle with real elements (tables, a digressive damper, stops, friction): the
-program's numbers from Python, strict input, and refusal by the batch engine."""
+program's numbers from Python, strict input, and sweeps of their scales and gaps."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import pickle
 
 import pytest
 import qcar
+from conftest import read_csv_exact
 from qcar import roads
 
 DAMPER = {
@@ -101,6 +102,25 @@ def test_bad_elements_name_the_field_and_the_value(element, fields, match):
         qcar.Vehicle(**{element: fields})
 
 
-def test_the_batch_engine_refuses_a_strut_naming_the_element():
-    with pytest.raises(ValueError, match="damper.digressive"):
-        qcar.sweep(strut_car(), roads.Sine(), grid={"c1": [1000.0, 2000.0]})
+def test_a_strut_sweeps_as_the_program_sweeps_it(cli, tmp_path):
+    base = tmp_path / "strut.toml"
+    base.write_text(SCENARIO.split("[road]")[0] + '[road]\ntype = "sine"\n')
+    out = tmp_path / "sweep.csv"
+    grid = ["--grid", "damper.scale=0.8,1.25", "--grid", "bump_stop.gap=0.01,0.03"]
+    metrics = "peak_a1,peak_travel,rms_tyre_load"
+    cli("sweep", "--base", str(base), *grid, "--metrics", metrics, "-o", str(out), "--quiet")
+    expected = read_csv_exact(out)
+    got = qcar.sweep(
+        strut_car(),
+        roads.Sine(),
+        grid={"damper.scale": [0.8, 1.25], "bump_stop.gap": [0.01, 0.03]},
+        metrics=metrics.split(","),
+        duration=2.0,
+    )
+    assert list(got.columns) == list(expected.columns)
+    for c in got.columns:
+        assert got[c].astype(str).tolist() == expected[c].astype(str).tolist(), c
+    assert (got["status"] == "ok").all()
+    # The gap moves the stop: the near one changes the response.
+    near, far = got[got["bump_stop.gap"] == 0.01], got[got["bump_stop.gap"] == 0.03]
+    assert (near["peak_a1"].to_numpy() != far["peak_a1"].to_numpy()).all()

@@ -26,6 +26,7 @@ use crate::cache::RoadCache;
 use crate::design::{Axis, Design};
 use crate::param::{self, Param};
 use crate::road::Domain;
+use crate::strut::StrutBase;
 use crate::value::Value;
 use qcar::error::{invalid, number, Error};
 use qcar::model::QuarterCar;
@@ -83,6 +84,8 @@ pub const MAX_COMBINATIONS: usize = 1 << 12;
 pub(crate) struct Values<'a> {
     /// The base case's car.
     pub car: &'a QuarterCar,
+    /// The base vehicle's strut elements, when the cases have a strut.
+    pub strut: Option<&'a StrutBase>,
     /// The base case's road.
     pub road: &'a RoadSpec,
     /// The design whose values are checked.
@@ -235,6 +238,10 @@ impl Values<'_> {
         let mut road = self.road.clone();
         param::apply_all(&mut car, &mut road, params, values)
             .and_then(|_| car.validate("vehicle"))
+            .and_then(|_| match self.strut {
+                Some(s) => s.build(&car, params, values).map(|_| ()),
+                None => Ok(()),
+            })
             .and_then(|_| self.roads.check(&road))
             .and_then(|_| road.check_horizon("road", self.duration))
             .map_err(|e| match e {
@@ -292,6 +299,7 @@ fn names(p: &Param, field: &str) -> bool {
     match p {
         Param::Car(n) => field == *n || field.strip_suffix(n).is_some_and(|f| f.ends_with('.')),
         Param::Road(_) => field == p.name(),
+        Param::Element(_) => field.strip_prefix("vehicle.") == Some(p.name().as_str()),
     }
 }
 

@@ -65,6 +65,9 @@ impl Plan {
             vehicle.insert("form".into(), self.spec.form.name().into());
         }
         vehicle.insert("tyre".into(), self.spec.tyre.name().into());
+        if let Some(strut) = &self.strut {
+            vehicle.insert("elements".into(), strut.describe());
+        }
         let description = json!({
             // Another release may round differently: its rows are not this one's.
             "qcar": env!("CARGO_PKG_VERSION"),

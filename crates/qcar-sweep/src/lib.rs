@@ -39,6 +39,7 @@ pub mod pareto;
 mod plan;
 pub mod road;
 mod runner;
+pub mod strut;
 mod text;
 pub mod tradeoff;
 pub mod value;

@@ -7,6 +7,7 @@ use crate::value::{Value, MAX_EXACT};
 use qcar::error::{invalid, Error};
 use qcar::model::{QuarterCar, PARAMETERS};
 use qcar::road::RoadSpec;
+use qcar::strut::{swept_field, swept_fields, SweptField};
 use std::hash::{Hash, Hasher};
 
 pub use crate::road::SWEPT_ROAD_TYPES;
@@ -19,6 +20,9 @@ pub enum Param {
     Car(&'static str),
     /// A road field, as [`road::road_field`] gives it (`road.type` among them).
     Road(&'static RoadField),
+    /// A field of the strut's elements, as [`qcar::strut::swept_field`] gives it
+    /// (`damper.scale`, `bump_stop.gap`).
+    Element(SweptField),
 }
 
 impl PartialEq for Param {
@@ -26,6 +30,7 @@ impl PartialEq for Param {
         match (self, other) {
             (Param::Car(a), Param::Car(b)) => a == b,
             (Param::Road(a), Param::Road(b)) => a.name == b.name,
+            (Param::Element(a), Param::Element(b)) => a == b,
             _ => false,
         }
     }
@@ -39,6 +44,10 @@ impl Hash for Param {
         match self {
             Param::Car(n) => n.hash(state),
             Param::Road(f) => f.name.hash(state),
+            Param::Element(f) => {
+                f.element.hash(state);
+                f.field.0.hash(state);
+            }
         }
     }
 }
@@ -60,6 +69,9 @@ impl Param {
     pub fn parse_for(name: &str, section: &str, base_kind: Option<&str>) -> Result<Param, Error> {
         if let Some(p) = PARAMETERS.iter().find(|p| p.name == name) {
             return Ok(Param::Car(p.name));
+        }
+        if let Some(f) = swept_field(name) {
+            return Ok(Param::Element(f));
         }
         let bare = name.strip_prefix("road.").unwrap_or(name);
         if let Some(f) = road::road_field(bare) {
@@ -91,7 +103,10 @@ impl Param {
             _ if name.starts_with("road.") => {
                 format!("a road field: {roads}")
             }
-            _ => format!("a vehicle parameter ({car}) or a road field ({roads})"),
+            _ => format!(
+                "a vehicle parameter ({car}), a field of the strut's elements ({}) or a road field ({roads})",
+                element_names().join(", ")
+            ),
         };
         Err(invalid(section, name, allowed))
     }
@@ -101,6 +116,7 @@ impl Param {
         PARAMETERS
             .iter()
             .map(|p| p.name.to_string())
+            .chain(element_names())
             .chain(
                 road::road_fields()
                     .iter()
@@ -114,15 +130,21 @@ impl Param {
         match self {
             Param::Car(n) => n.to_string(),
             Param::Road(f) => format!("road.{}", f.name),
+            Param::Element(f) => f.name(),
         }
     }
 
     /// The values it takes.
     pub fn domain(&self) -> Domain {
         match self {
-            Param::Car(_) => Domain::Number,
+            Param::Car(_) | Param::Element(_) => Domain::Number,
             Param::Road(f) => f.domain,
         }
+    }
+
+    /// `true` for a field of the strut's elements.
+    pub fn is_element(&self) -> bool {
+        matches!(self, Param::Element(_))
     }
 
     /// `true` for a field of the road.
@@ -226,8 +248,14 @@ impl Param {
     }
 }
 
+/// The names of the elements' fields a sweep can vary.
+fn element_names() -> Vec<String> {
+    swept_fields().iter().map(SweptField::name).collect()
+}
+
 /// Apply `value` of `param` to a car and a road description. Road types are applied
-/// before any other road field by the caller (see [`apply_all`]).
+/// before any other road field by the caller (see [`apply_all`]); the elements' fields
+/// are applied to the strut ([`crate::strut::StrutBase::build`]), not here.
 pub fn apply(
     car: &mut QuarterCar,
     road: &mut RoadSpec,
@@ -237,6 +265,7 @@ pub fn apply(
     match (param, value) {
         (Param::Car(n), Value::Num(v)) => car.set(n, v),
         (Param::Road(f), v) => road::set(road, f, v),
+        (Param::Element(_), Value::Num(_)) => Ok(()),
         (p, v) => Err(invalid(p.name(), v, p.allowed())),
     }
 }

@@ -4,6 +4,7 @@ use crate::cache::RoadCache;
 use crate::check::Values;
 use crate::design::Design;
 use crate::param::{self, Param};
+use crate::strut::StrutBase;
 use crate::value::Value;
 use qcar::error::{invalid, Error};
 use qcar::model::QuarterCar;
@@ -29,6 +30,9 @@ pub struct Plan {
     pub metrics: Vec<Metric>,
     /// The base scenario (for re-running cases with another solver).
     pub base: Scenario,
+    /// The base vehicle's strut elements, when it has any or the design varies one:
+    /// each case then has a strut of its own.
+    pub strut: Option<StrutBase>,
     /// Built roads shared between cases (clones of the plan share it).
     roads: Arc<RoadCache>,
 }
@@ -38,7 +42,7 @@ impl Plan {
     /// the design (each grid and list value, each end of each range) is applied to the
     /// base case alone and validated, so a bad value fails here, named by its design field.
     pub fn new(base: &Scenario, design: Design, metrics: Vec<Metric>) -> Result<Self, Error> {
-        let sim = base.to_simulation()?;
+        let sim = base.to_setup()?.simulation;
         let (method, step) = match sim.method {
             Method::Rk4(m) => (BatchMethod::Rk4, m.step),
             Method::Exact(m) => (BatchMethod::Exact, m.step),
@@ -74,6 +78,14 @@ impl Plan {
         // Checks the step against the Wk filter's band too, when it runs.
         Batch::new(spec)?;
         design.validate()?;
+        let strut = StrutBase::new(base, &sim.model, design.params())?;
+        if strut.is_some() && method == BatchMethod::Exact {
+            return Err(invalid(
+                "solver.method",
+                "exact",
+                "rk4 for a vehicle with real elements (the exact propagator is for the linear model only)",
+            ));
+        }
         let plan = Self {
             car: sim.model.car,
             road: base.road.clone(),
@@ -81,10 +93,12 @@ impl Plan {
             design,
             metrics,
             base: base.clone(),
+            strut,
             roads: Arc::new(RoadCache::new(&base.road)?),
         };
         Values {
             car: &plan.car,
+            strut: plan.strut.as_ref(),
             road: &plan.road,
             design: &plan.design,
             roads: &plan.roads,
@@ -115,7 +129,11 @@ impl Plan {
             self.roads.build(&self.road)?
         };
         car.validate("vehicle")?;
-        Ok(Case { car, road })
+        let strut = match &self.strut {
+            Some(base) => Some(base.build(&car, params, values)?),
+            None => None,
+        };
+        Ok(Case { car, road, strut })
     }
 
     /// The column names: `case`, the parameters, the metrics, `status`.

@@ -260,8 +260,15 @@ pub fn check(plan: &Plan, sample: usize, isa: Option<qcar_batch::Isa>) -> Result
                 duration: plan.spec.duration,
                 output_step: plan.spec.step,
             };
-            sim.run()
-                .ok()
+            let ran = match &c.strut {
+                None => sim.run(),
+                Some(strut) => qcar::simulation::Setup {
+                    simulation: sim,
+                    strut: Some(qcar::strut::Strut::clone(strut)),
+                }
+                .run(),
+            };
+            ran.ok()
                 .and_then(|r| Metrics::of_response_weighted(&r, plan.spec.weighted).ok())
         })
         .collect();

@@ -28,7 +28,7 @@ use crate::propagator::Exact;
 use crate::road::RoadSpec;
 use crate::simulation::{Method, Setup, Simulation};
 use crate::solver::{Dopri5, Rk4};
-use crate::strut::{ElementSpec, StrutSpec};
+use crate::strut::{ElementSpec, StrutSpec, SweptField};
 use serde::{Deserialize, Serialize};
 
 /// A complete scenario, as written in a TOML file. Every field has a default: the empty
@@ -253,6 +253,51 @@ impl VehicleSpec {
                 }
             }
         }
+    }
+
+    /// Build every element's table (from its `points` or its `file`) once and keep it in
+    /// the element (its `table` field) in their place: variants of this vehicle made
+    /// by [`VehicleSpec::set_element_field`] then share one copy of each curve and read no
+    /// file again. Errors are those of [`Scenario::to_setup`] for the same table.
+    pub fn build_tables(&mut self) -> Result<(), Error> {
+        for name in crate::strut::KINDS.iter().map(|k| k.name) {
+            if let Some(Some(spec)) = self.element_slot(name) {
+                spec.build_table(name, &crate::road::join("vehicle", name))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Set a field a sweep varies ([`crate::strut::swept_fields`]: an element's `scale`,
+    /// a stop's `gap`). A spring or damper not given gets a table of its own (the car's
+    /// polynomial law, scaled); a stop must be given to have its gap or scale set, else
+    /// the error names it. The value is checked by [`Scenario::to_setup`].
+    pub fn set_element_field(&mut self, field: &SweptField, value: f64) -> Result<(), Error> {
+        let element = field.element;
+        let Some(slot) = self.element_slot(element) else {
+            return Err(invalid("vehicle", element, "an element of the strut"));
+        };
+        if slot.is_none() {
+            if matches!(element, "spring" | "damper") {
+                *slot = Some(ElementSpec::default());
+            } else {
+                return Err(invalid(
+                    crate::road::join("vehicle", element),
+                    "not given",
+                    format!(
+                        "a [vehicle.{element}] table in the base scenario, for {} to vary",
+                        field.name()
+                    ),
+                ));
+            }
+        }
+        let spec = slot.as_mut().expect("set above");
+        match field.field.0 {
+            "scale" => spec.scale = Some(value),
+            "gap" => spec.gap = Some(value),
+            other => return Err(invalid("vehicle", other, "scale or gap")),
+        }
+        Ok(())
     }
 
     /// Set element table `name` (`spring`, `damper`, `bump_stop`, `rebound_stop`,

@@ -96,6 +96,7 @@ pub fn main(a: Args) -> anyhow::Result<()> {
                     amplitude: 0.15,
                     omega: 30.0,
                 }),
+                strut: None,
             }
         })
         .collect();

@@ -99,6 +99,11 @@ pub struct Args {
     /// beneath x1 and x2, to this file (.svg or .png).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Plot the strut's force laws (spring with stops against deflection, damper with
+    /// friction against velocity) to this file (.svg or .png); for a vehicle with real
+    /// elements ([vehicle.spring], [vehicle.damper], ...).
+    #[arg(long, value_name = "FILE")]
+    elements_plot: Option<PathBuf>,
     /// Print nothing to the terminal.
     #[arg(long, short)]
     quiet: bool,
@@ -160,16 +165,35 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         ("--csv", &args.csv),
         ("--json", &args.json),
         ("--plot", &args.plot),
+        ("--elements-plot", &args.elements_plot),
     ] {
         if let Some(p) = p {
             output_file(flag, p)?;
         }
     }
-    if let Some(p) = &args.plot {
-        figure_format("--plot", p)?;
+    for (flag, p) in [
+        ("--plot", &args.plot),
+        ("--elements-plot", &args.elements_plot),
+    ] {
+        if let Some(p) = p {
+            figure_format(flag, p)?;
+        }
     }
     let scenario = args.scenario()?;
-    let response = scenario.to_setup()?.run()?;
+    let setup = scenario.to_setup()?;
+    let strut_plot = match (&args.elements_plot, &setup.strut) {
+        (Some(p), Some(strut)) => Some((p, strut)),
+        (Some(p), None) => {
+            return Err(qcar::error::invalid(
+                "--elements-plot",
+                p.display(),
+                "a vehicle with real elements ([vehicle.spring], [vehicle.damper], [vehicle.bump_stop], [vehicle.rebound_stop] or [vehicle.friction])",
+            )
+            .into())
+        }
+        (None, _) => None,
+    };
+    let response = setup.run()?;
     let mut opts = MetricsOptions::default();
     opts.comfort.weighting = match args.weighting {
         WeightingArg::Wk => Weighting::Wk,
@@ -203,6 +227,13 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         };
         write_figure(&time_histories(&spec, &[("", &response)]), p)?;
     }
+    if let Some((p, strut)) = strut_plot {
+        let title = scenario
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("the strut of {}", scenario.vehicle.preset_name()));
+        write_figure(&qcar_present::recipes::elements(&title, strut), p)?;
+    }
     if !args.quiet {
         print!("{}", render(&scenario, &response));
         print!("{}", render_metrics(&metrics));
@@ -210,6 +241,7 @@ pub fn main(args: Args) -> anyhow::Result<()> {
             (&args.csv, "time series"),
             (&args.json, "summary"),
             (&args.plot, "plot"),
+            (&args.elements_plot, "elements plot"),
         ] {
             if let Some(p) = p {
                 println!("wrote {what}: {}", p.display());

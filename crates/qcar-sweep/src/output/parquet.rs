@@ -165,10 +165,16 @@ fn parquet_type(columns: &[(String, Kind)]) -> Result<Type, ParquetError> {
 fn units(plan: &Plan) -> String {
     let mut map = serde_json::Map::new();
     for p in plan.design.params() {
-        if let Param::Car(n) = p {
-            if let Some(q) = qcar::model::PARAMETERS.iter().find(|q| q.name == *n) {
-                map.insert(p.name(), q.unit.into());
+        match p {
+            Param::Car(n) => {
+                if let Some(q) = qcar::model::PARAMETERS.iter().find(|q| q.name == *n) {
+                    map.insert(p.name(), q.unit.into());
+                }
             }
+            Param::Element(f) if !f.field.1.is_empty() => {
+                map.insert(p.name(), f.field.1.into());
+            }
+            _ => {}
         }
     }
     for m in &plan.metrics {

@@ -34,7 +34,7 @@ fn even(x: f64, sign_preserving: bool) -> f64 {
 
 impl Curve {
     /// The force at `x`.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64) -> f64 {
         match self {
             Curve::Polynomial {
@@ -132,6 +132,12 @@ impl Curve {
     pub fn describe(&self) -> String {
         match self {
             Curve::Polynomial { .. } => "polynomial".to_string(),
+            Curve::Table(t) if t.scale() != 1.0 => format!(
+                "table of {} points ({}), scaled by {}",
+                t.x().len(),
+                t.interpolation().name(),
+                t.scale()
+            ),
             Curve::Table(t) => format!(
                 "table of {} points ({})",
                 t.x().len(),
@@ -173,7 +179,7 @@ pub struct Digressive {
 
 impl Digressive {
     /// The force at relative velocity `w` (m/s), N.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, w: f64) -> f64 {
         if w >= 0.0 {
             let k = self.rebound_knee;
@@ -315,7 +321,7 @@ impl Stop {
     }
 
     /// The magnitude `N` of the stop's force at penetration `p` and rate `p_rate`, N.
-    #[inline]
+    #[inline(always)]
     pub fn push(&self, p: f64, p_rate: f64) -> f64 {
         if p <= 0.0 {
             return 0.0;
@@ -368,7 +374,7 @@ pub struct Friction {
 
 impl Friction {
     /// The friction force at relative velocity `w`, N (opposing the motion).
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, w: f64) -> f64 {
         self.force * (w / self.velocity_scale).tanh()
     }

@@ -31,7 +31,9 @@ mod table;
 
 pub use elements::{Curve, Digressive, Friction, Stop, StopSide};
 pub use report::{ElementsSummary, StopSummary};
-pub use spec::{ElementKind, ElementSpec, StrutSpec, KINDS};
+pub use spec::{
+    swept_field, swept_fields, ElementKind, ElementSpec, StrutSpec, SweptField, KINDS, SWEPT_FIELDS,
+};
 pub use table::{Interpolation, Table, TableError};
 
 use crate::error::{invalid, Error};

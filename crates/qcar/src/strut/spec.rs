@@ -66,6 +66,16 @@ const INTERPOLATION: Field = (
     "pchip (monotone cubic, default) or linear",
 );
 const GAP: Field = ("gap", "m", "free travel from the static position (> 0)");
+const SCALE: Field = (
+    "scale",
+    "",
+    "factor on the force law (> 0, default 1): a firmer or softer copy of the curve",
+);
+const STOP_SCALE: Field = (
+    "scale",
+    "",
+    "factor on the stiffness law (> 0, default 1; not on the damping)",
+);
 const DAMPING: Field = ("damping", "N s/m", "damping once engaged (>= 0, default 0)");
 const DAMPING_DEPTH: Field = (
     "damping_depth",
@@ -83,10 +93,19 @@ const PRELOAD: Field = (
     "compressive force at the free length (free-length only, >= 0)",
 );
 
-const STOP_TABLE: &[Field] = &[GAP, POINTS, FILE, INTERPOLATION, DAMPING, DAMPING_DEPTH];
+const STOP_TABLE: &[Field] = &[
+    GAP,
+    POINTS,
+    FILE,
+    INTERPOLATION,
+    STOP_SCALE,
+    DAMPING,
+    DAMPING_DEPTH,
+];
 
 const STOP_POLYNOMIAL: &[Field] = &[
     GAP,
+    STOP_SCALE,
     ("k1", "N/m", "stiffness in penetration p (>= 0)"),
     ("k2", "N/m^2", "coefficient of p^2 (>= 0)"),
     ("k3", "N/m^3", "coefficient of p^3 (>= 0)"),
@@ -100,19 +119,23 @@ pub const KINDS: &[ElementKind] = &[
         name: "spring",
         description: "main spring: force against deflection d (extension positive)",
         types: &[
-            ("polynomial", &[REFERENCE, PRELOAD]),
-            ("table", &[POINTS, FILE, INTERPOLATION, REFERENCE, PRELOAD]),
+            ("polynomial", &[REFERENCE, PRELOAD, SCALE]),
+            (
+                "table",
+                &[POINTS, FILE, INTERPOLATION, REFERENCE, PRELOAD, SCALE],
+            ),
         ],
     },
     ElementKind {
         name: "damper",
         description: "damper: force against relative velocity w (rebound positive)",
         types: &[
-            ("polynomial", &[]),
-            ("table", &[POINTS, FILE, INTERPOLATION]),
+            ("polynomial", &[SCALE]),
+            ("table", &[POINTS, FILE, INTERPOLATION, SCALE]),
             (
                 "digressive",
                 &[
+                    SCALE,
                     ("bump_low", "N s/m", "bump damping below the knee (> 0)"),
                     ("bump_high", "N s/m", "bump damping above the knee (>= 0)"),
                     ("bump_knee", "m/s", "bump knee velocity (> 0)"),
@@ -180,6 +203,14 @@ pub struct ElementSpec {
     /// `pchip` or `linear`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub interpolation: Option<Interpolation>,
+    /// The table of `points` or `file` already built (by
+    /// [`crate::scenario::VehicleSpec::build_tables`]), used in their place: many
+    /// variants of one vehicle then share one copy of each curve. Never read or written.
+    #[serde(skip)]
+    pub table: Option<Table>,
+    /// Factor on the element's force law (a stop's stiffness law), default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<f64>,
     /// Spring reference.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reference: Option<Reference>,
@@ -232,9 +263,10 @@ pub struct ElementSpec {
 
 impl ElementSpec {
     /// The fields given, by name, with whether each is set.
-    fn given(&self) -> [(&'static str, bool); 20] {
+    fn given(&self) -> [(&'static str, bool); 21] {
         [
-            ("points", self.points.is_some()),
+            ("points", self.points.is_some() || self.table.is_some()),
+            ("scale", self.scale.is_some()),
             ("file", self.file.is_some()),
             ("interpolation", self.interpolation.is_some()),
             ("reference", self.reference.is_some()),
@@ -262,7 +294,7 @@ impl ElementSpec {
     fn check_type(&self, element: &str, prefix: &str) -> Result<&'static str, Error> {
         let k = kind(element);
         // Points or a file without a type make a table, where the element takes one.
-        let tabulated = (self.points.is_some() || self.file.is_some())
+        let tabulated = (self.points.is_some() || self.file.is_some() || self.table.is_some())
             && k.types.iter().any(|t| t.0 == "table");
         let default = if tabulated { "table" } else { k.types[0].0 };
         let name = self.kind.as_deref().unwrap_or(default);
@@ -293,8 +325,23 @@ impl ElementSpec {
         Ok(ty)
     }
 
+    /// Build the table of element `element` (named `prefix` in errors) from its `points`
+    /// or `file` into [`ElementSpec::table`], when it is a table and not built yet.
+    pub(crate) fn build_table(&mut self, element: &str, prefix: &str) -> Result<(), Error> {
+        if self.check_type(element, prefix)? == "table" && self.table.is_none() {
+            let table = self.table(prefix, abscissa(element))?;
+            self.table = Some(table);
+            self.points = None;
+            self.file = None;
+        }
+        Ok(())
+    }
+
     /// The table of `points` or `file`, `what` naming the abscissa (`velocity`, m/s).
     fn table(&self, prefix: &str, what: (&str, &str)) -> Result<Table, Error> {
+        if let Some(t) = &self.table {
+            return Ok(t.clone());
+        }
         let interpolation = self.interpolation.unwrap_or_default();
         let (x, y) = match (&self.points, &self.file) {
             (Some(_), Some(file)) => {
@@ -362,6 +409,81 @@ fn number(
         Some(x) => Err(invalid(field, x, allowed)),
         None => Err(invalid(field, "missing", format!("{allowed} (required)"))),
     }
+}
+
+/// `curve` times the `scale` of its element `s` (checked: > 0 and finite), unchanged
+/// when none is given.
+fn scaled(curve: Curve, s: &ElementSpec, prefix: &str) -> Result<Curve, Error> {
+    match s.scale {
+        None => Ok(curve),
+        Some(f) => {
+            let f = number(
+                join(prefix, "scale"),
+                Some(f),
+                None,
+                positive,
+                "a factor > 0",
+            )?;
+            Ok(curve.scaled(f))
+        }
+    }
+}
+
+/// What a table of element `element` is a function of, with its unit.
+fn abscissa(element: &str) -> (&'static str, &'static str) {
+    match element {
+        "damper" => ("velocity", "m/s"),
+        "bump_stop" | "rebound_stop" => ("penetration", "m"),
+        _ => ("deflection", "m"),
+    }
+}
+
+/// The fields of the elements that a sweep can vary, as `element.field`: every
+/// element's `scale` and every stop's `gap` (see [`swept_field`]).
+pub const SWEPT_FIELDS: [&str; 2] = ["scale", "gap"];
+
+/// A field of an element that a sweep can vary: the element's name in [`KINDS`] and the
+/// field, with its unit and meaning.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SweptField {
+    /// The element, e.g. `damper`.
+    pub element: &'static str,
+    /// The field, its unit and what it is.
+    pub field: &'static Field,
+}
+
+impl SweptField {
+    /// `element.field`, e.g. `bump_stop.gap`.
+    pub fn name(&self) -> String {
+        format!("{}.{}", self.element, self.field.0)
+    }
+}
+
+/// Every element field a sweep can vary ([`SWEPT_FIELDS`] of each element of [`KINDS`]
+/// that takes them), in [`KINDS`] order.
+pub fn swept_fields() -> Vec<SweptField> {
+    let mut out: Vec<SweptField> = Vec::new();
+    for k in KINDS {
+        for name in SWEPT_FIELDS {
+            let field = k
+                .types
+                .iter()
+                .flat_map(|t| t.1.iter())
+                .find(|f| f.0 == name);
+            if let Some(field) = field {
+                out.push(SweptField {
+                    element: k.name,
+                    field,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The element field named `name` (`damper.scale`), if a sweep can vary it.
+pub fn swept_field(name: &str) -> Option<SweptField> {
+    swept_fields().into_iter().find(|f| f.name() == name)
 }
 
 fn positive(x: f64) -> bool {
@@ -449,7 +571,7 @@ impl<'a> StrutSpec<'a> {
                     _ => spring_poly,
                 };
                 Spring {
-                    law,
+                    law: scaled(law, s, &p)?,
                     reference,
                     preload,
                 }
@@ -459,7 +581,7 @@ impl<'a> StrutSpec<'a> {
             None => damper_poly,
             Some(s) => {
                 let p = join(prefix, "damper");
-                match s.check_type("damper", &p)? {
+                let law = match s.check_type("damper", &p)? {
                     "table" => Curve::Table(s.table(&p, ("velocity", "m/s"))?),
                     "digressive" => {
                         let f = |n: &str, v: Option<f64>, ok: fn(f64) -> bool, a: &str| {
@@ -495,7 +617,8 @@ impl<'a> StrutSpec<'a> {
                         })
                     }
                     _ => damper_poly,
-                }
+                };
+                scaled(law, s, &p)?
             }
         };
         let stop = |spec: Option<&ElementSpec>, side: StopSide| -> Result<Option<Stop>, Error> {
@@ -553,7 +676,7 @@ impl<'a> StrutSpec<'a> {
             Ok(Some(Stop {
                 side,
                 gap,
-                stiffness,
+                stiffness: scaled(stiffness, s, &p)?,
                 damping: number(
                     join(&p, "damping"),
                     s.damping,

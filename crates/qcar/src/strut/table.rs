@@ -51,6 +51,8 @@ struct Points {
 pub struct Table {
     points: Arc<Points>,
     interpolation: Interpolation,
+    /// The factor on every value ([`Table::scaled`]); the points are shared.
+    scale: f64,
 }
 
 /// Why points do not make a table: which point (0-based) and what is wrong with it.
@@ -148,6 +150,7 @@ impl Table {
         Ok(Self {
             points: Arc::new(Points { x, y, m }),
             interpolation,
+            scale: 1.0,
         })
     }
 
@@ -156,9 +159,14 @@ impl Table {
         &self.points.x
     }
 
-    /// The values.
+    /// The values as given, before the factor of [`Table::scaled`] ([`Table::scale`]).
     pub fn y(&self) -> &[f64] {
         &self.points.y
+    }
+
+    /// The factor on every value: 1 unless [`Table::scaled`].
+    pub fn scale(&self) -> f64 {
+        self.scale
     }
 
     /// How it interpolates.
@@ -166,16 +174,13 @@ impl Table {
         self.interpolation
     }
 
-    /// The same points with every value multiplied by `factor`.
+    /// The same table with every value multiplied by `factor`. The points are shared, not
+    /// copied: a sweep of the factor keeps one copy of a measured curve.
     pub fn scaled(&self, factor: f64) -> Self {
-        let p = &self.points;
         Self {
-            points: Arc::new(Points {
-                x: p.x.clone(),
-                y: p.y.iter().map(|v| v * factor).collect(),
-                m: p.m.iter().map(|v| v * factor).collect(),
-            }),
+            points: Arc::clone(&self.points),
             interpolation: self.interpolation,
+            scale: self.scale * factor,
         }
     }
 
@@ -190,15 +195,23 @@ impl Table {
     }
 
     /// The value at `x`.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64) -> f64 {
         self.eval_with_slope(x).0
     }
 
     /// The value and derivative at `x`. At a point of a linear table, the derivative is
     /// that of the segment to its right.
-    #[inline]
+    #[inline(always)]
     pub fn eval_with_slope(&self, x: f64) -> (f64, f64) {
+        let (v, dv) = self.unscaled(x);
+        // Exact for the unscaled table: 1 * v = v.
+        (self.scale * v, self.scale * dv)
+    }
+
+    /// The value and derivative at `x` of the points as given.
+    #[inline(always)]
+    fn unscaled(&self, x: f64) -> (f64, f64) {
         let p = &*self.points;
         let n = p.x.len();
         if x <= p.x[0] {
@@ -231,7 +244,7 @@ impl Table {
         }
         let p = &*self.points;
         match p.x.iter().position(|&v| v == x) {
-            Some(i) if i > 0 => 0.5 * (p.m[i - 1] + right),
+            Some(i) if i > 0 => 0.5 * (self.scale * p.m[i - 1] + right),
             _ => right,
         }
     }
