@@ -215,7 +215,8 @@ impl StudySpec {
         })
     }
 
-    /// Read and parse a TOML study file.
+    /// Read and parse a TOML study file. A vehicle's element tables given by a relative
+    /// `file` are read from the study file's folder, as a scenario's are.
     pub fn from_file(path: &std::path::Path) -> Result<Self, Error> {
         let text =
             qcar::input::read_text(path, qcar::input::MAX_INPUT_BYTES).map_err(|source| {
@@ -224,7 +225,19 @@ impl StudySpec {
                     source,
                 }
             })?;
-        Self::from_toml(&text, &path.display().to_string())
+        let mut spec = Self::from_toml(&text, &path.display().to_string())?;
+        if let Some(dir) = path.parent() {
+            spec.resolve_files(dir);
+        }
+        Ok(spec)
+    }
+
+    /// Take every vehicle's relative element `file` from `dir` (the study file's folder;
+    /// see [`VehicleSpec::resolve_files`]).
+    pub fn resolve_files(&mut self, dir: &std::path::Path) {
+        for v in &mut self.vehicles {
+            v.spec.resolve_files(dir);
+        }
     }
 
     /// The reference study as shipped in `scenarios/study.toml`.

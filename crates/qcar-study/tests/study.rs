@@ -591,3 +591,29 @@ speed = 8.0
         }
     }
 }
+
+#[test]
+fn a_variants_element_file_is_read_from_the_study_files_folder() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("qcar-study-files-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("dyno.csv"),
+        "velocity,force\n-1,-1500\n0,0\n1,3000\n",
+    )
+    .unwrap();
+    let study = dir.join("study.toml");
+    std::fs::write(
+        &study,
+        "duration = 0.5\n[[vehicles]]\nname = \"measured\"\n[vehicles.damper]\nfile = \"dyno.csv\"\n\
+         [[roads]]\nname = \"step\"\ntype = \"step\"\nheight = 0.05\n",
+    )
+    .unwrap();
+    // From another working directory than the file's.
+    assert_ne!(std::env::current_dir().unwrap(), dir);
+    let spec = StudySpec::from_file(&study).unwrap();
+    let damper = spec.vehicles[0].spec.damper.as_ref().unwrap();
+    assert_eq!(damper.file.as_deref(), Some(dir.join("dyno.csv").as_path()));
+    assert_eq!(spec.to_study().unwrap().cases.len(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}

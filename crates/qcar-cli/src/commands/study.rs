@@ -42,7 +42,14 @@ pub fn main(args: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     let spec = match &args.config {
-        Some(p) => StudySpec::from_toml(&read_input(p)?, &p.display().to_string())?,
+        Some(p) => {
+            let mut spec = StudySpec::from_toml(&read_input(p)?, &p.display().to_string())?;
+            // Element tables' files are named from the study file's folder.
+            if let Some(dir) = p.parent() {
+                spec.resolve_files(dir);
+            }
+            spec
+        }
         None => StudySpec::builtin()?,
     };
     let study = spec.to_study()?;
