@@ -44,6 +44,10 @@ struct Points {
     /// Derivative at each point (PCHIP) or slope of the segment starting there (linear;
     /// the last entry repeats the last segment's).
     m: Vec<f64>,
+    /// Each segment's cubic in the power basis of `dx = x - x_j`, as `[c1, c2, c3]` of
+    /// `y_j + dx (c1 + dx (c2 + dx c3))`: an evaluation needs no division (the Hermite
+    /// form divides by the segment's length).
+    c: Vec<[f64; 3]>,
 }
 
 /// A validated, interpolated table `y(x)`.
@@ -148,7 +152,23 @@ impl Table {
             Interpolation::Pchip => pchip_slopes(&x, &secant),
         };
         Ok(Self {
-            points: Arc::new(Points { x, y, m }),
+            points: {
+                let c = (0..n - 1)
+                    .map(|j| match interpolation {
+                        Interpolation::Linear => [m[j], 0.0, 0.0],
+                        Interpolation::Pchip => {
+                            let h = x[j + 1] - x[j];
+                            let (m0, m1, d) = (m[j], m[j + 1], secant[j]);
+                            [
+                                m0,
+                                (3.0 * d - 2.0 * m0 - m1) / h,
+                                (m0 + m1 - 2.0 * d) / (h * h),
+                            ]
+                        }
+                    })
+                    .collect();
+                Arc::new(Points { x, y, m, c })
+            },
             interpolation,
             scale: 1.0,
         })
@@ -190,8 +210,15 @@ impl Table {
     fn segment(&self, x: f64) -> usize {
         let xs = &self.points.x;
         let n = xs.len();
-        // partition_point on all but the ends: a handful of comparisons for real tables.
-        xs[1..n - 1].partition_point(|&v| v <= x)
+        let inner = &xs[1..n - 1];
+        // The points are sorted, so the count of those at or below `x` is the segment: for
+        // a table of a few points, counting without branches beats a binary search's
+        // mispredicted jumps.
+        if inner.len() <= 16 {
+            inner.iter().map(|&v| usize::from(v <= x)).sum()
+        } else {
+            inner.partition_point(|&v| v <= x)
+        }
     }
 
     /// The value at `x`.
@@ -221,18 +248,12 @@ impl Table {
             return (p.y[n - 1] + p.m[n - 1] * (x - p.x[n - 1]), p.m[n - 1]);
         }
         let j = self.segment(x);
-        let (x0, x1) = (p.x[j], p.x[j + 1]);
-        let dx = x - x0;
-        match self.interpolation {
-            Interpolation::Linear => (p.y[j] + p.m[j] * dx, p.m[j]),
-            Interpolation::Pchip => {
-                let h = x1 - x0;
-                let s = dx / h;
-                let (v, dv) =
-                    crate::interp::hermite(p.y[j], p.y[j + 1], p.m[j] * h, p.m[j + 1] * h, s);
-                (v, dv / h)
-            }
-        }
+        let dx = x - p.x[j];
+        let [c1, c2, c3] = p.c[j];
+        (
+            p.y[j] + dx * (c1 + dx * (c2 + dx * c3)),
+            c1 + dx * (2.0 * c2 + 3.0 * dx * c3),
+        )
     }
 
     /// The mean of the one-sided derivatives at `x`: the derivative where the curve is
