@@ -500,6 +500,8 @@ impl<'a> Job<'a> {
         target: T,
     ) {
         let cars: [QuarterCar; L] = std::array::from_fn(|i| self.cases[idx[i]].car);
+        // Cannot fail: `run_struts` groups only the cases that have a strut, and pads a
+        // group with its own first case.
         let struts: [Arc<Strut>; L] = std::array::from_fn(|i| {
             let strut = &self.cases[idx[i]].strut;
             Arc::clone(

@@ -277,21 +277,19 @@ impl VehicleSpec {
         let Some(slot) = self.element_slot(element) else {
             return Err(invalid("vehicle", element, "an element of the strut"));
         };
-        if slot.is_none() {
-            if matches!(element, "spring" | "damper") {
-                *slot = Some(ElementSpec::default());
-            } else {
-                return Err(invalid(
-                    crate::road::join("vehicle", element),
-                    "not given",
-                    format!(
-                        "a [vehicle.{element}] table in the base scenario, for {} to vary",
-                        field.name()
-                    ),
-                ));
-            }
+        // A spring or damper not given is the car's polynomial law; a stop has no
+        // default to vary.
+        if slot.is_none() && !matches!(element, "spring" | "damper") {
+            return Err(invalid(
+                crate::road::join("vehicle", element),
+                "not given",
+                format!(
+                    "a [vehicle.{element}] table in the base scenario, for {} to vary",
+                    field.name()
+                ),
+            ));
         }
-        let spec = slot.as_mut().expect("set above");
+        let spec = slot.get_or_insert_with(ElementSpec::default);
         match field.field.0 {
             "scale" => spec.scale = Some(value),
             "gap" => spec.gap = Some(value),
