@@ -20,7 +20,6 @@ use qcar::simd::lanes::{Lanes, MulAdd, Separate};
 use qcar::simulation::{Method, Simulation};
 use qcar::solver::{Rk4, SolveError};
 use qcar::strut::Strut;
-use std::sync::Arc;
 
 /// An instruction set the batch kernel is compiled for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -200,9 +199,9 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
 }
 
 /// The cases with a strut ([`Case::strut`]), in lanes of [`StrutLanes`] grouped by road
-/// as the others are. The strut's laws (tables, stops, knees) are evaluated lane by lane
-/// with the scalar law's operations, which wider registers would not speed up, so these
-/// kernels are built once, for the target's baseline, at one register of lanes.
+/// as the others are. Their kernels are built for AVX2 (an AVX-512 CPU runs them) and
+/// the baseline: the struts' laws are vectors of compares and blends
+/// ([`qcar::strut::StrutLanes`]), which AVX2 performs in one instruction each.
 fn run_struts(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveError>]) {
     if batch.spec.method == BatchMethod::Exact {
         for (i, _) in cases.iter().enumerate().filter(|(_, c)| c.strut.is_some()) {
@@ -217,10 +216,36 @@ fn run_struts(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveErr
     }
     let groups = groups(batch, cases, |c| c.strut.is_some());
     let job = Job::new(batch, cases, &groups, out);
+    #[cfg(all(target_arch = "x86_64", not(test)))]
+    if batch.kernel_isa() != crate::Isa::Portable && crate::Isa::Avx2.available() {
+        // SAFETY: the CPU reports avx2 and fma.
+        return unsafe { run_avx2_struts(&job, out) };
+    }
     if batch.spec.tyre == TyreContact::Unilateral {
         job.run::<4, false, true, Separate, _, Struts>(out, target::Baseline)
     } else {
         job.run::<4, false, false, Separate, _, Struts>(out, target::Baseline)
+    }
+}
+
+/// The struts' kernels, built for AVX2 with FMA (which they never use: their laws
+/// reproduce single runs bit for bit, see [`StrutLanes`]), with the struts evaluated
+/// by [`qcar::strut::StrutLanes::parts_avx2`].
+///
+/// # Safety
+/// The CPU must have avx2 and fma.
+#[cfg(all(target_arch = "x86_64", not(test)))]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_avx2_struts(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
+    let t = target::Avx2;
+    // Sixteen lanes: the struts' laws are evaluated out of line, one call a stage, and
+    // within it each lane's force is a chain of dependent operations (the segment, the
+    // cubic, the stops); four registers of lanes keep more of them in flight than one
+    // or two (measured: docs/elements.md, "Speed").
+    if job.batch.spec.tyre == TyreContact::Unilateral {
+        job.run::<16, false, true, Separate, _, Struts>(out, t)
+    } else {
+        job.run::<16, false, false, Separate, _, Struts>(out, t)
     }
 }
 
@@ -502,23 +527,21 @@ impl<'a> Job<'a> {
         let cars: [QuarterCar; L] = std::array::from_fn(|i| self.cases[idx[i]].car);
         // Cannot fail: `run_struts` groups only the cases that have a strut, and pads a
         // group with its own first case.
-        let struts: [Arc<Strut>; L] = std::array::from_fn(|i| {
-            let strut = &self.cases[idx[i]].strut;
-            Arc::clone(
-                strut
-                    .as_ref()
-                    .expect("the strut groups hold cases with a strut"),
-            )
+        let struts: [&Strut; L] = std::array::from_fn(|i| {
+            self.cases[idx[i]]
+                .strut
+                .as_deref()
+                .expect("the strut groups hold cases with a strut")
         });
         let idx = &idx[..used];
         let kind = self.batch.spec.kind;
         match self.batch.spec.form {
             PolynomialForm::Literal => {
-                let f = StrutLanes::<L, Literal>::new(&cars, struts, kind);
+                let f = StrutLanes::<L, Literal>::new(&cars, struts, kind, T::AVX2);
                 self.strut_contact::<L, UNI, T, _, _>(f, road, &cars, idx, out, target)
             }
             PolynomialForm::SignPreserving | _ => {
-                let f = StrutLanes::<L, SignPreserving>::new(&cars, struts, kind);
+                let f = StrutLanes::<L, SignPreserving>::new(&cars, struts, kind, T::AVX2);
                 self.strut_contact::<L, UNI, T, _, _>(f, road, &cars, idx, out, target)
             }
         }

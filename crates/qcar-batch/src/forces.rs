@@ -220,14 +220,16 @@ impl<const L: usize, F: LaneForces<L>> LaneForces<L> for UnilateralLanes<L, F> {
     }
 }
 
-/// [`qcar::strut::StrutForces`] per lane: each lane's strut (spring, stops, damper,
-/// friction) evaluated for its case alone, with the scalar law's operations, and the
-/// polynomial tyre of `E` in lanes. The struts' tables are shared, not copied: lanes of
-/// one sweep hold the same curves. Never fused, so every lane reproduces its single run
-/// bit for bit.
+/// [`qcar::strut::StrutForces`] per lane: the lanes' struts (spring, stops, damper,
+/// friction) as [`qcar::strut::StrutLanes`], vectors when the lanes' struts are made of
+/// the same elements (the cases of one sweep), with the polynomial tyre of `E`. Never
+/// fused: every lane reproduces its single run bit for bit.
 #[derive(Debug, Clone)]
 pub struct StrutLanes<const L: usize, E> {
-    struts: [Arc<Strut>; L],
+    struts: Arc<qcar::strut::StrutLanes<L>>,
+    /// Whether to evaluate them with AVX2 ([`qcar::strut::StrutLanes::parts_avx2`]):
+    /// only when the CPU has it.
+    avx2: bool,
     kt: [Lanes<L>; 2],
     ct: Lanes<L>,
     form: PhantomData<E>,
@@ -235,11 +237,15 @@ pub struct StrutLanes<const L: usize, E> {
 
 impl<const L: usize, E: EvenPower> StrutLanes<L, E> {
     /// The struts of `cases` on their cars' tyres; `kind` decides, as for single runs,
-    /// whether the tyre's quadratic term counts.
-    pub fn new(cars: &[QuarterCar; L], struts: [Arc<Strut>; L], kind: ModelKind) -> Self {
+    /// whether the tyre's quadratic term counts. The struts are evaluated with AVX2 when
+    /// `avx2` is given and the CPU has it.
+    pub fn new(cars: &[QuarterCar; L], struts: [&Strut; L], kind: ModelKind, avx2: bool) -> Self {
         let linear = kind == ModelKind::Linear;
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = avx2 && std::arch::is_x86_feature_detected!("avx2");
         Self {
-            struts,
+            struts: Arc::new(qcar::strut::StrutLanes::new(struts)),
+            avx2,
             kt: [
                 lanes(cars, |c| c.kt1),
                 lanes(cars, |c| if linear { 0.0 } else { c.kt2 }),
@@ -258,12 +264,12 @@ impl<const L: usize, E: EvenPower> LaneForces<L> for StrutLanes<L, E> {
     }
     #[inline(always)]
     fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
-        let mut spring = Lanes::splat(0.0);
-        let mut damper = Lanes::splat(0.0);
-        for i in 0..L {
-            (spring.0[i], damper.0[i]) = self.struts[i].parts(d.0[i], w.0[i]);
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `avx2` is set only when the CPU has AVX2 (`StrutLanes::new`).
+            return unsafe { self.struts.parts_avx2(d, w) };
         }
-        (spring, damper)
+        self.struts.parts(d, w)
     }
     #[inline(always)]
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {

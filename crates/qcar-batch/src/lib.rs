@@ -239,7 +239,7 @@ impl Batch {
 
     /// The instruction set the lane kernels run with: [`Batch::isa`], except that the
     /// unilateral tyre's kernels are built for AVX2 at most (an AVX-512 CPU runs them
-    /// with AVX2).
+    /// with AVX2). So are the kernels of cases with a strut ([`Case::strut`]).
     pub fn kernel_isa(&self) -> Isa {
         match self.isa {
             Isa::Avx512 if self.spec.tyre == TyreContact::Unilateral => {

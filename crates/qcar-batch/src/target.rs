@@ -34,6 +34,8 @@ use qcar::solver::OutputGrid;
 pub(super) trait Target: Copy {
     /// Where its RK4 kernels keep their carried values.
     const CARRY: Carry;
+    /// Whether the CPU has AVX2 (for code out of line that has an AVX2 build).
+    const AVX2: bool = false;
 
     /// The lock-step RK4 kernel ([`rk4::run`]); by default inlined into the caller.
     #[inline(always)]
@@ -98,6 +100,7 @@ pub(super) struct Avx2;
 #[cfg(all(target_arch = "x86_64", not(test)))]
 impl Target for Avx2 {
     const CARRY: Carry = INLINED;
+    const AVX2: bool = true;
 
     #[cfg(debug_assertions)]
     #[inline(always)]

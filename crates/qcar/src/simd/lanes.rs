@@ -67,6 +67,99 @@ impl MulAdd for Fused {
     }
 }
 
+/// How lanes are chosen by comparison, `x >= at ? a : b` in every lane: chosen at compile
+/// time with the instruction set the code is built for. Both give the same values.
+pub trait Pick: Copy {
+    /// `x >= at ? a : b` lane by lane (a NaN compares false).
+    fn ge_select<const L: usize>(
+        self,
+        x: Lanes<L>,
+        at: Lanes<L>,
+        a: Lanes<L>,
+        b: Lanes<L>,
+    ) -> Lanes<L>;
+    /// `x <= at ? a : b` lane by lane.
+    #[inline(always)]
+    fn le_select<const L: usize>(
+        self,
+        x: Lanes<L>,
+        at: Lanes<L>,
+        a: Lanes<L>,
+        b: Lanes<L>,
+    ) -> Lanes<L> {
+        self.ge_select(at, x, a, b)
+    }
+}
+
+/// [`Pick`] by [`Lanes::ge`] and [`Lanes::select`], for any instruction set.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PortablePick;
+
+impl Pick for PortablePick {
+    #[inline(always)]
+    fn ge_select<const L: usize>(
+        self,
+        x: Lanes<L>,
+        at: Lanes<L>,
+        a: Lanes<L>,
+        b: Lanes<L>,
+    ) -> Lanes<L> {
+        Lanes::select(x.ge(at), a, b)
+    }
+}
+
+/// [`Pick`] by AVX's compare and blend instructions, four lanes at a time: in a long
+/// chain of selects (a table's segment chosen point by point) LLVM moved the lanes of
+/// [`PortablePick`]'s masks of `bool`s in and out of the vector registers one by one.
+/// Only for code compiled with AVX (see [`Avx2Pick::new`]).
+#[cfg(target_arch = "x86_64")]
+#[derive(Debug, Clone, Copy)]
+pub struct Avx2Pick(());
+
+#[cfg(target_arch = "x86_64")]
+impl Avx2Pick {
+    /// The right to pick with AVX.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2, and the code using it should be compiled with it (inlined
+    /// into a function with `#[target_feature(enable = "avx2")]`), or each pick is a call.
+    #[inline(always)]
+    pub unsafe fn new() -> Self {
+        Self(())
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Pick for Avx2Pick {
+    #[inline(always)]
+    fn ge_select<const L: usize>(
+        self,
+        x: Lanes<L>,
+        at: Lanes<L>,
+        a: Lanes<L>,
+        b: Lanes<L>,
+    ) -> Lanes<L> {
+        use std::arch::x86_64::{
+            _mm256_blendv_pd, _mm256_cmp_pd, _mm256_loadu_pd, _mm256_storeu_pd, _CMP_GE_OQ,
+        };
+        if L % 4 != 0 {
+            return PortablePick.ge_select(x, at, a, b);
+        }
+        let mut o = [0.0; L];
+        for k in (0..L).step_by(4) {
+            // SAFETY: `self` exists only where the CPU has AVX2 (`Avx2Pick::new`), and
+            // lanes `k..k + 4` are in bounds (`L` is a multiple of 4).
+            unsafe {
+                let v = |l: &Lanes<L>| _mm256_loadu_pd(l.0.as_ptr().add(k));
+                // Ordered and quiet, as Rust's `>=`: false for a NaN.
+                let m = _mm256_cmp_pd::<_CMP_GE_OQ>(v(&x), v(&at));
+                _mm256_storeu_pd(o.as_mut_ptr().add(k), _mm256_blendv_pd(v(&b), v(&a), m));
+            }
+        }
+        Lanes(o)
+    }
+}
+
 /// `L` booleans, one per case.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(transparent)]

@@ -25,11 +25,13 @@
 //! the polynomial tyre.
 
 mod elements;
+mod lanes;
 mod report;
 mod spec;
 mod table;
 
 pub use elements::{Curve, Digressive, Friction, Stop, StopSide};
+pub use lanes::StrutLanes;
 pub use report::{ElementsSummary, StopSummary};
 pub use spec::{
     swept_field, swept_fields, ElementKind, ElementSpec, StrutSpec, SweptField, KINDS, SWEPT_FIELDS,

@@ -12,8 +12,13 @@
 //! so that a strut, and every copy of it, holds one set of points.
 
 use crate::error::{invalid, Error};
+use crate::simd::lanes::{Lanes, Pick};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
+
+/// The most points between its lanes' segments that [`Table::unscaled_lanes`] blends:
+/// past it, each lane's own search costs less than a blend per point.
+const SELECT_POINTS: usize = 16;
 
 /// How a [`Table`] interpolates between its points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -254,6 +259,64 @@ impl Table {
             p.y[j] + dx * (c1 + dx * (c2 + dx * c3)),
             c1 + dx * (2.0 * c2 + 3.0 * dx * c3),
         )
+    }
+
+    /// Whether `other` interpolates the same points the same way (its factor of
+    /// [`Table::scaled`] may differ): tables the lanes of [`super::StrutLanes`] can share.
+    pub(crate) fn same_points(&self, other: &Table) -> bool {
+        self.interpolation == other.interpolation
+            && (Arc::ptr_eq(&self.points, &other.points) || *self.points == *other.points)
+    }
+
+    /// The values at `x` of the points as given, lane by lane, each lane with the
+    /// operations of [`Table::eval`] before its factor, so bit for bit its value.
+    ///
+    /// The lanes' segments lie between those of the lowest and the highest lane: those
+    /// are found as single runs find theirs, and each point between them is one compare
+    /// and a blend per coefficient (lanes of neighbouring cases usually share a segment,
+    /// and then no point is). When more than [`SELECT_POINTS`] points lie between, lane
+    /// by lane.
+    #[inline(always)]
+    pub(crate) fn unscaled_lanes<const L: usize, P: Pick>(&self, pick: P, x: Lanes<L>) -> Lanes<L> {
+        let p = &*self.points;
+        let n = p.x.len();
+        let lo = x.0.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+        let hi = x.0.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+        let (first, last) = (self.segment(lo), self.segment(hi));
+        if last > first + SELECT_POINTS {
+            return self.unscaled_each(x);
+        }
+        let s = Lanes::<L>::splat;
+        let (mut xj, mut yj) = (s(p.x[first]), s(p.y[first]));
+        let [c1, c2, c3] = p.c[first];
+        let (mut c1, mut c2, mut c3) = (s(c1), s(c2), s(c3));
+        // Segment `j` is the count of interior points at or below `x`: the last one
+        // reached wins.
+        for j in first + 1..=last {
+            let at = s(p.x[j]);
+            let [a, b, c] = p.c[j];
+            yj = pick.ge_select(x, at, s(p.y[j]), yj);
+            c1 = pick.ge_select(x, at, s(a), c1);
+            c2 = pick.ge_select(x, at, s(b), c2);
+            c3 = pick.ge_select(x, at, s(c), c3);
+            xj = pick.ge_select(x, at, at, xj);
+        }
+        let dx = x - xj;
+        let inner = yj + dx * (c1 + dx * (c2 + dx * c3));
+        let (x0, xn) = (p.x[0], p.x[n - 1]);
+        if lo > x0 && hi < xn {
+            return inner;
+        }
+        let left = s(p.y[0]) + s(p.m[0]) * (x - s(x0));
+        let right = s(p.y[n - 1]) + s(p.m[n - 1]) * (x - s(xn));
+        pick.le_select(x, s(x0), left, pick.ge_select(x, s(xn), right, inner))
+    }
+
+    /// [`Table::unscaled_lanes`] lane by lane: out of line, so that the kernels inline
+    /// the selects only.
+    #[inline(never)]
+    fn unscaled_each<const L: usize>(&self, x: Lanes<L>) -> Lanes<L> {
+        Lanes::from_fn(|i| self.unscaled(x.0[i]).0)
     }
 
     /// The mean of the one-sided derivatives at `x`: the derivative where the curve is

@@ -1,0 +1,466 @@
+//! Struts in lanes: `L` struts evaluated together, one per lane, for the batch engine.
+//!
+//! Lanes whose struts are made of the same elements (the cases of one sweep, which
+//! differ in scale factors, gaps and coefficients) are evaluated as vectors: a table
+//! the lanes share by comparisons and selects on its points, the polynomial, digressive
+//! and stop laws with one parameter vector each. Every lane performs the operations of
+//! [`Strut::parts`] in their order, so lane `i` equals the single strut's force bit for
+//! bit; lanes of struts made differently are evaluated one by one.
+
+use super::elements::{Curve, Stop, StopSide};
+use super::table::Table;
+use super::Strut;
+use crate::simd::lanes::{Lanes, Pick, PortablePick};
+
+/// `L` struts, one per lane; see [`StrutLanes::parts`].
+#[derive(Debug, Clone)]
+pub struct StrutLanes<const L: usize> {
+    form: Form<L>,
+}
+
+#[derive(Debug, Clone)]
+enum Form<const L: usize> {
+    /// The same elements in every lane.
+    Shared(Box<Shared<L>>),
+    /// Different elements: each lane its own strut.
+    Each(Vec<Strut>),
+}
+
+#[derive(Debug, Clone)]
+struct Shared<const L: usize> {
+    spring: CurveLanes<L>,
+    s0: Lanes<L>,
+    g0: Lanes<L>,
+    bump_stop: Option<StopLanes<L>>,
+    rebound_stop: Option<StopLanes<L>>,
+    damper: CurveLanes<L>,
+    /// Breakaway force and smoothing velocity.
+    friction: Option<(Lanes<L>, Lanes<L>)>,
+}
+
+/// One [`Curve`] per lane.
+#[derive(Debug, Clone)]
+enum CurveLanes<const L: usize> {
+    Polynomial {
+        k: [Lanes<L>; 4],
+        sign_preserving: bool,
+    },
+    /// One table's points (lane 0's), each lane's factor.
+    Table { table: Table, scale: Lanes<L> },
+    Digressive {
+        bump_low: Lanes<L>,
+        bump_high: Lanes<L>,
+        bump_knee: Lanes<L>,
+        rebound_low: Lanes<L>,
+        rebound_high: Lanes<L>,
+        rebound_knee: Lanes<L>,
+    },
+    /// Curves of different kinds or points, lane by lane.
+    Each(Vec<Curve>),
+}
+
+#[derive(Debug, Clone)]
+struct StopLanes<const L: usize> {
+    side: StopSide,
+    gap: Lanes<L>,
+    stiffness: CurveLanes<L>,
+    damping: Lanes<L>,
+    damping_depth: Lanes<L>,
+    /// Whether any lane's stop is damped.
+    damped: bool,
+}
+
+fn lanes<const L: usize, T>(items: &[&T; L], f: impl Fn(&T) -> f64) -> Lanes<L> {
+    Lanes::from_fn(|i| f(items[i]))
+}
+
+impl<const L: usize> CurveLanes<L> {
+    fn new(curves: [&Curve; L]) -> Self {
+        match curves[0] {
+            Curve::Polynomial {
+                sign_preserving, ..
+            } if curves.iter().all(|c| {
+                matches!(c, Curve::Polynomial { sign_preserving: s, .. } if s == sign_preserving)
+            }) =>
+            {
+                let k = |n: usize| {
+                    lanes(&curves, |c| match c {
+                        Curve::Polynomial { coefficients, .. } => coefficients[n],
+                        _ => unreachable!("every lane is polynomial"),
+                    })
+                };
+                CurveLanes::Polynomial {
+                    k: [k(0), k(1), k(2), k(3)],
+                    sign_preserving: *sign_preserving,
+                }
+            }
+            Curve::Table(first)
+                if curves
+                    .iter()
+                    .all(|c| matches!(c, Curve::Table(t) if t.same_points(first))) =>
+            {
+                CurveLanes::Table {
+                    table: first.clone(),
+                    scale: lanes(&curves, |c| match c {
+                        Curve::Table(t) => t.scale(),
+                        _ => unreachable!("every lane is a table"),
+                    }),
+                }
+            }
+            Curve::Digressive(_) if curves.iter().all(|c| matches!(c, Curve::Digressive(_))) => {
+                let d: [_; L] = std::array::from_fn(|i| match curves[i] {
+                    Curve::Digressive(d) => d,
+                    _ => unreachable!("every lane is digressive"),
+                });
+                let d = d.each_ref();
+                CurveLanes::Digressive {
+                    bump_low: lanes(&d, |d| d.bump_low),
+                    bump_high: lanes(&d, |d| d.bump_high),
+                    bump_knee: lanes(&d, |d| d.bump_knee),
+                    rebound_low: lanes(&d, |d| d.rebound_low),
+                    rebound_high: lanes(&d, |d| d.rebound_high),
+                    rebound_knee: lanes(&d, |d| d.rebound_knee),
+                }
+            }
+            _ => CurveLanes::Each(curves.iter().map(|&c| c.clone()).collect()),
+        }
+    }
+
+    /// [`Curve::eval`] in every lane.
+    #[inline(always)]
+    fn eval<P: Pick>(&self, pick: P, x: Lanes<L>) -> Lanes<L> {
+        match self {
+            CurveLanes::Polynomial { k, sign_preserving } => {
+                let s = if *sign_preserving { x.abs() } else { x };
+                x * ((k[0] + s * k[1]) + (s * s) * (k[2] + s * k[3]))
+            }
+            CurveLanes::Table { table, scale } => *scale * table.unscaled_lanes(pick, x),
+            CurveLanes::Digressive {
+                bump_low,
+                bump_high,
+                bump_knee,
+                rebound_low,
+                rebound_high,
+                rebound_knee,
+            } => {
+                let (rk, bk) = (*rebound_knee, *bump_knee);
+                let rebound = pick.le_select(
+                    x,
+                    rk,
+                    *rebound_low * x,
+                    *rebound_low * rk + *rebound_high * (x - rk),
+                );
+                let bump = pick.ge_select(
+                    x,
+                    -bk,
+                    *bump_low * x,
+                    -*bump_low * bk + *bump_high * (x + bk),
+                );
+                pick.ge_select(x, Lanes::splat(0.0), rebound, bump)
+            }
+            CurveLanes::Each(curves) => each_curve(curves, x),
+        }
+    }
+}
+
+/// [`CurveLanes::Each`]: out of line, so that the kernels inline the vector forms only.
+#[inline(never)]
+fn each_curve<const L: usize>(curves: &[Curve], x: Lanes<L>) -> Lanes<L> {
+    Lanes::from_fn(|i| curves[i].eval(x.0[i]))
+}
+
+/// [`Form::Each`]: out of line, as [`each_curve`].
+#[inline(never)]
+fn each_strut<const L: usize>(struts: &[Strut], d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+    let mut spring = Lanes::splat(0.0);
+    let mut damper = Lanes::splat(0.0);
+    for (i, strut) in struts.iter().enumerate().take(L) {
+        (spring.0[i], damper.0[i]) = strut.parts(d.0[i], w.0[i]);
+    }
+    (spring, damper)
+}
+
+impl<const L: usize> StopLanes<L> {
+    fn new(stops: [&Stop; L]) -> Self {
+        Self {
+            side: stops[0].side,
+            gap: lanes(&stops, |s| s.gap),
+            stiffness: CurveLanes::new(stops.map(|s| &s.stiffness)),
+            damping: lanes(&stops, |s| s.damping),
+            damping_depth: lanes(&stops, |s| s.damping_depth),
+            damped: stops.iter().any(|s| s.damping != 0.0),
+        }
+    }
+
+    /// [`Stop::force`] in every lane.
+    #[inline(always)]
+    fn force<P: Pick>(&self, pick: P, d: Lanes<L>, w: Lanes<L>) -> Lanes<L> {
+        let zero = Lanes::splat(0.0);
+        let (p, rate) = match self.side {
+            StopSide::Bump => (-self.gap - d, -w),
+            StopSide::Rebound => (d - self.gap, w),
+        };
+        if p.0.iter().all(|&v| v <= 0.0) {
+            // No lane engaged (the common case): the force every lane's single run gives.
+            return match self.side {
+                StopSide::Bump => -zero,
+                StopSide::Rebound => zero,
+            };
+        }
+        let k = self.stiffness.eval(pick, p);
+        let stiff = k.zip(zero, f64::max);
+        let push = if self.damped {
+            let damped =
+                (k + self.damping * rate * p / (p + self.damping_depth)).zip(zero, f64::max);
+            // Lanes whose damping is exactly 0 take the stiffness alone.
+            let c = self.damping;
+            pick.ge_select(c, zero, pick.le_select(c, zero, stiff, damped), damped)
+        } else {
+            stiff
+        };
+        let n = pick.le_select(p, zero, zero, push);
+        match self.side {
+            StopSide::Bump => -n,
+            StopSide::Rebound => n,
+        }
+    }
+}
+
+impl<const L: usize> StrutLanes<L> {
+    /// The struts of the lanes, lane `i` holding `struts[i]`.
+    pub fn new(struts: [&Strut; L]) -> Self {
+        let same = |f: fn(&Strut) -> bool| {
+            let first = f(struts[0]);
+            struts.iter().all(|&s| f(s) == first)
+        };
+        let alike = same(|s| s.bump_stop.is_some())
+            && same(|s| s.rebound_stop.is_some())
+            && same(|s| s.friction.is_some());
+        if !alike {
+            return Self {
+                form: Form::Each(struts.iter().map(|&s| s.clone()).collect()),
+            };
+        }
+        let stop = |f: fn(&Strut) -> Option<&Stop>| {
+            f(struts[0])
+                .map(|_| StopLanes::new(struts.map(|s| f(s).expect("every lane has the stop"))))
+        };
+        let friction = struts[0].friction.map(|_| {
+            let f = struts.map(|s| s.friction.expect("every lane has friction"));
+            (
+                Lanes::from_fn(|i| f[i].force),
+                Lanes::from_fn(|i| f[i].velocity_scale),
+            )
+        });
+        Self {
+            form: Form::Shared(Box::new(Shared {
+                spring: CurveLanes::new(struts.map(|s| &s.spring.law)),
+                s0: lanes(&struts, |s| s.s0),
+                g0: lanes(&struts, |s| s.g0),
+                bump_stop: stop(|s| s.bump_stop.as_ref()),
+                rebound_stop: stop(|s| s.rebound_stop.as_ref()),
+                damper: CurveLanes::new(struts.map(|s| &s.damper)),
+                friction,
+            })),
+        }
+    }
+
+    /// Whether the lanes' struts are made of the same elements, so that they are
+    /// evaluated as vectors (their tables, if any, may still differ and go lane by lane).
+    pub fn is_shared(&self) -> bool {
+        matches!(self.form, Form::Shared(_))
+    }
+
+    /// [`Strut::parts`] in every lane: `(spring + stops, damper + friction)`, N.
+    ///
+    /// Out of line: inlined into an integrator's loop, the choices among the lanes'
+    /// element kinds would be hoisted out of it, one copy of the loop for each
+    /// combination, and the kernels would take many minutes to compile.
+    #[inline(never)]
+    pub fn parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        self.parts_inline(PortablePick, d, w)
+    }
+
+    /// [`StrutLanes::parts`] compiled for AVX2, whose blends select lanes in one
+    /// instruction.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline(never)]
+    pub unsafe fn parts_avx2(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        // SAFETY: the caller's promise: the CPU has AVX2; this function is built with it.
+        self.parts_inline(unsafe { crate::simd::lanes::Avx2Pick::new() }, d, w)
+    }
+
+    #[inline(always)]
+    fn parts_inline<P: Pick>(&self, pick: P, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        let s = match &self.form {
+            Form::Shared(s) => s,
+            Form::Each(struts) => return each_strut(struts, d, w),
+        };
+        let spring = s.spring.eval(pick, s.s0 + d) - s.g0;
+        let mut stops = Lanes::splat(0.0);
+        if let Some(stop) = &s.bump_stop {
+            stops = stops + stop.force(pick, d, w);
+        }
+        if let Some(stop) = &s.rebound_stop {
+            stops = stops + stop.force(pick, d, w);
+        }
+        let mut damping = s.damper.eval(pick, w);
+        if let Some((force, scale)) = &s.friction {
+            damping = damping + *force * (w / *scale).map(f64::tanh);
+        }
+        (spring + stops, damping)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{preset, PolynomialForm};
+    use crate::strut::{Digressive, Elements, Friction, Interpolation, Reference, Spring};
+
+    /// An asymmetric digressive damper.
+    fn digressive() -> Curve {
+        Curve::Digressive(Digressive {
+            bump_low: 1100.0,
+            bump_high: 500.0,
+            bump_knee: 0.12,
+            rebound_low: 2600.0,
+            rebound_high: 1200.0,
+            rebound_knee: 0.15,
+        })
+    }
+
+    fn table(x: &[f64], y: &[f64], interpolation: Interpolation) -> Curve {
+        Curve::Table(Table::new(x.to_vec(), y.to_vec(), interpolation).expect("table"))
+    }
+
+    /// A strut of every element; `i` varies its parameters as a sweep would.
+    fn strut(i: usize, damper: &Curve) -> Strut {
+        let f = 1.0 + 0.1 * i as f64;
+        let car = preset("car").expect("car").car;
+        let spring = table(
+            &[-0.3, -0.2, -0.1, 0.0],
+            &[-6700.0, -4350.0, -2150.0, 0.0],
+            Interpolation::Linear,
+        );
+        let bump = table(
+            &[0.0, 0.005, 0.01, 0.02, 0.03, 0.045],
+            &[0.0, 120.0, 300.0, 1100.0, 3200.0, 16000.0],
+            Interpolation::Pchip,
+        );
+        let elements = Elements {
+            spring: Spring {
+                law: spring.scaled(f),
+                reference: Reference::FreeLength,
+                preload: 0.0,
+            },
+            damper: damper.scaled(f),
+            bump_stop: Some(Stop {
+                side: StopSide::Bump,
+                gap: 0.02 * f,
+                stiffness: bump,
+                damping: if i % 2 == 0 { 800.0 } else { 0.0 },
+                damping_depth: 0.002,
+            }),
+            rebound_stop: Some(Stop {
+                side: StopSide::Rebound,
+                gap: 0.025,
+                stiffness: Curve::Polynomial {
+                    coefficients: [2e5 * f, 0.0, 1e8, 0.0],
+                    sign_preserving: false,
+                },
+                damping: 0.0,
+                damping_depth: 0.002,
+            }),
+            friction: Some(Friction {
+                force: 40.0 * f,
+                velocity_scale: 0.01,
+            }),
+        };
+        Strut::new(&car, PolynomialForm::Literal, elements, "vehicle").expect("strut")
+    }
+
+    /// Lanes `L` of `struts` (repeated as needed) against each strut, bit for bit, by
+    /// both the portable and the AVX2 evaluation; the lanes' deflections `spread` apart.
+    fn check_lanes<const L: usize>(struts: &[&Strut], shared: bool, spread: f64) {
+        let lanes = StrutLanes::<L>::new(std::array::from_fn(|i| struts[i % struts.len()]));
+        assert_eq!(lanes.is_shared(), shared);
+        let mut count = 0;
+        for a in -60..=60 {
+            for b in -20..=20 {
+                // Deflections across every table point and stop, velocities across
+                // the knees; each lane a different point.
+                let d = Lanes::from_fn(|i| 0.001 * a as f64 + spread * i as f64);
+                let w = Lanes::from_fn(|i| 0.05 * b as f64 - 20.0 * spread * i as f64);
+                let mut got = vec![lanes.parts(d, w)];
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU has AVX2.
+                    got.push(unsafe { lanes.parts_avx2(d, w) });
+                }
+                for (spring, damper) in got {
+                    for i in 0..L {
+                        let (s, c) = struts[i % struts.len()].parts(d.0[i], w.0[i]);
+                        assert_eq!(spring.0[i].to_bits(), s.to_bits(), "spring {i} {d:?}");
+                        assert_eq!(damper.0[i].to_bits(), c.to_bits(), "damper {i} {w:?}");
+                        count += usize::from(s != 0.0);
+                    }
+                }
+            }
+        }
+        assert!(count > 1000);
+    }
+
+    fn check(struts: [&Strut; 4], shared: bool) {
+        for spread in [0.0, 0.0007, 0.02] {
+            check_lanes::<4>(&struts, shared, spread);
+            check_lanes::<16>(&struts, shared, spread);
+        }
+    }
+
+    #[test]
+    fn lanes_of_one_design_are_vectors_equal_to_each_strut_bit_for_bit() {
+        let damper = table(
+            &[-1.0, -0.3, -0.05, 0.0, 0.05, 0.3, 1.0],
+            &[-6000.0, -2500.0, -600.0, 0.0, 1400.0, 5500.0, 12000.0],
+            Interpolation::Pchip,
+        );
+        let s: Vec<Strut> = (0..4).map(|i| strut(i, &damper)).collect();
+        check([&s[0], &s[1], &s[2], &s[3]], true);
+        let digressive = digressive();
+        let s: Vec<Strut> = (0..4).map(|i| strut(i, &digressive)).collect();
+        check([&s[0], &s[1], &s[2], &s[3]], true);
+        // A table of many points: blends over the lanes' segments, or lane by lane where
+        // the lanes lie far apart on it.
+        let x: Vec<f64> = (0..40).map(|k| -1.0 + 0.05 * k as f64).collect();
+        let y: Vec<f64> = x.iter().map(|v| 3000.0 * v + 500.0 * v * v.abs()).collect();
+        let long = table(&x, &y, Interpolation::Pchip);
+        let s: Vec<Strut> = (0..4).map(|i| strut(i, &long)).collect();
+        check([&s[0], &s[1], &s[2], &s[3]], true);
+    }
+
+    #[test]
+    fn lanes_of_different_designs_are_each_strut_bit_for_bit() {
+        let poly = Curve::Polynomial {
+            coefficients: [1385.4, 500.0, 0.0, 0.0],
+            sign_preserving: true,
+        };
+        let digressive = digressive();
+        // Curves of different kinds in one element: that element lane by lane.
+        let s = [
+            strut(0, &poly),
+            strut(1, &digressive),
+            strut(2, &poly),
+            strut(3, &poly),
+        ];
+        check([&s[0], &s[1], &s[2], &s[3]], true);
+        // A lane without friction: every strut on its own.
+        let mut bare = strut(3, &poly);
+        bare.friction = None;
+        check([&s[0], &s[1], &s[2], &bare], false);
+    }
+}
