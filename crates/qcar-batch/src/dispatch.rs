@@ -201,7 +201,7 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
 /// The cases with a strut ([`Case::strut`]), in lanes of [`StrutLanes`] grouped by road
 /// as the others are. Their kernels are built for AVX2 (an AVX-512 CPU runs them) and
 /// the baseline: the struts' laws are vectors of compares and blends
-/// ([`qcar::strut::StrutLanes`]), which AVX2 performs in one instruction each.
+/// ([`qcar::strut::StrutLanes`]), which AVX2 performs in one instruction per four lanes.
 fn run_struts(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveError>]) {
     if batch.spec.method == BatchMethod::Exact {
         for (i, _) in cases.iter().enumerate().filter(|(_, c)| c.strut.is_some()) {

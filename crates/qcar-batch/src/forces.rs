@@ -229,6 +229,7 @@ pub struct StrutLanes<const L: usize, E> {
     struts: Arc<qcar::strut::StrutLanes<L>>,
     /// Whether to evaluate them with AVX2 ([`qcar::strut::StrutLanes::parts_avx2`]):
     /// only when the CPU has it.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     avx2: bool,
     kt: [Lanes<L>; 2],
     ct: Lanes<L>,

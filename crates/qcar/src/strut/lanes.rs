@@ -229,13 +229,15 @@ impl<const L: usize> StopLanes<L> {
 impl<const L: usize> StrutLanes<L> {
     /// The struts of the lanes, lane `i` holding `struts[i]`.
     pub fn new(struts: [&Strut; L]) -> Self {
-        let same = |f: fn(&Strut) -> bool| {
+        fn same<const L: usize, T: PartialEq>(struts: &[&Strut; L], f: fn(&Strut) -> T) -> bool {
             let first = f(struts[0]);
             struts.iter().all(|&s| f(s) == first)
-        };
-        let alike = same(|s| s.bump_stop.is_some())
-            && same(|s| s.rebound_stop.is_some())
-            && same(|s| s.friction.is_some());
+        }
+        // Each slot's stop on the same side in every lane (`Strut` does not insist that
+        // its bump stop acts in bump), or absent in every lane.
+        let alike = same(&struts, |s| s.bump_stop.as_ref().map(|b| b.side))
+            && same(&struts, |s| s.rebound_stop.as_ref().map(|b| b.side))
+            && same(&struts, |s| s.friction.is_some());
         if !alike {
             return Self {
                 form: Form::Each(struts.iter().map(|&s| s.clone()).collect()),
@@ -265,8 +267,10 @@ impl<const L: usize> StrutLanes<L> {
         }
     }
 
-    /// Whether the lanes' struts are made of the same elements, so that they are
-    /// evaluated as vectors (their tables, if any, may still differ and go lane by lane).
+    /// Whether the lanes' struts have the same elements (the same stops and friction),
+    /// so that they are evaluated as vectors. An element whose lanes differ in kind (a
+    /// table in one, a polynomial in another), in a polynomial's form or in a table's
+    /// points still goes lane by lane.
     pub fn is_shared(&self) -> bool {
         matches!(self.form, Form::Shared(_))
     }
@@ -441,6 +445,59 @@ mod tests {
         let long = table(&x, &y, Interpolation::Pchip);
         let s: Vec<Strut> = (0..4).map(|i| strut(i, &long)).collect();
         check([&s[0], &s[1], &s[2], &s[3]], true);
+    }
+
+    #[test]
+    fn a_table_in_lanes_is_its_scalar_self_at_points_ends_infinities_and_nan() {
+        for interpolation in [Interpolation::Pchip, Interpolation::Linear] {
+            let Curve::Table(t) = table(
+                &[-1.0, -0.3, -0.05, 0.0, 0.05, 0.3, 1.0],
+                &[-6000.0, -2500.0, -600.0, -0.0, 1400.0, 5500.0, 12000.0],
+                interpolation,
+            ) else {
+                unreachable!("a table")
+            };
+            let special = [f64::NEG_INFINITY, -2.0, -1.0, -0.3, -0.05, -0.0, 0.0, 0.05]
+                .into_iter()
+                .chain([0.3, 0.999, 1.0, 3.0, f64::INFINITY, f64::NAN, 0.1, -0.7]);
+            let xs: Vec<f64> = special.collect();
+            // Every window of 4 and of 16 (wrapping) as the lanes.
+            for start in 0..xs.len() {
+                let x4 = Lanes::<4>::from_fn(|i| xs[(start + i) % xs.len()]);
+                let x16 = Lanes::<16>::from_fn(|i| xs[(start + i) % xs.len()]);
+                let mut got: Vec<Vec<f64>> = vec![
+                    t.unscaled_lanes(PortablePick, x4).0.to_vec(),
+                    t.unscaled_lanes(PortablePick, x16).0.to_vec(),
+                ];
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU has AVX2.
+                    let pick = unsafe { crate::simd::lanes::Avx2Pick::new() };
+                    got.push(t.unscaled_lanes(pick, x4).0.to_vec());
+                    got.push(t.unscaled_lanes(pick, x16).0.to_vec());
+                }
+                for lanes in got {
+                    for (i, v) in lanes.iter().enumerate() {
+                        let x = xs[(start + i) % xs.len()];
+                        let want = t.eval(x);
+                        assert!(
+                            v.to_bits() == want.to_bits() || (v.is_nan() && want.is_nan()),
+                            "{interpolation:?} at {x}: {v} against {want}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn stops_on_other_sides_in_one_slot_are_not_shared() {
+        let s = strut(0, &digressive());
+        let mut flipped = s.clone();
+        if let Some(stop) = flipped.bump_stop.as_mut() {
+            stop.side = StopSide::Rebound;
+        }
+        check([&s, &s, &flipped, &s], false);
     }
 
     #[test]

@@ -264,16 +264,25 @@ impl Table {
     /// Whether `other` interpolates the same points the same way (its factor of
     /// [`Table::scaled`] may differ): tables the lanes of [`super::StrutLanes`] can share.
     pub(crate) fn same_points(&self, other: &Table) -> bool {
+        // By bits, not by `==`: a point at -0 and one at 0 give forces of different signs.
+        let bits = |v: &[f64], w: &[f64]| {
+            v.len() == w.len() && v.iter().zip(w).all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        let (p, q) = (&*self.points, &*other.points);
         self.interpolation == other.interpolation
-            && (Arc::ptr_eq(&self.points, &other.points) || *self.points == *other.points)
+            && (Arc::ptr_eq(&self.points, &other.points)
+                || (bits(&p.x, &q.x)
+                    && bits(&p.y, &q.y)
+                    && bits(&p.m, &q.m)
+                    && bits(p.c.as_flattened(), q.c.as_flattened())))
     }
 
     /// The values at `x` of the points as given, lane by lane, each lane with the
     /// operations of [`Table::eval`] before its factor, so bit for bit its value.
     ///
     /// The lanes' segments lie between those of the lowest and the highest lane: those
-    /// are found as single runs find theirs, and each point between them is one compare
-    /// and a blend per coefficient (lanes of neighbouring cases usually share a segment,
+    /// are found as single runs find theirs, and each point between them takes a blend
+    /// per coefficient (lanes of neighbouring cases usually share a segment,
     /// and then no point is). When more than [`SELECT_POINTS`] points lie between, lane
     /// by lane.
     #[inline(always)]
