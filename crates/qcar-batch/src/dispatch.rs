@@ -221,6 +221,7 @@ fn run_struts(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveErr
         // SAFETY: the CPU reports avx2 and fma.
         return unsafe { run_avx2_struts(&job, out) };
     }
+    // Four lanes on the baseline: more ran slower there (measured: docs/elements.md).
     if batch.spec.tyre == TyreContact::Unilateral {
         job.run::<4, false, true, Separate, _, Struts>(out, target::Baseline)
     } else {
