@@ -74,56 +74,55 @@ fn lanes<const L: usize, T>(items: &[&T; L], f: impl Fn(&T) -> f64) -> Lanes<L> 
     Lanes::from_fn(|i| f(items[i]))
 }
 
+/// `f` of every lane's item, when every lane has one.
+fn every<'a, const L: usize, S, T>(
+    items: &[&'a S; L],
+    f: impl Fn(&'a S) -> Option<T>,
+) -> Option<[T; L]> {
+    let found: Option<Vec<T>> = items.iter().map(|&s| f(s)).collect();
+    found.and_then(|v| v.try_into().ok())
+}
+
 impl<const L: usize> CurveLanes<L> {
     fn new(curves: [&Curve; L]) -> Self {
-        match curves[0] {
+        let poly = every(&curves, |c| match c {
             Curve::Polynomial {
-                sign_preserving, ..
-            } if curves.iter().all(|c| {
-                matches!(c, Curve::Polynomial { sign_preserving: s, .. } if s == sign_preserving)
-            }) =>
-            {
-                let k = |n: usize| {
-                    lanes(&curves, |c| match c {
-                        Curve::Polynomial { coefficients, .. } => coefficients[n],
-                        _ => unreachable!("every lane is polynomial"),
-                    })
-                };
-                CurveLanes::Polynomial {
-                    k: [k(0), k(1), k(2), k(3)],
-                    sign_preserving: *sign_preserving,
-                }
-            }
-            Curve::Table(first)
-                if curves
-                    .iter()
-                    .all(|c| matches!(c, Curve::Table(t) if t.same_points(first))) =>
-            {
-                CurveLanes::Table {
-                    table: first.clone(),
-                    scale: lanes(&curves, |c| match c {
-                        Curve::Table(t) => t.scale(),
-                        _ => unreachable!("every lane is a table"),
-                    }),
-                }
-            }
-            Curve::Digressive(_) if curves.iter().all(|c| matches!(c, Curve::Digressive(_))) => {
-                let d: [_; L] = std::array::from_fn(|i| match curves[i] {
-                    Curve::Digressive(d) => d,
-                    _ => unreachable!("every lane is digressive"),
-                });
-                let d = d.each_ref();
-                CurveLanes::Digressive {
-                    bump_low: lanes(&d, |d| d.bump_low),
-                    bump_high: lanes(&d, |d| d.bump_high),
-                    bump_knee: lanes(&d, |d| d.bump_knee),
-                    rebound_low: lanes(&d, |d| d.rebound_low),
-                    rebound_high: lanes(&d, |d| d.rebound_high),
-                    rebound_knee: lanes(&d, |d| d.rebound_knee),
-                }
-            }
-            _ => CurveLanes::Each(curves.iter().map(|&c| c.clone()).collect()),
+                coefficients,
+                sign_preserving,
+            } => Some((coefficients, *sign_preserving)),
+            _ => None,
+        });
+        if let Some(p) = poly.filter(|p| p.iter().all(|q| q.1 == p[0].1)) {
+            return CurveLanes::Polynomial {
+                k: std::array::from_fn(|n| Lanes::from_fn(|i| p[i].0[n])),
+                sign_preserving: p[0].1,
+            };
         }
+        let tables = every(&curves, |c| match c {
+            Curve::Table(t) => Some(t),
+            _ => None,
+        });
+        if let Some(t) = tables.filter(|t| t.iter().all(|u| u.same_points(t[0]))) {
+            return CurveLanes::Table {
+                table: t[0].clone(),
+                scale: lanes(&t, |t| t.scale()),
+            };
+        }
+        let digressive = every(&curves, |c| match c {
+            Curve::Digressive(d) => Some(d),
+            _ => None,
+        });
+        if let Some(d) = digressive {
+            return CurveLanes::Digressive {
+                bump_low: lanes(&d, |d| d.bump_low),
+                bump_high: lanes(&d, |d| d.bump_high),
+                bump_knee: lanes(&d, |d| d.bump_knee),
+                rebound_low: lanes(&d, |d| d.rebound_low),
+                rebound_high: lanes(&d, |d| d.rebound_high),
+                rebound_knee: lanes(&d, |d| d.rebound_knee),
+            };
+        }
+        CurveLanes::Each(curves.iter().map(|&c| c.clone()).collect())
     }
 
     /// [`Curve::eval`] in every lane.
@@ -243,17 +242,10 @@ impl<const L: usize> StrutLanes<L> {
                 form: Form::Each(struts.iter().map(|&s| s.clone()).collect()),
             };
         }
-        let stop = |f: fn(&Strut) -> Option<&Stop>| {
-            f(struts[0])
-                .map(|_| StopLanes::new(struts.map(|s| f(s).expect("every lane has the stop"))))
-        };
-        let friction = struts[0].friction.map(|_| {
-            let f = struts.map(|s| s.friction.expect("every lane has friction"));
-            (
-                Lanes::from_fn(|i| f[i].force),
-                Lanes::from_fn(|i| f[i].velocity_scale),
-            )
-        });
+        // Every lane has each of these or none has (`alike`).
+        let stop = |f: fn(&Strut) -> Option<&Stop>| every(&struts, f).map(StopLanes::new);
+        let friction = every(&struts, |s| s.friction.as_ref())
+            .map(|f| (lanes(&f, |f| f.force), lanes(&f, |f| f.velocity_scale)));
         Self {
             form: Form::Shared(Box::new(Shared {
                 spring: CurveLanes::new(struts.map(|s| &s.spring.law)),
