@@ -112,25 +112,5 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-/// A 7-point PCHIP damper table with bump and rebound stops on car-nl, against car-nl
-/// itself, over a sine road that reaches the stops: what real elements cost a single run.
-fn struts(c: &mut Criterion) {
-    let road = "[road]\ntype = \"sine\"\namplitude = 0.05\nomega = 20.0\n";
-    let strut = "[vehicle.damper]\npoints = [[-2.0, -1800.0], [-0.5, -900.0], [-0.1, -320.0], [0.0, 0.0], [0.1, 600.0], [0.4, 1500.0], [2.0, 3600.0]]\n[vehicle.bump_stop]\ngap = 0.02\npoints = [[0.0, 0.0], [0.01, 600.0], [0.02, 2000.0], [0.03, 6000.0]]\n[vehicle.rebound_stop]\ngap = 0.03\nk1 = 1e5\n";
-    let mut g = c.benchmark_group("struts");
-    for (method, solver) in [("rk4", ""), ("dopri5", "[solver]\nmethod = \"dopri5\"\n")] {
-        for (name, elements) in [("car-nl", ""), ("car-nl + table damper + stops", strut)] {
-            let text = format!("[vehicle]\npreset = \"car-nl\"\n{elements}{road}{solver}");
-            let setup = Scenario::from_toml(&text, "bench")
-                .and_then(|s| s.to_setup())
-                .expect("valid benchmark scenario");
-            g.bench_function(format!("{method} {name}"), |b| {
-                b.iter(|| black_box(setup.run_states().expect("runs")))
-            });
-        }
-    }
-    g.finish();
-}
-
-criterion_group!(benches, bench, struts);
+criterion_group!(benches, bench);
 criterion_main!(benches);

@@ -198,6 +198,33 @@ impl<const L: usize> Lanes<L> {
         Self(o)
     }
 
+    /// The smallest and the largest lane, by [`f64::min`] and [`f64::max`] (a NaN lane
+    /// is passed over, as they pass it over; all NaN gives NaN).
+    ///
+    /// By halving, so that the compares run as vectors in `log2 L` dependent steps; a
+    /// fold lane after lane would be a chain of `L`.
+    #[inline(always)]
+    pub fn bounds(self) -> (f64, f64) {
+        let (mut lo, mut hi) = (self.0, self.0);
+        let mut n = L;
+        while n > 1 {
+            let half = n / 2;
+            for i in 0..half {
+                lo[i] = lo[i].min(lo[i + n - half]);
+                hi[i] = hi[i].max(hi[i + n - half]);
+            }
+            // An odd count keeps its middle lane, folded in at the next step.
+            n -= half;
+        }
+        (lo[0], hi[0])
+    }
+
+    /// Whether every lane is `<= b`, without branching lane by lane (NaN is not).
+    #[inline(always)]
+    pub fn all_le(self, b: f64) -> bool {
+        self.0.iter().fold(true, |all, &v| all & (v <= b))
+    }
+
     /// `|x|` in every lane.
     #[inline(always)]
     pub fn abs(self) -> Self {
@@ -358,6 +385,30 @@ mod tests {
         let m = a.le(b);
         assert_eq!(m.0, [false, true, false, false]);
         assert_eq!(Lanes::select(m, a, b).0[..3], [0.5, -2.0, -1.0]);
+    }
+
+    #[test]
+    fn bounds_and_all_le_pass_over_nan_as_min_and_max_do() {
+        fn check<const L: usize>(x: [f64; L]) {
+            let fold = x
+                .iter()
+                .fold((f64::NAN, f64::NAN), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+            let (lo, hi) = Lanes(x).bounds();
+            assert_eq!(lo.to_bits(), fold.0.to_bits(), "{x:?}");
+            assert_eq!(hi.to_bits(), fold.1.to_bits(), "{x:?}");
+            assert_eq!(Lanes(x).all_le(0.5), x.iter().all(|&v| v <= 0.5), "{x:?}");
+        }
+        let values = [0.3, -1.0, f64::NAN, 2.5, -7.0, 0.5, f64::INFINITY, 0.1];
+        for start in 0..values.len() {
+            let at = |i: usize| values[(start + i) % values.len()];
+            check::<1>(std::array::from_fn(at));
+            check::<3>(std::array::from_fn(at));
+            check::<5>(std::array::from_fn(at));
+            check::<8>(std::array::from_fn(at));
+            check::<16>(std::array::from_fn(at));
+        }
+        check([f64::NAN; 4]);
+        check([-1.0, 0.0, 0.5, -3.0]);
     }
 
     #[test]

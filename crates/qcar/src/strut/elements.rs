@@ -32,6 +32,15 @@ fn even(x: f64, sign_preserving: bool) -> f64 {
     }
 }
 
+/// Whether the polynomial `k` can skip its last coefficient: `k2 + s k3 = k2` for every
+/// finite `s` when `k3` is +0 and `k2` is not -0 (`-0 + 0` is `+0`). A damper or a stop
+/// of the study's form has no `x^4` term; skipping it takes two dependent operations off
+/// the solvers' critical path, with the same bits.
+#[inline(always)]
+pub(crate) fn is_cubic(k: &[f64; 4]) -> bool {
+    k[3].to_bits() == 0 && k[2].to_bits() != (-0.0f64).to_bits()
+}
+
 impl Curve {
     /// The force at `x`.
     #[inline(always)]
@@ -42,7 +51,11 @@ impl Curve {
                 sign_preserving,
             } => {
                 let s = even(x, *sign_preserving);
-                x * ((k[0] + s * k[1]) + (s * s) * (k[2] + s * k[3]))
+                if is_cubic(k) {
+                    x * ((k[0] + s * k[1]) + (s * s) * k[2])
+                } else {
+                    x * ((k[0] + s * k[1]) + (s * s) * (k[2] + s * k[3]))
+                }
             }
             Curve::Table(t) => t.eval(x),
             Curve::Digressive(d) => d.eval(x),
@@ -468,6 +481,46 @@ mod tests {
         assert_eq!(rebound.force(0.05 + p, -100.0), 0.0);
         assert!(bump.kink_margin(-0.04) > 0.0 && bump.kink_margin(-0.06) < 0.0);
         assert!(rebound.kink_margin(0.04) > 0.0 && rebound.kink_margin(0.06) < 0.0);
+    }
+
+    #[test]
+    fn a_polynomial_without_its_last_term_gives_the_full_forms_bits() {
+        let full = |k: [f64; 4], sp: bool, x: f64| {
+            let s = if sp { x.abs() } else { x };
+            x * ((k[0] + s * k[1]) + (s * s) * (k[2] + s * k[3]))
+        };
+        let xs = [
+            -0.0,
+            0.0,
+            1e-300,
+            -3.7e-3,
+            0.25,
+            -1.5,
+            12.0,
+            -1e150,
+            f64::MIN_POSITIVE,
+        ];
+        for k2 in [0.0, 2.5e6, -4.0e3] {
+            for sp in [false, true] {
+                let k = [1385.4, -524.0, k2, 0.0];
+                assert!(is_cubic(&k));
+                let curve = Curve::Polynomial {
+                    coefficients: k,
+                    sign_preserving: sp,
+                };
+                for x in xs {
+                    assert_eq!(
+                        curve.eval(x).to_bits(),
+                        full(k, sp, x).to_bits(),
+                        "{k:?} {x}"
+                    );
+                }
+            }
+        }
+        // Where skipping would change a bit (-0 + 0 is +0), or the term is there.
+        assert!(!is_cubic(&[1.0, 0.0, -0.0, 0.0]));
+        assert!(!is_cubic(&[1.0, 0.0, 1.0, -0.0]));
+        assert!(!is_cubic(&[1.0, 0.0, 1.0, 1e-9]));
     }
 
     #[test]

@@ -7,7 +7,7 @@
 //! [`Strut::parts`] in their order, so lane `i` equals the single strut's force bit for
 //! bit; lanes of struts made differently are evaluated one by one.
 
-use super::elements::{Curve, Stop, StopSide};
+use super::elements::{is_cubic, Curve, Stop, StopSide};
 use super::table::Table;
 use super::Strut;
 use crate::simd::lanes::{Lanes, Pick, PortablePick};
@@ -29,6 +29,9 @@ enum Form<const L: usize> {
 #[derive(Debug, Clone)]
 struct Shared<const L: usize> {
     spring: CurveLanes<L>,
+    /// Whether every lane's spring is given about the static position, so that its
+    /// `s0` (-0) and `g0` (0) change no bit ([`Strut::spring_force`]).
+    about_static: bool,
     s0: Lanes<L>,
     g0: Lanes<L>,
     bump_stop: Option<StopLanes<L>>,
@@ -44,6 +47,8 @@ enum CurveLanes<const L: usize> {
     Polynomial {
         k: [Lanes<L>; 4],
         sign_preserving: bool,
+        /// Whether every lane's polynomial skips its last coefficient ([`is_cubic`]).
+        cubic: bool,
     },
     /// One table's points (lane 0's), each lane's factor.
     Table { table: Table, scale: Lanes<L> },
@@ -96,6 +101,7 @@ impl<const L: usize> CurveLanes<L> {
             return CurveLanes::Polynomial {
                 k: std::array::from_fn(|n| Lanes::from_fn(|i| p[i].0[n])),
                 sign_preserving: p[0].1,
+                cubic: p.iter().all(|q| is_cubic(q.0)),
             };
         }
         let tables = every(&curves, |c| match c {
@@ -129,9 +135,18 @@ impl<const L: usize> CurveLanes<L> {
     #[inline(always)]
     fn eval<P: Pick>(&self, pick: P, x: Lanes<L>) -> Lanes<L> {
         match self {
-            CurveLanes::Polynomial { k, sign_preserving } => {
+            CurveLanes::Polynomial {
+                k,
+                sign_preserving,
+                cubic,
+            } => {
                 let s = if *sign_preserving { x.abs() } else { x };
-                x * ((k[0] + s * k[1]) + (s * s) * (k[2] + s * k[3]))
+                // Lanes of mixed forms take the full one: the same bits for finite `x`.
+                if *cubic {
+                    x * ((k[0] + s * k[1]) + (s * s) * k[2])
+                } else {
+                    x * ((k[0] + s * k[1]) + (s * s) * (k[2] + s * k[3]))
+                }
             }
             CurveLanes::Table { table, scale } => *scale * table.unscaled_lanes(pick, x),
             CurveLanes::Digressive {
@@ -199,7 +214,7 @@ impl<const L: usize> StopLanes<L> {
             StopSide::Bump => (-self.gap - d, -w),
             StopSide::Rebound => (d - self.gap, w),
         };
-        if p.0.iter().all(|&v| v <= 0.0) {
+        if p.all_le(0.0) {
             // No lane engaged (the common case): the force every lane's single run gives.
             return match self.side {
                 StopSide::Bump => -zero,
@@ -249,6 +264,9 @@ impl<const L: usize> StrutLanes<L> {
         Self {
             form: Form::Shared(Box::new(Shared {
                 spring: CurveLanes::new(struts.map(|s| &s.spring.law)),
+                about_static: struts
+                    .iter()
+                    .all(|s| s.spring.reference == super::Reference::Static),
                 s0: lanes(&struts, |s| s.s0),
                 g0: lanes(&struts, |s| s.g0),
                 bump_stop: stop(|s| s.bump_stop.as_ref()),
@@ -296,14 +314,16 @@ impl<const L: usize> StrutLanes<L> {
             Form::Shared(s) => s,
             Form::Each(struts) => return each_strut(struts, d, w),
         };
-        let spring = s.spring.eval(pick, s.s0 + d) - s.g0;
-        let mut stops = Lanes::splat(0.0);
-        if let Some(stop) = &s.bump_stop {
-            stops = stops + stop.force(pick, d, w);
-        }
-        if let Some(stop) = &s.rebound_stop {
-            stops = stops + stop.force(pick, d, w);
-        }
+        let spring = if s.about_static {
+            s.spring.eval(pick, d)
+        } else {
+            s.spring.eval(pick, s.s0 + d) - s.g0
+        };
+        let stops = match (&s.bump_stop, &s.rebound_stop) {
+            (Some(b), Some(r)) => b.force(pick, d, w) + r.force(pick, d, w),
+            (Some(stop), None) | (None, Some(stop)) => stop.force(pick, d, w),
+            (None, None) => Lanes::splat(0.0),
+        };
         let mut damping = s.damper.eval(pick, w);
         if let Some((force, scale)) = &s.friction {
             damping = damping + *force * (w / *scale).map(f64::tanh);

@@ -170,7 +170,9 @@ impl Strut {
                         "a law through (0, 0) about the static position (or reference = \"free-length\" for the spring's whole force)",
                     ));
                 }
-                (0.0, 0.0, None)
+                // -0, not 0: `-0 + d` is `d` for every `d`, zero's sign included, so
+                // the spring's force skips the sum (`spring_force`) with the same bits.
+                (-0.0, 0.0, None)
             }
             Reference::FreeLength => {
                 let target = spring.preload - car.ms * GRAVITY;
@@ -256,20 +258,22 @@ impl Strut {
     /// The spring's force change from rest at deflection `d` from the static position, N.
     #[inline(always)]
     pub fn spring_force(&self, d: f64) -> f64 {
-        self.spring.law.eval(self.s0 + d) - self.g0
+        match self.spring.reference {
+            // `s0 = -0` and `g0 = 0` there: the sums below change no bit.
+            Reference::Static => self.spring.law.eval(d),
+            Reference::FreeLength => self.spring.law.eval(self.s0 + d) - self.g0,
+        }
     }
 
     /// The stops' force at `d`, `w`, N.
     #[inline(always)]
     pub fn stop_force(&self, d: f64, w: f64) -> f64 {
-        let mut f = 0.0;
-        if let Some(s) = &self.bump_stop {
-            f += s.force(d, w);
+        // The first stop's force itself, not `0 + force`: one dependent operation fewer.
+        match (&self.bump_stop, &self.rebound_stop) {
+            (Some(b), Some(r)) => b.force(d, w) + r.force(d, w),
+            (Some(s), None) | (None, Some(s)) => s.force(d, w),
+            (None, None) => 0.0,
         }
-        if let Some(s) = &self.rebound_stop {
-            f += s.force(d, w);
-        }
-        f
     }
 
     /// The damper and friction force at relative velocity `w`, N.

@@ -62,6 +62,10 @@ pub struct Table {
     interpolation: Interpolation,
     /// The factor on every value ([`Table::scaled`]); the points are shared.
     scale: f64,
+    /// Whether `scale` is 1. A flag rather than a comparison at each evaluation: on a
+    /// comparison of floats the compiler computes the product anyway and selects, where
+    /// a flag's test is a branch the predictor takes for free.
+    unit: bool,
 }
 
 /// Why points do not make a table: which point (0-based) and what is wrong with it.
@@ -176,6 +180,7 @@ impl Table {
             },
             interpolation,
             scale: 1.0,
+            unit: true,
         })
     }
 
@@ -206,6 +211,7 @@ impl Table {
             points: Arc::clone(&self.points),
             interpolation: self.interpolation,
             scale: self.scale * factor,
+            unit: self.scale * factor == 1.0,
         }
     }
 
@@ -216,11 +222,16 @@ impl Table {
         let xs = &self.points.x;
         let n = xs.len();
         let inner = &xs[1..n - 1];
-        // The points are sorted, so the count of those at or below `x` is the segment: for
-        // a table of a few points, counting without branches beats a binary search's
-        // mispredicted jumps.
+        // The points are sorted, so the segment is the first point above `x`. For a table
+        // of a few points the scan branches on purpose: a solution moves little between
+        // evaluations, the predictor guesses the segment, and the coefficients' loads
+        // start before `x` is known instead of waiting for a branch-free count.
         if inner.len() <= 16 {
-            inner.iter().map(|&v| usize::from(v <= x)).sum()
+            let mut j = 0;
+            while j < inner.len() && inner[j] <= x {
+                j += 1;
+            }
+            j
         } else {
             inner.partition_point(|&v| v <= x)
         }
@@ -237,8 +248,13 @@ impl Table {
     #[inline(always)]
     pub fn eval_with_slope(&self, x: f64) -> (f64, f64) {
         let (v, dv) = self.unscaled(x);
-        // Exact for the unscaled table: 1 * v = v.
-        (self.scale * v, self.scale * dv)
+        // `1 * v` is `v`: an unscaled table skips the product, which would only lengthen
+        // the solvers' chain of dependent operations.
+        if self.unit {
+            (v, dv)
+        } else {
+            (self.scale * v, self.scale * dv)
+        }
     }
 
     /// The value and derivative at `x` of the points as given.
@@ -256,7 +272,9 @@ impl Table {
         let dx = x - p.x[j];
         let [c1, c2, c3] = p.c[j];
         (
-            p.y[j] + dx * (c1 + dx * (c2 + dx * c3)),
+            // Split in halves evaluated side by side (Estrin's scheme): two dependent
+            // operations fewer than Horner's form on the solvers' critical path.
+            (p.y[j] + dx * c1) + (dx * dx) * (c2 + dx * c3),
             c1 + dx * (2.0 * c2 + 3.0 * dx * c3),
         )
     }
@@ -289,8 +307,7 @@ impl Table {
     pub(crate) fn unscaled_lanes<const L: usize, P: Pick>(&self, pick: P, x: Lanes<L>) -> Lanes<L> {
         let p = &*self.points;
         let n = p.x.len();
-        let lo = x.0.iter().fold(f64::INFINITY, |a, &b| a.min(b));
-        let hi = x.0.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+        let (lo, hi) = x.bounds();
         let (first, last) = (self.segment(lo), self.segment(hi));
         if last > first + SELECT_POINTS {
             return self.unscaled_each(x);
@@ -311,7 +328,7 @@ impl Table {
             xj = pick.ge_select(x, at, at, xj);
         }
         let dx = x - xj;
-        let inner = yj + dx * (c1 + dx * (c2 + dx * c3));
+        let inner = (yj + dx * c1) + (dx * dx) * (c2 + dx * c3);
         let (x0, xn) = (p.x[0], p.x[n - 1]);
         if lo > x0 && hi < xn {
             return inner;

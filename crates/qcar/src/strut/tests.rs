@@ -340,31 +340,3 @@ fn rk4_and_dopri5_agree_on_a_strut_with_every_element() {
     let stop = &b.elements.as_ref().expect("elements").stops[0];
     assert!(stop.engagements >= 1 && stop.peak_force > 0.0 && stop.contact_time > 0.0);
 }
-
-/// Times single runs: the polynomial car-nl and the same car with a tabulated damper and
-/// bump stops, RK4 and DOPRI5. Run with `cargo test -p qcar --lib timing -- --ignored
-/// --nocapture`; figures are in docs/elements.md.
-#[test]
-#[ignore]
-fn timing_of_single_runs() {
-    let road = "[road]\ntype = \"sine\"\namplitude = 0.05\nomega = 20.0\n";
-    let strut = "[vehicle.damper]\npoints = [[-2.0, -1800.0], [-0.5, -900.0], [-0.1, -320.0], [0.0, 0.0], [0.1, 600.0], [0.4, 1500.0], [2.0, 3600.0]]\n[vehicle.bump_stop]\ngap = 0.02\npoints = [[0.0, 0.0], [0.01, 600.0], [0.02, 2000.0], [0.03, 6000.0]]\n[vehicle.rebound_stop]\ngap = 0.03\nk1 = 1e5\n";
-    for solver in ["", "[solver]\nmethod = \"dopri5\"\n"] {
-        for (name, elements) in [("car-nl", ""), ("car-nl + table damper + stops", strut)] {
-            let s = setup(&format!(
-                "[vehicle]\npreset = \"car-nl\"\n{elements}{road}{solver}"
-            ));
-            let n = 300;
-            let mut best = f64::INFINITY;
-            for _ in 0..5 {
-                let t0 = std::time::Instant::now();
-                for _ in 0..n {
-                    std::hint::black_box(s.run_states().expect("runs"));
-                }
-                best = best.min(t0.elapsed().as_secs_f64() / n as f64);
-            }
-            let method = if solver.is_empty() { "rk4" } else { "dopri5" };
-            eprintln!("{method:7} {name:32} {:8.1} us per run", best * 1e6);
-        }
-    }
-}
