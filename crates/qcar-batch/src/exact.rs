@@ -25,6 +25,11 @@ struct Packed<const L: usize> {
 impl<const L: usize> Packed<L> {
     /// The propagators of `cars` over `h`, computed across lanes with the same
     /// operations as [`Propagator::new`].
+    ///
+    /// Inlined, so that the matrix exponential is compiled with the instruction set of
+    /// the kernel that calls it: out of line it is built for the baseline, and took a
+    /// quarter of an AVX2 run.
+    #[inline(always)]
     fn new(cars: &[QuarterCar; L], h: f64) -> Self {
         let e = exp_lanes(&augmented::<L>(cars, h));
         Self {

@@ -197,7 +197,9 @@ const SCALED_NORM: f64 = 0.125;
 /// Taylor terms.
 const TERMS: usize = 10;
 
-/// `exp(X)` of one 6 x 6 matrix per lane, by scaling and squaring with a Taylor
+/// `exp(X)` of one 6 x 6 matrix per lane of the augmented form, `[[A, B], [0, N]]`
+/// (4 + 2 rows and columns, as [`augmented`] makes it; the bottom-left 2 x 4 block is
+/// taken as zero whatever it holds), by scaling and squaring with a Taylor
 /// polynomial: `X / 2^s` with `s` chosen per lane from the largest row sum, Horner's
 /// rule for the series, then `s` squarings. Every lane does exactly the operations it
 /// would do alone (lanes needing fewer squarings keep their value through the extra
@@ -207,6 +209,10 @@ const TERMS: usize = 10;
 /// makes the per-case set-up of the batch propagator a small part of its cost.
 #[inline(always)]
 pub fn exp_lanes<const L: usize>(x: &Mat6<L>) -> Mat6<L> {
+    let mut x = *x;
+    for row in &mut x[4..] {
+        row[..4].fill(Lanes::splat(0.0));
+    }
     let mut shifts = [0u32; L];
     let mut scale = [1.0f64; L];
     for i in 0..L {
@@ -221,7 +227,7 @@ pub fn exp_lanes<const L: usize>(x: &Mat6<L>) -> Mat6<L> {
     let scale = Lanes(scale);
     // Plain loops throughout, not `array::from_fn`: its closures may stay out-of-line
     // calls, compiled without the instruction set of the batch kernel that inlines this.
-    let mut xs = *x;
+    let mut xs = x;
     for v in xs.iter_mut().flatten() {
         *v = *v * scale;
     }
@@ -257,13 +263,21 @@ pub fn exp_lanes<const L: usize>(x: &Mat6<L>) -> Mat6<L> {
     e
 }
 
+/// `a b` for matrices of the augmented form `[[A, B], [0, N]]` (4 + 2 rows; every
+/// power of `M h`, and so every partial sum of the series and every square, has it):
+/// only the blocks that can be non-zero, 120 products instead of 216. The products
+/// left out are each a zero factor times a finite one, so only the sign of a zero
+/// could differ from the full sums; the zero block stays +0.
 #[inline(always)]
 fn matmul<const L: usize>(a: &Mat6<L>, b: &Mat6<L>) -> Mat6<L> {
     let mut o = [[Lanes::splat(0.0); 6]; 6];
     for r in 0..6 {
-        for c in 0..6 {
-            let mut acc = a[r][0] * b[0][c];
-            for k in 1..6 {
+        // Rows 4 and 5 vanish in columns 0..4, and so do columns 0..4 of b below row 4.
+        let first = if r < 4 { 0 } else { 4 };
+        for c in first..6 {
+            let end = if c < 4 { 4 } else { 6 };
+            let mut acc = a[r][first] * b[first][c];
+            for k in first + 1..end {
                 acc = acc + a[r][k] * b[k][c];
             }
             o[r][c] = acc;
@@ -279,6 +293,7 @@ mod tests {
 
     #[test]
     fn lane_exponential_matches_nalgebra_and_is_lane_independent() {
+        // Random matrices of the augmented form: the bottom-left block zero.
         let mut state = 99u64;
         let mut next = || {
             state = state
@@ -287,8 +302,17 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
         for scale in [0.01, 1.0, 30.0] {
-            let m: Mat6<4> = std::array::from_fn(|_| {
-                std::array::from_fn(|_| Lanes::from_fn(|i| next() * scale * (1.0 + i as f64)))
+            let m: Mat6<4> = std::array::from_fn(|r| {
+                std::array::from_fn(|c| {
+                    Lanes::from_fn(|i| {
+                        let v = next() * scale * (1.0 + i as f64);
+                        if r >= 4 && c < 4 {
+                            0.0
+                        } else {
+                            v
+                        }
+                    })
+                })
             });
             let e = exp_lanes(&m);
             for i in 0..4 {
@@ -303,6 +327,19 @@ mod tests {
                             "scale {scale} lane {i} ({r},{c}): {got} vs {}",
                             want[(r, c)]
                         );
+                    }
+                }
+                // Whatever the bottom-left block holds, it is taken as zero.
+                let mut filled = m;
+                for row in &mut filled[4..] {
+                    for v in &mut row[..4] {
+                        *v = Lanes::splat(next());
+                    }
+                }
+                let ef = exp_lanes(&filled);
+                for r in 0..6 {
+                    for c in 0..6 {
+                        assert_eq!(ef[r][c].0[i].to_bits(), e[r][c].0[i].to_bits());
                     }
                 }
                 // The same matrix alone gives the same bits.
