@@ -30,7 +30,7 @@ pub enum Isa {
     /// products-plus-sums are fused ([`qcar::simd::lanes::Fused`]).
     Avx512,
     /// AVX2 with FMA: 4 lanes per register; 4 cases per group (one register) for the
-    /// linear laws' RK4 and the exact propagator, 8 (two) for the polynomial laws' RK4.
+    /// linear laws' RK4 and the exact propagator, 16 (four) for the polynomial laws' RK4.
     /// Without a_w and VDV, RK4's products-plus-sums are fused.
     Avx2,
     /// The target's baseline (SSE2 on x86-64): 4 cases per group, always the scalar
@@ -260,8 +260,8 @@ unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>], t: 
     // Groups of two registers for both methods: two independent chains of dependent
     // operations in flight hide each other's latency, which outweighs the spills of the
     // larger set of live values (measured, see docs/performance.md; four registers gained
-    // nothing more). The AVX2 kernels, inlined into their entry point, take two
-    // registers for the polynomial laws only: at two, the linear one ran at half the
+    // nothing more). The AVX2 kernels, inlined into their entry point, take more than
+    // one register for the polynomial laws only: at two, the linear one ran at half the
     // speed, and so did the exact propagator on an AMD EPYC.
     match (job.batch.spec.method, job.fused()) {
         (BatchMethod::Rk4, false) => job.run::<16, false, false, Separate, _, AnyLaws>(out, t),
@@ -279,14 +279,15 @@ unsafe fn run_avx512(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>], t: 
 unsafe fn run_avx2(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
     let t = target::Avx2;
     let linear = job.batch.spec.kind == ModelKind::Linear;
-    // One register of lanes for the linear laws, two for the polynomial ones: their
-    // stages are long chains of dependent operations, and a second chain in flight
-    // hides their latency (measured, see docs/performance.md).
+    // One register of lanes for the linear laws, four for the polynomial ones: their
+    // stages are long chains of dependent operations, and more chains in flight hide
+    // their latency (measured on an AMD EPYC: 16 lanes ran 1.25 to 1.3 times as fast as
+    // 8, 32 at half the rate; see docs/performance.md).
     match (job.batch.spec.method, job.fused(), linear) {
         (BatchMethod::Rk4, false, true) => job.run::<4, false, false, Separate, _, Linear>(out, t),
         (BatchMethod::Rk4, true, _) => job.run::<4, false, false, Fused, _, Linear>(out, t),
         (BatchMethod::Rk4, false, false) => {
-            job.run::<8, false, false, Separate, _, Polynomial>(out, t)
+            job.run::<16, false, false, Separate, _, Polynomial>(out, t)
         }
         (BatchMethod::Exact, _, _) => job.run::<4, true, false, Separate, _, Linear>(out, t),
     }
