@@ -41,6 +41,22 @@ pub(crate) fn is_cubic(k: &[f64; 4]) -> bool {
     k[3].to_bits() == 0 && k[2].to_bits() != (-0.0f64).to_bits()
 }
 
+/// `x ((k0 + s k1) + s^2 (k2 + s k3))`, without the `k3` term when `cubic`
+/// ([`is_cubic`]): one definition for single runs (`f64`) and lanes, so that both
+/// perform the same operations.
+#[inline(always)]
+pub(crate) fn polynomial<T>(x: T, s: T, k: &[T; 4], cubic: bool) -> T
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
+{
+    let low = k[0] + s * k[1];
+    if cubic {
+        x * (low + (s * s) * k[2])
+    } else {
+        x * (low + (s * s) * (k[2] + s * k[3]))
+    }
+}
+
 impl Curve {
     /// The force at `x`.
     #[inline(always)]
@@ -49,14 +65,7 @@ impl Curve {
             Curve::Polynomial {
                 coefficients: k,
                 sign_preserving,
-            } => {
-                let s = even(x, *sign_preserving);
-                if is_cubic(k) {
-                    x * ((k[0] + s * k[1]) + (s * s) * k[2])
-                } else {
-                    x * ((k[0] + s * k[1]) + (s * s) * (k[2] + s * k[3]))
-                }
-            }
+            } => polynomial(x, even(x, *sign_preserving), k, is_cubic(k)),
             Curve::Table(t) => t.eval(x),
             Curve::Digressive(d) => d.eval(x),
         }

@@ -7,7 +7,7 @@
 //! [`Strut::parts`] in their order, so lane `i` equals the single strut's force bit for
 //! bit; lanes of struts made differently are evaluated one by one.
 
-use super::elements::{is_cubic, Curve, Stop, StopSide};
+use super::elements::{is_cubic, polynomial, Curve, Stop, StopSide};
 use super::table::Table;
 use super::Strut;
 use crate::simd::lanes::{Lanes, Pick, PortablePick};
@@ -142,11 +142,7 @@ impl<const L: usize> CurveLanes<L> {
             } => {
                 let s = if *sign_preserving { x.abs() } else { x };
                 // Lanes of mixed forms take the full one: the same bits for finite `x`.
-                if *cubic {
-                    x * ((k[0] + s * k[1]) + (s * s) * k[2])
-                } else {
-                    x * ((k[0] + s * k[1]) + (s * s) * (k[2] + s * k[3]))
-                }
+                polynomial(x, s, k, *cubic)
             }
             CurveLanes::Table { table, scale } => *scale * table.unscaled_lanes(pick, x),
             CurveLanes::Digressive {

@@ -20,6 +20,27 @@ use std::sync::Arc;
 /// past it, each lane's own search costs less than a blend per point.
 const SELECT_POINTS: usize = 16;
 
+/// A segment's cubic at `dx` from its start, `(y + dx c1) + dx^2 (c2 + dx c3)`: split in
+/// halves evaluated side by side (Estrin's scheme), two dependent operations fewer than
+/// Horner's form on the solvers' critical path. One definition for single runs (`f64`)
+/// and lanes, so that both perform the same operations.
+#[inline(always)]
+fn cubic<T>(y: T, [c1, c2, c3]: [T; 3], dx: T) -> T
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
+{
+    (y + dx * c1) + (dx * dx) * (c2 + dx * c3)
+}
+
+/// The straight continuation beyond an end point `(x0, y0)` of slope `m`, at `x`.
+#[inline(always)]
+fn line<T>(y0: T, m: T, x: T, x0: T) -> T
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Mul<Output = T>,
+{
+    y0 + m * (x - x0)
+}
+
 /// How a [`Table`] interpolates between its points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -50,8 +71,8 @@ struct Points {
     /// the last entry repeats the last segment's).
     m: Vec<f64>,
     /// Each segment's cubic in the power basis of `dx = x - x_j`, as `[c1, c2, c3]` of
-    /// `y_j + dx (c1 + dx (c2 + dx c3))`: an evaluation needs no division (the Hermite
-    /// form divides by the segment's length).
+    /// `y_j + c1 dx + c2 dx^2 + c3 dx^3` ([`cubic`]): an evaluation needs no division
+    /// (the Hermite form divides by the segment's length).
     c: Vec<[f64; 3]>,
 }
 
@@ -263,18 +284,16 @@ impl Table {
         let p = &*self.points;
         let n = p.x.len();
         if x <= p.x[0] {
-            return (p.y[0] + p.m[0] * (x - p.x[0]), p.m[0]);
+            return (line(p.y[0], p.m[0], x, p.x[0]), p.m[0]);
         }
         if x >= p.x[n - 1] {
-            return (p.y[n - 1] + p.m[n - 1] * (x - p.x[n - 1]), p.m[n - 1]);
+            return (line(p.y[n - 1], p.m[n - 1], x, p.x[n - 1]), p.m[n - 1]);
         }
         let j = self.segment(x);
         let dx = x - p.x[j];
         let [c1, c2, c3] = p.c[j];
         (
-            // Split in halves evaluated side by side (Estrin's scheme): two dependent
-            // operations fewer than Horner's form on the solvers' critical path.
-            (p.y[j] + dx * c1) + (dx * dx) * (c2 + dx * c3),
+            cubic(p.y[j], p.c[j], dx),
             c1 + dx * (2.0 * c2 + 3.0 * dx * c3),
         )
     }
@@ -328,13 +347,13 @@ impl Table {
             xj = pick.ge_select(x, at, at, xj);
         }
         let dx = x - xj;
-        let inner = (yj + dx * c1) + (dx * dx) * (c2 + dx * c3);
+        let inner = cubic(yj, [c1, c2, c3], dx);
         let (x0, xn) = (p.x[0], p.x[n - 1]);
         if lo > x0 && hi < xn {
             return inner;
         }
-        let left = s(p.y[0]) + s(p.m[0]) * (x - s(x0));
-        let right = s(p.y[n - 1]) + s(p.m[n - 1]) * (x - s(xn));
+        let left = line(s(p.y[0]), s(p.m[0]), x, s(x0));
+        let right = line(s(p.y[n - 1]), s(p.m[n - 1]), x, s(xn));
         pick.le_select(x, s(x0), left, pick.ge_select(x, s(xn), right, inner))
     }
 
