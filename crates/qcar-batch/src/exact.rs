@@ -90,41 +90,49 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     let mut y = [Lanes::splat(0.0); 4];
     let mut road_a = sys.road.at(Lanes::splat(t0));
     let mut cursor = sys.road.cursor(steps);
-    for k in 0..n {
+    // Step `k` clear of any jump with propagator `p`. The times are formed here, not
+    // before the branch to it: a shared road's table does not read them.
+    let regular = |cursor: &mut R::Cursor, k: usize, p: &Packed<L>, y: &[Lanes<L>; 4], r_a| {
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
+        let th = (t_a + 0.5 * (t_b - t_a)).min(t_b);
+        let road_b = sys.road.advance(cursor, k, t_a, th, t_b).1;
+        (p.apply::<F::Arith>(y, r_a, road_b.0), road_b)
+    };
+    for k in 0..n {
         let (r_a, rate_a) = road_a;
         acc.0.push(&sys.sample_at(r_a, rate_a, &y).1);
-        let hit = k == next_event;
-        let road_b = if hit {
-            let r = sys.road.at(Lanes::splat(t_b));
-            sys.road.resync(&mut cursor, k + 1, t_b);
-            next_event = next_after(Some(k));
-            r
-        } else {
-            let th = (t_a + 0.5 * (t_b - t_a)).min(t_b);
-            sys.road.advance(&mut cursor, k, t_a, th, t_b).1
-        };
+        // The last step's propagator is chosen off the main path: chosen at every step,
+        // it was a select of all its entries.
+        if k != next_event && k + 1 < n {
+            (y, road_a) = regular(&mut cursor, k, &main, &y, r_a);
+            continue;
+        }
         let p = match &last {
             Some(p) if k + 1 == n => p,
             _ => &main,
         };
-        let y_before = y;
-        let mut r_b = road_b.0;
-        if hit {
-            let left = sys.road.at(Lanes::splat(t_b.next_down())).0;
-            let clamp = Mask(std::array::from_fn(
-                |i| matches!(events[i], Event::Clamp(j, _) if j == k),
-            ));
-            r_b = Lanes::select(clamp, left, r_b);
+        if k != next_event {
+            (y, road_a) = regular(&mut cursor, k, p, &y, r_a);
+            continue;
         }
+        let t_a = steps.time(k);
+        let t_b = steps.time(k + 1);
+        let road_b = sys.road.at(Lanes::splat(t_b));
+        sys.road.resync(&mut cursor, k + 1, t_b);
+        next_event = next_after(Some(k));
+        let y_before = y;
+        // A lane clamped at the step's end sees the road's left limit there.
+        let left = sys.road.at(Lanes::splat(t_b.next_down())).0;
+        let clamp = Mask(std::array::from_fn(
+            |i| matches!(events[i], Event::Clamp(j, _) if j == k),
+        ));
+        let r_b = Lanes::select(clamp, left, road_b.0);
         y = p.apply::<F::Arith>(&y, r_a, r_b);
-        if hit {
-            for (i, e) in events.iter().enumerate() {
-                if let Event::Split(j, d) = *e {
-                    if j == k {
-                        split_lane(sys, &cars[i], i, t_a, d, t_b, &y_before, &mut y);
-                    }
+        for (i, e) in events.iter().enumerate() {
+            if let Event::Split(j, d) = *e {
+                if j == k {
+                    split_lane(sys, &cars[i], i, t_a, d, t_b, &y_before, &mut y);
                 }
             }
         }

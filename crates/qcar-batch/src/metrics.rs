@@ -225,7 +225,12 @@ impl<const L: usize> FilterState<L> {
     pub fn push<M: MulAdd>(&mut self, w: &Weighting, x: Lanes<L>) -> Lanes<L> {
         let mut v = x;
         for (s, z) in w.sections.iter().zip(self.z.iter_mut()) {
-            let [b0, b1, b2, a1, a2] = s.map(Lanes::splat);
+            // Splat one by one, not by `array::map`: that may stay an out-of-line call,
+            // compiled without the instruction set of the kernel that calls it (it did
+            // when the RK4 kernel grew, and took a quarter of a `car-nl` run).
+            let [b0, b1, b2, a1, a2] = *s;
+            let (b0, b1, b2) = (Lanes::splat(b0), Lanes::splat(b1), Lanes::splat(b2));
+            let (a1, a2) = (Lanes::splat(a1), Lanes::splat(a2));
             // y = b0 v + z0; z0 = (b1 v - a1 y) + z1; z1 = b2 v - a2 y.
             let y = M::mul_add(b0, v, z[0]);
             z[0] = M::mul_add(-a1, y, b1 * v) + z[1];
@@ -251,9 +256,10 @@ static PASS_THROUGH: Weighting = Weighting {
 ///
 /// The sprung acceleration is Wk-filtered in one of two ways, by `HOLD`:
 /// - `HOLD = 0`: each sample as it comes. That suits a kernel bound by latency (the
-///   polynomial model's), where the filter's independent operations fill idle slots;
-///   when the weighted metrics are not wanted, a pass-through cascade runs instead (as
-///   cheap there, and no branch in the loop).
+///   polynomial model's), where the filter's independent operations fill idle slots.
+///   When the weighted metrics are not wanted the filter does not run (a branch that
+///   always goes the same way): at sixteen lanes a pass-through cascade in its place
+///   took issue slots the kernel had come to use.
 /// - `HOLD > 0` (use [`BLOCK`]): samples are held and filtered `HOLD` at a time in a
 ///   tight loop of their own. That suits a kernel bound by throughput (the linear
 ///   model's, whose live values would otherwise spill): the filter's state stays in
@@ -296,9 +302,14 @@ struct Weighted<const L: usize, const HOLD: usize, M> {
 }
 
 impl<const L: usize, const HOLD: usize, M: MulAdd> Weighted<L, HOLD, M> {
-    /// Hold one sample, filtering the block first when it is full.
+    /// Hold one sample, filtering the block first when it is full; nothing when the
+    /// weighted metrics are not wanted (a branch that always goes the same way, cheaper
+    /// than the store and the count).
     #[inline(always)]
     fn hold(&mut self, a1: Lanes<L>) {
+        if !self.wanted {
+            return;
+        }
         if self.fill == HOLD {
             self.flush();
         }
@@ -413,7 +424,7 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
         let w = &mut self.weighted;
         if HOLD > 0 {
             w.hold(s.a1);
-        } else {
+        } else if w.wanted {
             let (mut filter, mut sum, mut last) = (w.filter, w.sum, w.last);
             w.take(&mut filter, &mut sum, &mut last, s.a1);
             (w.filter, w.sum, w.last) = (filter, sum, last);

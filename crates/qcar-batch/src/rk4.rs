@@ -74,7 +74,20 @@ impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
         y: &State<L>,
     ) -> (State<L>, Lanes<L>, Lanes<L>, Lanes<L>) {
         let [x1, v1, x2, v2] = *y;
-        let (spring, damper) = self.forces.suspension_parts(x1 - x2, v1 - v2);
+        let parts = self.forces.suspension_parts(x1 - x2, v1 - v2);
+        self.point_with(parts, r, rate, y)
+    }
+
+    /// [`System::point`] with the suspension's spring and damper forces given.
+    #[inline(always)]
+    fn point_with(
+        &self,
+        (spring, damper): (Lanes<L>, Lanes<L>),
+        r: Lanes<L>,
+        rate: Lanes<L>,
+        y: &State<L>,
+    ) -> (State<L>, Lanes<L>, Lanes<L>, Lanes<L>) {
+        let [_, v1, x2, v2] = *y;
         let (ft, ft_free) = self.forces.tyre_parts(x2 - r, v2 - rate);
         let fs = spring + damper;
         let a1 = -fs * self.inv_ms;
@@ -220,12 +233,46 @@ impl<const L: usize> FoldedLanes<L> {
 }
 
 impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
-    /// The wheel's component of the forcing `f(u, 0)` for road `u`.
+    /// The suspension's forces at the zero state, which [`System::forcing`] takes: they
+    /// do not change from step to step, so the kernel forms them once.
     #[inline(always)]
-    fn forcing(&self, u: RoadLanes<L>) -> Lanes<L> {
-        self.forces_at(u.0, u.1, &[Lanes::splat(0.0); 4]).0[3]
+    fn rest(&self) -> (Lanes<L>, Lanes<L>) {
+        // The zero state's deflection and rate, `0 - 0`, are +0 exactly.
+        let zero = Lanes::splat(0.0);
+        self.forces.suspension_parts(zero, zero)
+    }
+
+    /// The wheel's component of the forcing `f(u, 0)` for road `u`, given the
+    /// suspension's forces at the zero state ([`System::rest`]): the operations of
+    /// [`System::point`] at the zero state.
+    #[inline(always)]
+    fn forcing(&self, rest: (Lanes<L>, Lanes<L>), u: RoadLanes<L>) -> Lanes<L> {
+        self.point_with(rest, u.0, u.1, &[Lanes::splat(0.0); 4]).0[3]
     }
 }
+
+/// How many of the leading steps of `steps` surely pass the folded step's test, `|h -
+/// dt| <= 1e-9 dt` for the step `h` between two computed grid times: every step but the
+/// last when the rounding of the times, a few ulp of the largest, is far inside that
+/// tolerance; none otherwise (each step is then tested).
+///
+/// A grid time `t0 + k dt` is rounded twice, each time by at most half an ulp of a value
+/// no larger than `|t0| + |t_end|`, so a step between two of them is off `dt` by at most
+/// three such ulp; eight is the margin taken. The last step ends at `t_end` itself and
+/// may be shorter: it is always tested.
+fn nominal_steps(steps: &OutputGrid) -> usize {
+    let n = steps.len() - 1;
+    let scale = steps.start().abs() + steps.end().abs();
+    if 8.0 * f64::EPSILON * scale <= FOLD_TOLERANCE * steps.step() {
+        n.saturating_sub(1)
+    } else {
+        0
+    }
+}
+
+/// Relative difference from the nominal step under which a step is taken folded, as the
+/// scalar solver takes it.
+const FOLD_TOLERANCE: f64 = 1e-9;
 
 /// `y + h k`.
 #[inline(always)]
@@ -400,7 +447,11 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     };
     // The folded step's wheel forcing at the current step's start: the previous step's
     // end value, carried as the road is (dead, and compiled out, for the other models).
-    let mut g_a = CacheAligned(sys.forcing(road_a.0));
+    let rest = sys.rest();
+    let mut g_a = CacheAligned(sys.forcing(rest, road_a.0));
+    // Steps known to pass the folded step's test without computing it (see
+    // `nominal_steps`): on a shared road's table the step's times are then not needed.
+    let nominal = nominal_steps(steps);
     let state_in_registers = if F::LINEAR {
         carry.linear_state
     } else {
@@ -417,28 +468,42 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
         let t_b = steps.time(k + 1);
         let (k1, sample) = sys.sample_at(road_a.0 .0, road_a.0 .1, &y.0);
         acc.0.push(&sample);
+        // The linear model's regular steps on their own path, whose times are read only
+        // where the road reads them (a shared road's table does not): on the path below,
+        // they were formed at every step for its tests.
+        if let Some(f) = folded.as_ref().filter(|_| k < nominal && k != next_event) {
+            let th = (t_a + 0.5 * (t_b - t_a)).min(t_b);
+            let (mid, end) = sys.road.advance(&mut cursor, k, t_a, th, t_b);
+            let (g_h, g_b) = (sys.forcing(rest, mid), sys.forcing(rest, end));
+            y.0 = f.step::<F::Arith>(&y.0, g_a.0, g_h, g_b);
+            g_a.0 = g_b;
+            road_a.0 = end;
+            continue;
+        }
         if k != next_event {
             let h = t_b - t_a;
             let th = (t_a + 0.5 * h).min(t_b);
             let (mid, end) = sys.road.advance(&mut cursor, k, t_a, th, t_b);
             y.0 = match &folded {
-                Some(f) if (h - h_nominal).abs() <= 1e-9 * h_nominal => {
-                    let (g_h, g_b) = (sys.forcing(mid), sys.forcing(end));
+                Some(f) if (h - h_nominal).abs() <= FOLD_TOLERANCE * h_nominal => {
+                    let (g_h, g_b) = (sys.forcing(rest, mid), sys.forcing(rest, end));
                     let y_b = f.step::<F::Arith>(&y.0, g_a.0, g_h, g_b);
                     g_a.0 = g_b;
                     y_b
                 }
                 _ => {
                     if F::AFFINE {
-                        g_a.0 = sys.forcing(end);
+                        g_a.0 = sys.forcing(rest, end);
                     }
                     sys.step_with(&y.0, &k1, Lanes::splat(h), mid, end)
                 }
             };
             road_a.0 = end;
         } else {
-            // By value: a reference would keep the state and slopes in memory at every
-            // step, for this rare call.
+            // The slopes formed again, not kept from the sample: kept, they were stored
+            // at every step for this rare call. By value: a reference would keep the
+            // state in memory at every step.
+            let k1 = sys.forces_at(road_a.0 .0, road_a.0 .1, &y.0).0;
             y.0 = event_step_pair(sys, &events, k, t_a, t_b, y.0, k1);
             // The right limit: at the step's end, or just after it for a jump that
             // rounding put there (as the scalar solver takes it).
@@ -448,7 +513,7 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
             });
             road_a.0 = sys.road.at(t_right);
             if F::AFFINE {
-                g_a.0 = sys.forcing(road_a.0);
+                g_a.0 = sys.forcing(rest, road_a.0);
             }
             sys.road.resync(&mut cursor, k + 1, t_b);
             next_event = events
@@ -544,4 +609,45 @@ fn event_step_pair<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         o[i] = Lanes::select(split, y2[i], y1[i]);
     }
     o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every step `nominal_steps` vouches for passes the folded step's test as the loop
+    /// would compute it.
+    fn vouched_steps_pass(steps: &OutputGrid) -> usize {
+        let m = nominal_steps(steps);
+        let dt = steps.step();
+        for k in 0..m {
+            let h = steps.time(k + 1) - steps.time(k);
+            assert!(
+                (h - dt).abs() <= FOLD_TOLERANCE * dt,
+                "step {k} of {steps:?}"
+            );
+        }
+        m
+    }
+
+    #[test]
+    fn nominal_steps_vouch_only_for_steps_that_pass_the_test() {
+        // All steps but the last, which is tested as it comes.
+        let study = OutputGrid::new(0.0, 5.0, 0.005);
+        assert_eq!(vouched_steps_pass(&study), study.len() - 2);
+        // A shorter last step is left to the test, which it fails.
+        let short = OutputGrid::new(0.0, 1.0025, 0.005);
+        let m = vouched_steps_pass(&short);
+        assert_eq!(m, short.len() - 2);
+        let last = short.time(m + 1) - short.time(m);
+        assert!((last - 0.005).abs() > FOLD_TOLERANCE * 0.005);
+        // Far from zero the bound still holds for a coarse enough step.
+        let late = OutputGrid::new(1000.0, 1010.0, 0.01);
+        assert_eq!(vouched_steps_pass(&late), late.len() - 2);
+        // Where rounding could reach the tolerance, every step is tested.
+        let far = OutputGrid::new(1e9, 1e9 + 1.0, 1e-3);
+        assert_eq!(nominal_steps(&far), 0);
+        // A single step: none to vouch for.
+        assert_eq!(nominal_steps(&OutputGrid::new(0.0, 0.01, 0.01)), 0);
+    }
 }
