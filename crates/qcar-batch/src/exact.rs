@@ -87,6 +87,8 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     let mut next_event = next_after(None);
 
     let mut acc = CacheAligned(Accumulator::<L, BLOCK>::new(weighting));
+    // A value of its own, never referred to from outside the loop (see `Running`).
+    let mut running = acc.0.running();
     let mut y = [Lanes::splat(0.0); 4];
     let mut road_a = sys.road.at(Lanes::splat(t0));
     let mut cursor = sys.road.cursor(steps);
@@ -101,7 +103,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
     };
     for k in 0..n {
         let (r_a, rate_a) = road_a;
-        acc.0.push(&sys.sample_at(r_a, rate_a, &y).1);
+        acc.0.push(&mut running, &sys.sample_at(r_a, rate_a, &y).1);
         // The last step's propagator is chosen off the main path: chosen at every step,
         // it was a select of all its entries.
         if k != next_event && k + 1 < n {
@@ -138,9 +140,10 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
         }
         road_a = road_b;
     }
-    acc.0.push(&sys.sample_at(road_a.0, road_a.1, &y).1);
+    acc.0
+        .push(&mut running, &sys.sample_at(road_a.0, road_a.1, &y).1);
     let static_load: [f64; L] = std::array::from_fn(|i| cars[i].static_wheel_load());
-    acc.0.outcome(&static_load, false, ABSURD_STATE)
+    acc.0.outcome(running, &static_load, false, ABSURD_STATE)
 }
 
 /// Lane `i` over `[t_a, t_b]` in two parts split at its road's jump `d`, as

@@ -268,12 +268,25 @@ static PASS_THROUGH: Weighting = Weighting {
 /// Its sums are formed by `M`, the kernel's [`MulAdd`].
 #[derive(Debug, Clone)]
 pub struct Accumulator<const L: usize, const HOLD: usize, M = qcar::simd::lanes::Separate> {
+    running: Running<L>,
+    weighted: Weighted<L, HOLD, M>,
+}
+
+/// The peaks and plain sums of an [`Accumulator`], which a kernel holds as a value of
+/// its own while it runs ([`Accumulator::running`], [`Accumulator::push`],
+/// [`Accumulator::outcome`]).
+///
+/// Held apart from the accumulator, whose address the kernel passes on, they can live
+/// in registers and their spill slots, and a running peak compiles into one `maxpd`
+/// (see [`Lanes::raise_to`]); kept in the accumulator in memory, its select became a
+/// masked store.
+#[derive(Debug, Clone, Copy)]
+pub struct Running<const L: usize> {
     peak: [Lanes<L>; 7],
     sum: [Lanes<L>; 3],
     /// Largest unclamped tyre force ([`Sample::ft_free`]).
     max_ft: Lanes<L>,
     samples: usize,
-    weighted: Weighted<L, HOLD, M>,
 }
 
 /// What became of `L` cases: their metrics, or `None` for a case that diverged.
@@ -376,10 +389,12 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
     pub fn new(weighting: Option<&Weighting>) -> Self {
         let zero = Lanes::splat(0.0);
         Self {
-            peak: [zero; 7],
-            sum: [zero; 3],
-            max_ft: Lanes::splat(f64::NEG_INFINITY),
-            samples: 0,
+            running: Running {
+                peak: [zero; 7],
+                sum: [zero; 3],
+                max_ft: Lanes::splat(f64::NEG_INFINITY),
+                samples: 0,
+            },
             weighted: Weighted {
                 weighting: weighting.unwrap_or(&PASS_THROUGH).clone(),
                 wanted: weighting.is_some(),
@@ -397,9 +412,17 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
         }
     }
 
-    /// The peaks and plain sums of one sample.
+    /// The running peaks and sums, for the kernel to hold while it runs and to give
+    /// back to [`Accumulator::outcome`].
+    pub fn running(&self) -> Running<L> {
+        self.running
+    }
+}
+
+impl<const L: usize> Running<L> {
+    /// The peaks and plain sums of one sample, products-plus-sums formed by `M`.
     #[inline(always)]
-    fn take(&mut self, s: &Sample<L>) {
+    fn take<M: MulAdd>(&mut self, s: &Sample<L>) {
         let travel = s.y[0] - s.y[2];
         let p = &mut self.peak;
         p[0] = p[0].raise_to(s.y[0].abs());
@@ -416,11 +439,14 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
         q[2] = M::mul_add(s.ft, s.ft, q[2]);
         self.samples += 1;
     }
+}
 
-    /// Take one sample.
+impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
+    /// Take one sample into `running` (from [`Accumulator::running`]) and the weighted
+    /// sums.
     #[inline(always)]
-    pub fn push(&mut self, s: &Sample<L>) {
-        self.take(s);
+    pub fn push(&mut self, running: &mut Running<L>, s: &Sample<L>) {
+        running.take::<M>(s);
         let w = &mut self.weighted;
         if HOLD > 0 {
             w.hold(s.a1);
@@ -447,8 +473,9 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
     /// static)` is `static - min(max Ft_i, static)`, and the smallest `static - Ft_i` is
     /// `static - max Ft_i`.
     fn finish(&self, i: usize, static_load: f64, unilateral: bool) -> Metrics {
-        let n = self.samples.max(1) as f64;
-        let rms = |k: usize| (self.sum[k].0[i] / n).sqrt();
+        let r = &self.running;
+        let n = r.samples.max(1) as f64;
+        let rms = |k: usize| (r.sum[k].0[i] / n).sqrt();
         let wd = &self.weighted;
         let (aw, vdv) = if wd.wanted {
             wd.weighting.finish(
@@ -460,7 +487,7 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
         } else {
             (f64::NAN, f64::NAN)
         };
-        let max_ft = self.max_ft.0[i];
+        let max_ft = r.max_ft.0[i];
         let (min_wheel_load, lift_off) = if unilateral {
             (
                 static_load - max_ft.min(static_load),
@@ -471,14 +498,14 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
             (min, min <= 0.0)
         };
         Metrics {
-            peak_x1: self.peak[0].0[i],
-            peak_v1: self.peak[1].0[i],
-            peak_a1: self.peak[2].0[i],
+            peak_x1: r.peak[0].0[i],
+            peak_v1: r.peak[1].0[i],
+            peak_a1: r.peak[2].0[i],
             rms_a1: rms(0),
-            peak_x2: self.peak[3].0[i],
-            peak_travel: self.peak[4].0[i],
+            peak_x2: r.peak[3].0[i],
+            peak_travel: r.peak[4].0[i],
             rms_travel: rms(1),
-            peak_tyre_load: self.peak[5].0[i],
+            peak_tyre_load: r.peak[5].0[i],
             rms_tyre_load: rms(2),
             min_wheel_load,
             lift_off,
@@ -493,11 +520,13 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
     /// some sample: every step's end state is a sample, so the running peaks of the four
     /// state components catch an excursion, and a NaN spreads into the sums.
     fn diverged(&self, i: usize, bound: f64) -> bool {
-        let peaks = [0, 1, 3, 6].map(|k| self.peak[k].0[i]);
-        !(peaks.iter().all(|&p| p <= bound) && self.sum.iter().all(|s| s.0[i].is_finite()))
+        let r = &self.running;
+        let peaks = [0, 1, 3, 6].map(|k| r.peak[k].0[i]);
+        !(peaks.iter().all(|&p| p <= bound) && r.sum.iter().all(|s| s.0[i].is_finite()))
     }
 
-    /// Filter the samples still held and finish every lane, given the lanes' static
+    /// Filter the samples still held and finish every lane from `running` (the value
+    /// [`Accumulator::push`] took the samples into), given the lanes' static
     /// wheel loads and whether their tyre can leave the road (under a unilateral tyre
     /// the smallest wheel load is the clamped force's, lift-off the unclamped law's, as
     /// [`qcar::metrics::road_holding`] judges them); a lane whose state left
@@ -505,8 +534,16 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
     ///
     /// The last call on an accumulator. It takes the accumulator by reference: by value,
     /// it (some 11 kB with sixteen lanes and a block of held samples) was copied to
-    /// pass it, inlined or not.
-    pub fn outcome(&mut self, static_load: &[f64; L], unilateral: bool, bound: f64) -> Outcome<L> {
+    /// pass it, inlined or not. `running` comes by value, so that the kernel's copy
+    /// never has its address taken.
+    pub fn outcome(
+        &mut self,
+        running: Running<L>,
+        static_load: &[f64; L],
+        unilateral: bool,
+        bound: f64,
+    ) -> Outcome<L> {
+        self.running = running;
         self.close();
         let mut lanes = [None; L];
         for (i, lane) in lanes.iter_mut().enumerate() {

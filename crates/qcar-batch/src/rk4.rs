@@ -386,8 +386,10 @@ fn locate(steps: &OutputGrid, d: f64, tol: f64) -> Event {
 /// (`qcar bench-batch` on each instruction set and model; see docs/performance.md).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Carry {
-    /// The state under the linear laws, with either tyre.
+    /// The state under the linear laws with the bilateral tyre.
     pub linear_state: bool,
+    /// The state under the linear laws with the unilateral tyre.
+    pub unilateral_state: bool,
     /// The linear model's wheel forcing at the step's start (for the folded step; the
     /// bilateral tyre only).
     pub forcing: bool,
@@ -428,6 +430,8 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     let mut next_event = events.iter().map(Event::step).min().unwrap_or(usize::MAX);
 
     let mut acc = CacheAligned(Accumulator::<L, HOLD, F::Arith>::new(weighting));
+    // A value of its own, never referred to from outside the loop (see `Running`).
+    let mut running = acc.0.running();
     let mut y = CacheAligned::<State<L>>([Lanes::splat(0.0); 4]);
     let mut cursor = sys.road.cursor(steps);
     // The road at the current step's start: the previous step's end value, as the scalar
@@ -452,7 +456,9 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
     // Steps known to pass the folded step's test without computing it (see
     // `nominal_steps`): on a shared road's table the step's times are then not needed.
     let nominal = nominal_steps(steps);
-    let state_in_registers = if F::LINEAR {
+    let state_in_registers = if F::LINEAR && F::CAN_LEAVE_ROAD {
+        carry.unilateral_state
+    } else if F::LINEAR {
         carry.linear_state
     } else {
         carry.polynomial_state
@@ -467,7 +473,7 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
         let t_a = steps.time(k);
         let t_b = steps.time(k + 1);
         let (k1, sample) = sys.sample_at(road_a.0 .0, road_a.0 .1, &y.0);
-        acc.0.push(&sample);
+        acc.0.push(&mut running, &sample);
         // The linear model's regular steps on their own path, whose times are read only
         // where the road reads them (a shared road's table does not): on the path below,
         // they were formed at every step for its tests.
@@ -524,8 +530,12 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
                 .unwrap_or(usize::MAX);
         }
     }
-    acc.0.push(&sys.sample_at(road_a.0 .0, road_a.0 .1, &y.0).1);
-    acc.0.outcome(static_load, F::CAN_LEAVE_ROAD, ABSURD_STATE)
+    acc.0.push(
+        &mut running,
+        &sys.sample_at(road_a.0 .0, road_a.0 .1, &y.0).1,
+    );
+    acc.0
+        .outcome(running, static_load, F::CAN_LEAVE_ROAD, ABSURD_STATE)
 }
 
 /// A value starting on a cache line (64 bytes), for what a kernel keeps in its stack

@@ -54,6 +54,7 @@ pub(super) trait Target: Copy {
 /// carried values: measured for each, the same choice for both.
 const INLINED: Carry = Carry {
     linear_state: true,
+    unilateral_state: false,
     forcing: false,
     polynomial_state: false,
 };
@@ -155,6 +156,7 @@ impl Avx512 {
 impl Target for Avx512 {
     const CARRY: Carry = Carry {
         linear_state: true,
+        unilateral_state: true,
         forcing: true,
         polynomial_state: false,
     };

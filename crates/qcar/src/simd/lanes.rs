@@ -237,16 +237,18 @@ impl<const L: usize> Lanes<L> {
         self.zip(b, f64::min)
     }
 
-    /// A running peak: [`f64::max`] in every lane, so a NaN in `x` leaves the peak as it
-    /// was (as `if x > peak { peak = x }` does).
+    /// A running peak: `if x > peak { x } else { peak }` in every lane, so a NaN in `x`
+    /// leaves the peak as it was, as the single-run analyses take their peaks.
     ///
-    /// Written as `max`, not as that select: applied to a peak kept in memory, LLVM turns
-    /// the select into a masked store (`vmaskmovpd` under AVX2), which AMD's cores run
-    /// slowly and which stalls the next step's load of the peak; `max` stays in
-    /// registers on every instruction set.
+    /// That select is the x86 `maxpd` instruction itself, one operation where
+    /// [`f64::max`] takes three (it also passes over a NaN peak, which a peak that
+    /// starts as a number never is). Keep the peak in a value of its own, not in a
+    /// structure in memory: applied to a peak in memory, LLVM turned the select into a
+    /// masked store (`vmaskmovpd` under AVX2), which AMD's cores run slowly and which
+    /// stalls the next step's load of the peak.
     #[inline(always)]
     pub fn raise_to(self, x: Self) -> Self {
-        self.zip(x, f64::max)
+        self.zip(x, |p, x| if x > p { x } else { p })
     }
 
     /// Lanes where `self <= b`.
