@@ -6,9 +6,9 @@
 //! jumps strictly inside a step propagates that one step in two parts, on its own.
 
 use crate::forces::LaneForces;
-use crate::metrics::{Accumulator, Outcome, Weighting, BLOCK};
+use crate::metrics::{Accumulator, Outcome, Running, Weighting, BLOCK};
 use crate::rk4::{road_events, CacheAligned, Event, System};
-use crate::road::LaneRoad;
+use crate::road::{LaneRoad, RoadLanes};
 use qcar::model::QuarterCar;
 use qcar::problem::ABSURD_STATE;
 use qcar::propagator::{augmented, exp_lanes, Propagator};
@@ -42,6 +42,28 @@ impl<const L: usize> Packed<L> {
     /// [`Propagator::apply`], lane by lane, in the same order of operations, its
     /// products-plus-sums formed by `M` (under [`qcar::simd::lanes::Separate`] bit for
     /// bit the scalar sums).
+    /// Step `k` of `steps`, clear of any jump, from `y` with the road `r_a` at its
+    /// start: the new state and the road at its end. The times are formed here, not
+    /// before the branch to it: a shared road's table does not read them. (A method,
+    /// not a closure in the kernel: a closure may stay an out-of-line function built
+    /// without the kernel's instruction set.)
+    #[inline(always)]
+    fn regular<M: MulAdd, R: LaneRoad<L>>(
+        &self,
+        road: &R,
+        cursor: &mut R::Cursor,
+        steps: &OutputGrid,
+        k: usize,
+        y: &[Lanes<L>; 4],
+        r_a: Lanes<L>,
+    ) -> ([Lanes<L>; 4], RoadLanes<L>) {
+        let t_a = steps.time(k);
+        let t_b = steps.time(k + 1);
+        let th = (t_a + 0.5 * (t_b - t_a)).min(t_b);
+        let road_b = road.advance(cursor, k, t_a, th, t_b).1;
+        (self.apply::<M>(y, r_a, road_b.0), road_b)
+    }
+
     #[inline(always)]
     fn apply<M: MulAdd>(&self, y: &[Lanes<L>; 4], r0: Lanes<L>, r1: Lanes<L>) -> [Lanes<L>; 4] {
         let p = &self.phi;
@@ -88,26 +110,17 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
 
     let mut acc = CacheAligned(Accumulator::<L, BLOCK>::new(weighting));
     // A value of its own, never referred to from outside the loop (see `Running`).
-    let mut running = acc.0.running();
+    let mut running = Running::new();
     let mut y = [Lanes::splat(0.0); 4];
     let mut road_a = sys.road.at(Lanes::splat(t0));
     let mut cursor = sys.road.cursor(steps);
-    // Step `k` clear of any jump with propagator `p`. The times are formed here, not
-    // before the branch to it: a shared road's table does not read them.
-    let regular = |cursor: &mut R::Cursor, k: usize, p: &Packed<L>, y: &[Lanes<L>; 4], r_a| {
-        let t_a = steps.time(k);
-        let t_b = steps.time(k + 1);
-        let th = (t_a + 0.5 * (t_b - t_a)).min(t_b);
-        let road_b = sys.road.advance(cursor, k, t_a, th, t_b).1;
-        (p.apply::<F::Arith>(y, r_a, road_b.0), road_b)
-    };
     for k in 0..n {
         let (r_a, rate_a) = road_a;
         acc.0.push(&mut running, &sys.sample_at(r_a, rate_a, &y).1);
         // The last step's propagator is chosen off the main path: chosen at every step,
         // it was a select of all its entries.
         if k != next_event && k + 1 < n {
-            (y, road_a) = regular(&mut cursor, k, &main, &y, r_a);
+            (y, road_a) = main.regular::<F::Arith, _>(sys.road, &mut cursor, steps, k, &y, r_a);
             continue;
         }
         let p = match &last {
@@ -115,7 +128,7 @@ pub(crate) fn run<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(
             _ => &main,
         };
         if k != next_event {
-            (y, road_a) = regular(&mut cursor, k, p, &y, r_a);
+            (y, road_a) = p.regular::<F::Arith, _>(sys.road, &mut cursor, steps, k, &y, r_a);
             continue;
         }
         let t_a = steps.time(k);

@@ -245,14 +245,15 @@ impl<const L: usize> FilterState<L> {
 /// the Wk filter runs over them.
 pub const BLOCK: usize = 64;
 
-/// A cascade that passes samples through unchanged: what an [`Accumulator`] filtering as
-/// it goes runs when the weighted metrics are not wanted.
+/// A cascade that passes samples through unchanged: the placeholder an [`Accumulator`]
+/// keeps when the weighted metrics are not wanted (it then runs no filter at all).
 static PASS_THROUGH: Weighting = Weighting {
     sections: [[1.0, 0.0, 0.0, 0.0, 0.0]; SECTIONS],
     dt: 1.0,
 };
 
-/// Running sums and peaks for `L` cases.
+/// The Wk-weighted sums of `L` cases, and what becomes of the cases once their running
+/// peaks and sums ([`Running`]) are in.
 ///
 /// The sprung acceleration is Wk-filtered in one of two ways, by `HOLD`:
 /// - `HOLD = 0`: each sample as it comes. That suits a kernel bound by latency (the
@@ -268,12 +269,11 @@ static PASS_THROUGH: Weighting = Weighting {
 /// Its sums are formed by `M`, the kernel's [`MulAdd`].
 #[derive(Debug, Clone)]
 pub struct Accumulator<const L: usize, const HOLD: usize, M = qcar::simd::lanes::Separate> {
-    running: Running<L>,
     weighted: Weighted<L, HOLD, M>,
 }
 
-/// The peaks and plain sums of an [`Accumulator`], which a kernel holds as a value of
-/// its own while it runs ([`Accumulator::running`], [`Accumulator::push`],
+/// The peaks and plain sums of an [`Accumulator`]'s samples, which a kernel holds as a
+/// value of its own while it runs ([`Running::new`], [`Accumulator::push`],
 /// [`Accumulator::outcome`]).
 ///
 /// Held apart from the accumulator, whose address the kernel passes on, they can live
@@ -389,12 +389,6 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
     pub fn new(weighting: Option<&Weighting>) -> Self {
         let zero = Lanes::splat(0.0);
         Self {
-            running: Running {
-                peak: [zero; 7],
-                sum: [zero; 3],
-                max_ft: Lanes::splat(f64::NEG_INFINITY),
-                samples: 0,
-            },
             weighted: Weighted {
                 weighting: weighting.unwrap_or(&PASS_THROUGH).clone(),
                 wanted: weighting.is_some(),
@@ -411,15 +405,34 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
             },
         }
     }
+}
 
-    /// The running peaks and sums, for the kernel to hold while it runs and to give
-    /// back to [`Accumulator::outcome`].
-    pub fn running(&self) -> Running<L> {
-        self.running
+impl<const L: usize> Default for Running<L> {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
 impl<const L: usize> Running<L> {
+    /// Nothing taken yet.
+    pub fn new() -> Self {
+        let zero = Lanes::splat(0.0);
+        Self {
+            peak: [zero; 7],
+            sum: [zero; 3],
+            max_ft: Lanes::splat(f64::NEG_INFINITY),
+            samples: 0,
+        }
+    }
+
+    /// `true` when lane `i`'s state left `[-bound, bound]` or stopped being finite at
+    /// some sample: every step's end state is a sample, so the running peaks of the four
+    /// state components catch an excursion, and a NaN spreads into the sums.
+    fn diverged(&self, i: usize, bound: f64) -> bool {
+        let peaks = [0, 1, 3, 6].map(|k| self.peak[k].0[i]);
+        !(peaks.iter().all(|&p| p <= bound) && self.sum.iter().all(|s| s.0[i].is_finite()))
+    }
+
     /// The peaks and plain sums of one sample, products-plus-sums formed by `M`.
     #[inline(always)]
     fn take<M: MulAdd>(&mut self, s: &Sample<L>) {
@@ -442,8 +455,7 @@ impl<const L: usize> Running<L> {
 }
 
 impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
-    /// Take one sample into `running` (from [`Accumulator::running`]) and the weighted
-    /// sums.
+    /// Take one sample into `running` and the weighted sums.
     #[inline(always)]
     pub fn push(&mut self, running: &mut Running<L>, s: &Sample<L>) {
         running.take::<M>(s);
@@ -462,8 +474,8 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
         self.weighted.flush();
     }
 
-    /// The metrics of lane `i`, given its static wheel load and whether its tyre can
-    /// leave the road (after [`Accumulator::close`]). Without a weighting, a_w and VDV
+    /// The metrics of lane `i` from its running values `r`, given its static wheel load
+    /// and whether its tyre can leave the road (after [`Accumulator::close`]). Without a weighting, a_w and VDV
     /// are NaN.
     ///
     /// Under a unilateral tyre the smallest wheel load is that of the clamped force
@@ -472,8 +484,7 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
     /// unclamped force alone: rounding is monotonic, so the smallest `static - min(Ft_i,
     /// static)` is `static - min(max Ft_i, static)`, and the smallest `static - Ft_i` is
     /// `static - max Ft_i`.
-    fn finish(&self, i: usize, static_load: f64, unilateral: bool) -> Metrics {
-        let r = &self.running;
+    fn finish(&self, r: &Running<L>, i: usize, static_load: f64, unilateral: bool) -> Metrics {
         let n = r.samples.max(1) as f64;
         let rms = |k: usize| (r.sum[k].0[i] / n).sqrt();
         let wd = &self.weighted;
@@ -516,15 +527,6 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
 }
 
 impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
-    /// `true` when lane `i`'s state left `[-bound, bound]` or stopped being finite at
-    /// some sample: every step's end state is a sample, so the running peaks of the four
-    /// state components catch an excursion, and a NaN spreads into the sums.
-    fn diverged(&self, i: usize, bound: f64) -> bool {
-        let r = &self.running;
-        let peaks = [0, 1, 3, 6].map(|k| r.peak[k].0[i]);
-        !(peaks.iter().all(|&p| p <= bound) && r.sum.iter().all(|s| s.0[i].is_finite()))
-    }
-
     /// Filter the samples still held and finish every lane from `running` (the value
     /// [`Accumulator::push`] took the samples into), given the lanes' static
     /// wheel loads and whether their tyre can leave the road (under a unilateral tyre
@@ -543,12 +545,11 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
         unilateral: bool,
         bound: f64,
     ) -> Outcome<L> {
-        self.running = running;
         self.close();
         let mut lanes = [None; L];
         for (i, lane) in lanes.iter_mut().enumerate() {
-            if !self.diverged(i, bound) {
-                *lane = Some(self.finish(i, static_load[i], unilateral));
+            if !running.diverged(i, bound) {
+                *lane = Some(self.finish(&running, i, static_load[i], unilateral));
             }
         }
         Outcome { lanes }

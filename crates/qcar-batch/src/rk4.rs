@@ -10,12 +10,12 @@
 //! unchanged exactly) in the second, so the lanes stay in lock-step.
 
 use crate::forces::LaneForces;
-use crate::metrics::{Accumulator, Outcome, Sample, Weighting, BLOCK};
+use crate::metrics::{Accumulator, Outcome, Running, Sample, Weighting, BLOCK};
 use crate::road::{LaneRoad, RoadLanes};
 use qcar::problem::ABSURD_STATE;
 use qcar::simd::lanes::{Lanes, Mask, MulAdd};
-use qcar::solver::FoldedStep;
 use qcar::solver::OutputGrid;
+use qcar::solver::{FoldedStep, FOLD_TOLERANCE};
 
 type State<const L: usize> = [Lanes<L>; 4];
 
@@ -251,6 +251,27 @@ impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
     }
 }
 
+impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
+    /// A folded step from `y` with the wheel's forcing `g_a` at its start and the road
+    /// at its middle and end: the new state and the forcing at the end.
+    ///
+    /// A method, not a closure in the kernel: a closure called from two places stayed
+    /// an out-of-line function built without the kernel's instruction set (its
+    /// products-plus-sums became library calls, at a tenth of the rate).
+    #[inline(always)]
+    fn folded_step(
+        &self,
+        f: &FoldedLanes<L>,
+        rest: (Lanes<L>, Lanes<L>),
+        y: &State<L>,
+        g_a: Lanes<L>,
+        (mid, end): (RoadLanes<L>, RoadLanes<L>),
+    ) -> (State<L>, Lanes<L>) {
+        let (g_h, g_b) = (self.forcing(rest, mid), self.forcing(rest, end));
+        (f.step::<F::Arith>(y, g_a, g_h, g_b), g_b)
+    }
+}
+
 /// How many of the leading steps of `steps` surely pass the folded step's test, `|h -
 /// dt| <= 1e-9 dt` for the step `h` between two computed grid times: every step but the
 /// last when the rounding of the times, a few ulp of the largest, is far inside that
@@ -269,10 +290,6 @@ fn nominal_steps(steps: &OutputGrid) -> usize {
         0
     }
 }
-
-/// Relative difference from the nominal step under which a step is taken folded, as the
-/// scalar solver takes it.
-const FOLD_TOLERANCE: f64 = 1e-9;
 
 /// `y + h k`.
 #[inline(always)]
@@ -431,7 +448,7 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
 
     let mut acc = CacheAligned(Accumulator::<L, HOLD, F::Arith>::new(weighting));
     // A value of its own, never referred to from outside the loop (see `Running`).
-    let mut running = acc.0.running();
+    let mut running = Running::new();
     let mut y = CacheAligned::<State<L>>([Lanes::splat(0.0); 4]);
     let mut cursor = sys.road.cursor(steps);
     // The road at the current step's start: the previous step's end value, as the scalar
@@ -480,9 +497,7 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
         if let Some(f) = folded.as_ref().filter(|_| k < nominal && k != next_event) {
             let th = (t_a + 0.5 * (t_b - t_a)).min(t_b);
             let (mid, end) = sys.road.advance(&mut cursor, k, t_a, th, t_b);
-            let (g_h, g_b) = (sys.forcing(rest, mid), sys.forcing(rest, end));
-            y.0 = f.step::<F::Arith>(&y.0, g_a.0, g_h, g_b);
-            g_a.0 = g_b;
+            (y.0, g_a.0) = sys.folded_step(f, rest, &y.0, g_a.0, (mid, end));
             road_a.0 = end;
             continue;
         }
@@ -492,9 +507,8 @@ fn run_with<const L: usize, F: LaneForces<L>, R: LaneRoad<L>, const HOLD: usize>
             let (mid, end) = sys.road.advance(&mut cursor, k, t_a, th, t_b);
             y.0 = match &folded {
                 Some(f) if (h - h_nominal).abs() <= FOLD_TOLERANCE * h_nominal => {
-                    let (g_h, g_b) = (sys.forcing(rest, mid), sys.forcing(rest, end));
-                    let y_b = f.step::<F::Arith>(&y.0, g_a.0, g_h, g_b);
-                    g_a.0 = g_b;
+                    let y_b;
+                    (y_b, g_a.0) = sys.folded_step(f, rest, &y.0, g_a.0, (mid, end));
                     y_b
                 }
                 _ => {

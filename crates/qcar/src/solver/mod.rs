@@ -15,7 +15,7 @@ mod dopri5;
 mod rk4;
 
 pub use dopri5::Dopri5;
-pub use rk4::{FoldedStep, Rk4};
+pub use rk4::{FoldedStep, Rk4, FOLD_TOLERANCE};
 
 /// An initial-value problem `y' = f(t, u(t), y)` over a state of `N` components, driven
 /// by an input `u(t)` (for a vehicle, the road under the tyre).

@@ -119,6 +119,11 @@ impl Rk4 {
     }
 }
 
+/// Relative difference from the nominal step under which [`Rk4`] takes a step of an
+/// affine problem folded ([`FoldedStep`]) rather than stage by stage: `|h_k - h| <=
+/// FOLD_TOLERANCE h` for the step `h_k` between two computed grid times.
+pub const FOLD_TOLERANCE: f64 = 1e-9;
+
 /// The stages of an RK4 step of length `h` on `y' = A y + g(t)` folded into matrices:
 /// `y(t + h) = P y + Q0 g(t) + Qh g(t + h/2) + (h/6) g(t + h)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -315,7 +320,7 @@ impl Rk4 {
                 h6: 0.0,
             }
         };
-        let full_tol = 1e-9 * h;
+        let full_tol = FOLD_TOLERANCE * h;
         let mut scan = EventScan::new(p, t0, &y);
         sink(t0, &y);
         for k in 0..n {
