@@ -277,7 +277,10 @@ impl Reply {
     }
 }
 
-fn header(name: &str, value: &str) -> tiny_http::Header {
+/// A response header. Cannot fail: names and values are the server's own constants
+/// (`'static`, never from a request), plain ASCII without line breaks, which is all
+/// `tiny_http` asks of them.
+fn header(name: &'static str, value: &'static str) -> tiny_http::Header {
     tiny_http::Header::from_bytes(name.as_bytes(), value.as_bytes())
         .expect("the server's own headers are valid")
 }
