@@ -202,21 +202,33 @@ impl<const L: usize> Lanes<L> {
     /// is passed over, as they pass it over; all NaN gives NaN).
     ///
     /// By halving, so that the compares run as vectors in `log2 L` dependent steps; a
-    /// fold lane after lane would be a chain of `L`.
+    /// fold lane after lane would be a chain of `L`. NaN lanes are first replaced by
+    /// the identities (infinities), so that the halving takes plain compares: the
+    /// NaN-aware `f64::min` is a min, a NaN test and a blend, which LLVM left scalar.
     #[inline(always)]
     pub fn bounds(self) -> (f64, f64) {
         let (mut lo, mut hi) = (self.0, self.0);
+        for i in 0..L {
+            let nan = self.0[i].is_nan();
+            lo[i] = if nan { f64::INFINITY } else { self.0[i] };
+            hi[i] = if nan { f64::NEG_INFINITY } else { self.0[i] };
+        }
         let mut n = L;
         while n > 1 {
             let half = n / 2;
             for i in 0..half {
-                lo[i] = lo[i].min(lo[i + n - half]);
-                hi[i] = hi[i].max(hi[i + n - half]);
+                let (a, b) = (lo[i + n - half], hi[i + n - half]);
+                lo[i] = if a < lo[i] { a } else { lo[i] };
+                hi[i] = if b > hi[i] { b } else { hi[i] };
             }
             // An odd count keeps its middle lane, folded in at the next step.
             n -= half;
         }
-        (lo[0], hi[0])
+        match lo[0] <= hi[0] {
+            true => (lo[0], hi[0]),
+            // Every lane NaN.
+            false => (f64::NAN, f64::NAN),
+        }
     }
 
     /// Whether every lane is `<= b`, without branching lane by lane (NaN is not).
