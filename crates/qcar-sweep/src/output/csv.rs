@@ -146,7 +146,7 @@ impl CsvWriter {
         Ok((w, 0))
     }
 
-    /// Append `rows` with one write, and flush.
+    /// Append `rows` with one write, flush, and start their writeback to the disk.
     pub fn write(&mut self, rows: &Rows) -> Result<(), Error> {
         self.text.clear();
         format_rows(rows, &self.metrics, &mut self.text);
@@ -156,7 +156,11 @@ impl CsvWriter {
             .map_err(|source| Error::Io {
                 path: self.path.clone(),
                 source,
-            })
+            })?;
+        if self.regular {
+            super::start_writeback(&self.file);
+        }
+        Ok(())
     }
 
     /// Close the file, synced to the disk if it is a regular file; a fresh sweep's

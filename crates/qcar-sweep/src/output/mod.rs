@@ -20,6 +20,7 @@ pub use self::rows::{Cell, Outcome, Rows};
 
 use crate::plan::Plan;
 use qcar::error::Error;
+use std::fs::File;
 use std::path::Path;
 
 /// File format of a sweep's output.
@@ -150,4 +151,23 @@ fn rename_onto(tmp: &Path, target: &Path, written: Result<(), Error>) -> Result<
         let _ = std::fs::remove_file(tmp);
     }
     renamed
+}
+
+/// Have the kernel start writing `file`'s dirty pages to the disk now, without waiting
+/// for them (Linux: `sync_file_range` with `SYNC_FILE_RANGE_WRITE`). Called after each
+/// chunk, it leaves the sync at the end of a run the last chunk's pages to wait for, not
+/// the whole file's (that wait was some 4 % of a one-thread linear sweep's time). Only a
+/// hint: its failure changes nothing, and the final sync reports any error. Elsewhere a
+/// no-op.
+fn start_writeback(file: &File) {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd;
+        // SAFETY: the descriptor is open for as long as `file` is borrowed, and the call
+        // reads no memory of this process.
+        let _ =
+            unsafe { libc::sync_file_range(file.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE) };
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = file;
 }

@@ -408,7 +408,10 @@ impl ParquetWriter {
         let Some(w) = self.writer.as_mut() else {
             return Ok(());
         };
-        write_group(w, data).map_err(|e| io_error(&self.tmp, e))
+        write_group(w, data).map_err(|e| io_error(&self.tmp, e))?;
+        // What the buffer still holds goes out with the next group or the footer.
+        super::start_writeback(w.inner().get_ref());
+        Ok(())
     }
 
     /// Write the footer and rename the file onto the target.
