@@ -211,12 +211,27 @@ impl<const L: usize, F: LaneForces<L>> LaneForces<L> for UnilateralLanes<L, F> {
     }
     #[inline(always)]
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
-        self.inner.tyre(e, e_rate).min(self.static_load)
+        self.clamp(self.inner.tyre(e, e_rate))
     }
     #[inline(always)]
     fn tyre_parts(&self, e: Lanes<L>, e_rate: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
         let free = self.inner.tyre(e, e_rate);
-        (free.min(self.static_load), free)
+        (self.clamp(free), free)
+    }
+}
+
+impl<const L: usize, F> UnilateralLanes<L, F> {
+    /// `free.min(static_load)`, as the single run clamps, in the select form that is
+    /// one `minpd`: the same bits, since the static load is never NaN, and a NaN force
+    /// gives the static load in both. `f64::min` is a min, a NaN test and a blend, and
+    /// LLVM left part of it scalar in the linear kernel.
+    #[inline(always)]
+    fn clamp(&self, free: Lanes<L>) -> Lanes<L> {
+        let mut out = free;
+        for (f, &s) in out.0.iter_mut().zip(&self.static_load.0) {
+            *f = if *f < s { *f } else { s };
+        }
+        out
     }
 }
 
