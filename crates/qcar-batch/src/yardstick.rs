@@ -16,6 +16,7 @@
 //! literal form, with the study's undamped, bilateral tyre, at a fixed step that divides
 //! the duration.
 
+use crate::rk4::CacheAligned;
 use crate::{Isa, Metrics};
 use qcar::error::{invalid, Error};
 use qcar::model::{ModelKind, QuarterCar};
@@ -149,7 +150,8 @@ fn groups_plain<W: Law>(cars: &[QuarterCar], table: &[f64], h: f64, n: usize) ->
 }
 
 /// The parameters of one group of cases, lane by lane (a short group repeats its last
-/// car).
+/// car). On a cache line of its own, as `run_group`'s arrays are.
+#[repr(C, align(64))]
 struct Params {
     inv_ms: L,
     inv_mus: L,
@@ -266,34 +268,40 @@ impl Running {
 /// `n` RK4 steps of one group from rest, sampling at every step's start and at the end.
 #[inline(always)]
 fn run_group<W: Law>(p: &Params, table: &[f64], h: f64, n: usize) -> Vec<Metrics> {
-    let mut y = [[0.0; LANES]; 4];
-    let mut acc = Running {
+    // Every array on cache lines of its own (each is a whole number of lines), so that
+    // no vector load or store spans two: where the stack put them otherwise moved the
+    // loop's rate from run to run of the same binary by a fifth.
+    let mut y = CacheAligned([[0.0; LANES]; 4]);
+    let mut acc = CacheAligned(Running {
         peak: [[0.0; LANES]; 6],
         max_ft: [f64::NEG_INFINITY; LANES],
         sum: [[0.0; LANES]; 3],
-    };
+    });
+    let (y, acc) = (&mut y.0, &mut acc.0);
     let (half, sixth) = (0.5 * h, h / 6.0);
-    let zero = [[0.0; LANES]; 4];
-    let (mut k1, mut k2, mut k3, mut k4, mut stage) = (zero, zero, zero, zero, zero);
-    let mut ft = [0.0; LANES];
+    let zero = || CacheAligned([[0.0; LANES]; 4]);
+    let (mut k1, mut k2, mut k3, mut k4, mut stage) = (zero(), zero(), zero(), zero(), zero());
+    let (k1, k2, k3, k4, stage) = (&mut k1.0, &mut k2.0, &mut k3.0, &mut k4.0, &mut stage.0);
+    let mut ft = CacheAligned([0.0; LANES]);
+    let ft = &mut ft.0;
     for k in 0..n {
         let (ra, rh, rb) = (table[2 * k], table[2 * k + 1], table[2 * k + 2]);
-        rhs::<W>(p, &y, ra, &mut k1, &mut ft);
-        acc.take(&y, &k1, &ft);
-        axpy(&y, half, &k1, &mut stage);
-        rhs::<W>(p, &stage, rh, &mut k2, &mut ft);
-        axpy(&y, half, &k2, &mut stage);
-        rhs::<W>(p, &stage, rh, &mut k3, &mut ft);
-        axpy(&y, h, &k3, &mut stage);
-        rhs::<W>(p, &stage, rb, &mut k4, &mut ft);
+        rhs::<W>(p, y, ra, k1, ft);
+        acc.take(y, k1, ft);
+        axpy(y, half, k1, stage);
+        rhs::<W>(p, stage, rh, k2, ft);
+        axpy(y, half, k2, stage);
+        rhs::<W>(p, stage, rh, k3, ft);
+        axpy(y, h, k3, stage);
+        rhs::<W>(p, stage, rb, k4, ft);
         for c in 0..4 {
             for i in 0..LANES {
                 y[c][i] += sixth * (k1[c][i] + 2.0 * (k2[c][i] + k3[c][i]) + k4[c][i]);
             }
         }
     }
-    rhs::<W>(p, &y, table[2 * n], &mut k1, &mut ft);
-    acc.take(&y, &k1, &ft);
+    rhs::<W>(p, y, table[2 * n], k1, ft);
+    acc.take(y, k1, ft);
     let samples = (n + 1) as f64;
     (0..LANES)
         .map(|i| {
