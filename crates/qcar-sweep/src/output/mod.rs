@@ -155,10 +155,9 @@ fn rename_onto(tmp: &Path, target: &Path, written: Result<(), Error>) -> Result<
 
 /// Have the kernel start writing `file`'s dirty pages to the disk now, without waiting
 /// for them (Linux: `sync_file_range` with `SYNC_FILE_RANGE_WRITE`). Called after each
-/// chunk, it leaves the sync at the end of a run the last chunk's pages to wait for, not
-/// the whole file's (that wait was some 4 % of a one-thread linear sweep's time). Only a
-/// hint: its failure changes nothing, and the final sync reports any error. Elsewhere a
-/// no-op.
+/// chunk, so that the sync at the end of a run finds most of the file on the disk
+/// already and waits for less (docs/performance.md). Only a hint: its failure changes
+/// nothing, and the final sync reports any error. Elsewhere a no-op.
 fn start_writeback(file: &File) {
     #[cfg(target_os = "linux")]
     {
