@@ -39,9 +39,6 @@ impl<const L: usize> Packed<L> {
         }
     }
 
-    /// [`Propagator::apply`], lane by lane, in the same order of operations, its
-    /// products-plus-sums formed by `M` (under [`qcar::simd::lanes::Separate`] bit for
-    /// bit the scalar sums).
     /// Step `k` of `steps`, clear of any jump, from `y` with the road `r_a` at its
     /// start: the new state and the road at its end. The times are formed here, not
     /// before the branch to it: a shared road's table does not read them. (A method,
@@ -64,6 +61,9 @@ impl<const L: usize> Packed<L> {
         (self.apply::<M>(y, r_a, road_b.0), road_b)
     }
 
+    /// [`Propagator::apply`], lane by lane, in the same order of operations, its
+    /// products-plus-sums formed by `M` (under [`qcar::simd::lanes::Separate`] bit for
+    /// bit the scalar sums).
     #[inline(always)]
     fn apply<M: MulAdd>(&self, y: &[Lanes<L>; 4], r0: Lanes<L>, r1: Lanes<L>) -> [Lanes<L>; 4] {
         let p = &self.phi;

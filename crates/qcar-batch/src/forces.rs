@@ -170,7 +170,8 @@ impl<const L: usize, E: EvenPower, M: MulAdd> LaneForces<L> for PolynomialLanes<
 
 /// [`qcar::model::Unilateral`] per lane: the tyre force of `F` clamped at each lane's
 /// static wheel load, `Ft = min(F::tyre, static)`, so the tyre never pulls the wheel
-/// down. The clamp is one lane-wise `min`, applied at every RK4 stage as the scalar
+/// down. The clamp is one lane-wise `minpd` ([`Lanes::capped_at`]: the scalar `min`'s
+/// bits, since the static load is never NaN), applied at every RK4 stage as the scalar
 /// solver applies it.
 #[derive(Debug, Clone, Copy)]
 pub struct UnilateralLanes<const L: usize, F> {
@@ -211,27 +212,12 @@ impl<const L: usize, F: LaneForces<L>> LaneForces<L> for UnilateralLanes<L, F> {
     }
     #[inline(always)]
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
-        self.clamp(self.inner.tyre(e, e_rate))
+        self.inner.tyre(e, e_rate).capped_at(self.static_load)
     }
     #[inline(always)]
     fn tyre_parts(&self, e: Lanes<L>, e_rate: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
         let free = self.inner.tyre(e, e_rate);
-        (self.clamp(free), free)
-    }
-}
-
-impl<const L: usize, F> UnilateralLanes<L, F> {
-    /// `free.min(static_load)`, as the single run clamps, in the select form that is
-    /// one `minpd`: the same bits, since the static load is never NaN, and a NaN force
-    /// gives the static load in both. `f64::min` is a min, a NaN test and a blend, and
-    /// LLVM left part of it scalar in the linear kernel.
-    #[inline(always)]
-    fn clamp(&self, free: Lanes<L>) -> Lanes<L> {
-        let mut out = free;
-        for (f, &s) in out.0.iter_mut().zip(&self.static_load.0) {
-            *f = if *f < s { *f } else { s };
-        }
-        out
+        (free.capped_at(self.static_load), free)
     }
 }
 

@@ -475,8 +475,8 @@ impl<const L: usize, const HOLD: usize, M: MulAdd> Accumulator<L, HOLD, M> {
     }
 
     /// The metrics of lane `i` from its running values `r`, given its static wheel load
-    /// and whether its tyre can leave the road (after [`Accumulator::close`]). Without a weighting, a_w and VDV
-    /// are NaN.
+    /// and whether its tyre can leave the road (after [`Accumulator::close`]). Without a
+    /// weighting, a_w and VDV are NaN.
     ///
     /// Under a unilateral tyre the smallest wheel load is that of the clamped force
     /// `min(Ft, static)`, and lift-off is judged on the unclamped law's load, as

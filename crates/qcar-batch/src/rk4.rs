@@ -273,9 +273,9 @@ impl<const L: usize, F: LaneForces<L>, R: LaneRoad<L>> System<'_, L, F, R> {
 }
 
 /// How many of the leading steps of `steps` surely pass the folded step's test, `|h -
-/// dt| <= 1e-9 dt` for the step `h` between two computed grid times: every step but the
-/// last when the rounding of the times, a few ulp of the largest, is far inside that
-/// tolerance; none otherwise (each step is then tested).
+/// dt| <= FOLD_TOLERANCE dt` for the step `h` between two computed grid times: every
+/// step but the last when the rounding of the times, a few ulp of the largest, is far
+/// inside that tolerance; none otherwise (each step is then tested).
 ///
 /// A grid time `t0 + k dt` is rounded twice, each time by at most half an ulp of a value
 /// no larger than `|t0| + |t_end|`, so a step between two of them is off `dt` by at most

@@ -263,6 +263,15 @@ impl<const L: usize> Lanes<L> {
         self.zip(x, |p, x| if x > p { x } else { p })
     }
 
+    /// `self` capped at `cap`: `if self < cap { self } else { cap }` in every lane, the
+    /// x86 `minpd` instruction itself, so a NaN in `self` gives `cap`. The same as
+    /// [`Lanes::min`] wherever `cap` is never NaN, in one operation where [`f64::min`]
+    /// takes three (a min, a NaN test and a blend, which LLVM may leave partly scalar).
+    #[inline(always)]
+    pub fn capped_at(self, cap: Self) -> Self {
+        self.zip(cap, |x, c| if x < c { x } else { c })
+    }
+
     /// Lanes where `self <= b`.
     #[inline(always)]
     pub fn le(self, b: Self) -> Mask<L> {
@@ -396,6 +405,10 @@ mod tests {
         // A running peak ignores NaN like `if x > p`.
         let p = Lanes::splat(1.0).raise_to(a);
         assert_eq!(p.0, [1.0, 1.0, 3.0, 1.0]);
+        // A cap gives the cap for NaN, as `f64::min` does.
+        let c = a.capped_at(Lanes::splat(2.0));
+        assert_eq!(c.0, [1.0, -2.0, 2.0, 2.0]);
+        assert_eq!(c.0, a.min(Lanes::splat(2.0)).0);
         let m = a.le(b);
         assert_eq!(m.0, [false, true, false, false]);
         assert_eq!(Lanes::select(m, a, b).0[..3], [0.5, -2.0, -1.0]);
