@@ -57,10 +57,10 @@ impl Propagator {
     }
 
     /// One interval from state `y` with road `r0` at its start and `r1` at its end.
-    #[inline]
     ///
     /// The sums are spelled out in a fixed order, which the batch engine repeats lane by
     /// lane, so both give the same bits.
+    #[inline]
     pub fn apply(&self, y: &State, r0: f64, r1: f64) -> State {
         let p = &self.phi;
         std::array::from_fn(|i| {
