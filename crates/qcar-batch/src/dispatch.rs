@@ -11,7 +11,9 @@ use crate::target::{self, Target};
 use crate::{Batch, BatchMethod, Case};
 use qcar::error::Error;
 use qcar::model::Model;
-use qcar::model::{Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving, TyreContact};
+use qcar::model::{
+    Damped, Literal, ModelKind, PolynomialForm, QuarterCar, SignPreserving, TyreContact, Undamped,
+};
 use qcar::propagator::Exact;
 use qcar::road::{BuiltRoad, Road, Sine, Step};
 #[cfg(all(target_arch = "x86_64", not(test)))]
@@ -160,7 +162,11 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
     if cases.iter().any(|c| c.strut.is_some()) {
         run_struts(batch, cases, out);
     }
-    let groups = groups(batch, cases, |c| c.strut.is_none());
+    let damped = |c: &Case| c.strut.is_none() && damped_polynomial(batch, c);
+    if cases.iter().any(damped) {
+        run_damped(batch, cases, out);
+    }
+    let groups = groups(batch, cases, |c| c.strut.is_none() && !damped(c));
     let job = Job::new(batch, cases, &groups, out);
     if batch.spec.tyre == TyreContact::Unilateral {
         // The unilateral kernels have entry points of their own, so the bilateral ones
@@ -196,6 +202,46 @@ pub(super) fn run(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, Solv
             }
         },
     }
+}
+
+/// Whether `case` runs the polynomial laws with a damped tyre on the bilateral contact:
+/// such cases have kernels of their own ([`run_damped`]). (Under the unilateral tyre a
+/// damped case runs through the scalar solver, see [`groups`].)
+fn damped_polynomial(batch: &Batch, case: &Case) -> bool {
+    let spec = &batch.spec;
+    spec.kind != ModelKind::Linear
+        && spec.method == BatchMethod::Rk4
+        && spec.tyre == TyreContact::Bilateral
+        && case.car.ct != 0.0
+}
+
+/// The cases of [`damped_polynomial`], grouped by road as the others are, in kernels
+/// and entry points apart from the undamped ones (which read no road rate: the study's
+/// tyres and the presets' are undamped). Compiled into the same entry points, they
+/// nearly doubled the crate's release build (docs/performance.md). Built for AVX2, which
+/// an AVX-512 CPU runs, and the baseline.
+fn run_damped(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveError>]) {
+    let groups = groups(batch, cases, |c| {
+        c.strut.is_none() && damped_polynomial(batch, c)
+    });
+    let job = Job::new(batch, cases, &groups, out);
+    #[cfg(all(target_arch = "x86_64", not(test)))]
+    if batch.isa != crate::Isa::Portable && crate::Isa::Avx2.available() {
+        // SAFETY: the CPU reports avx2 and fma.
+        return unsafe { run_avx2_damped(&job, out) };
+    }
+    job.run::<4, false, false, Separate, _, DampedPolynomial>(out, target::Baseline)
+}
+
+/// The polynomial laws' kernels with a damped tyre, built for AVX2 with FMA (unused:
+/// the polynomial laws are never fused), at the lanes of the undamped ones.
+///
+/// # Safety
+/// The CPU must have avx2 and fma.
+#[cfg(all(target_arch = "x86_64", not(test)))]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_avx2_damped(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]) {
+    job.run::<16, false, false, Separate, _, DampedPolynomial>(out, target::Avx2)
 }
 
 /// The cases with a strut ([`Case::strut`]), in lanes of [`StrutLanes`] grouped by road
@@ -319,6 +365,9 @@ trait Laws {
     const POLYNOMIAL: bool;
     /// The struts' kernels ([`StrutLanes`]), and no other.
     const STRUT: bool = false;
+    /// The polynomial laws' kernels with a damped tyre ([`run_damped`]) rather than an
+    /// undamped one.
+    const DAMPED: bool = false;
 }
 
 /// Both kinds of laws.
@@ -336,6 +385,15 @@ impl Laws for Struts {
     const LINEAR: bool = false;
     const POLYNOMIAL: bool = false;
     const STRUT: bool = true;
+}
+
+/// The polynomial laws with a damped tyre only.
+struct DampedPolynomial;
+
+impl Laws for DampedPolynomial {
+    const LINEAR: bool = false;
+    const POLYNOMIAL: bool = true;
+    const DAMPED: bool = true;
 }
 
 /// The linear laws only.
@@ -502,14 +560,27 @@ impl<'a> Job<'a> {
             return self
                 .contact::<L, EXACT, UNI, LinearLanes<L, M>, T, _>(road, &cars, idx, out, target);
         }
-        match spec.form {
-            PolynomialForm::Literal => self
-                .contact::<L, EXACT, UNI, PolynomialLanes<L, Literal, M>, T, _>(
+        // The tyre's damping as `S` says: the cases are grouped by `damped_polynomial`,
+        // and under the unilateral tyre every lane's tyre is undamped (`groups` sends the
+        // damped ones to the scalar solver). Undamped, the kernel never reads the road's
+        // rate.
+        debug_assert!(S::DAMPED || cars.iter().all(|c| c.ct == 0.0));
+        match (spec.form, S::DAMPED) {
+            (PolynomialForm::Literal, false) => self
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, Literal, M, Undamped>, T, _>(
+                    road, &cars, idx, out, target,
+                ),
+            (PolynomialForm::Literal, true) => self
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, Literal, M, Damped>, T, _>(
                     road, &cars, idx, out, target,
                 ),
             // `Batch::new` accepts no other form.
-            PolynomialForm::SignPreserving | _ => self
-                .contact::<L, EXACT, UNI, PolynomialLanes<L, SignPreserving, M>, T, _>(
+            (_, false) => self
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, SignPreserving, M, Undamped>, T, _>(
+                    road, &cars, idx, out, target,
+                ),
+            (_, true) => self
+                .contact::<L, EXACT, UNI, PolynomialLanes<L, SignPreserving, M, Damped>, T, _>(
                     road, &cars, idx, out, target,
                 ),
         }

@@ -5,7 +5,7 @@
 //! reproduces the scalar force for case `i` bit for bit, under
 //! [`qcar::simd::lanes::Fused`] to rounding.
 
-use qcar::model::{EvenPower, ModelKind, QuarterCar};
+use qcar::model::{Damped, EvenPower, ModelKind, QuarterCar, TyreDamping};
 use qcar::simd::lanes::{Lanes, MulAdd, Separate};
 use qcar::strut::Strut;
 use std::marker::PhantomData;
@@ -99,25 +99,28 @@ impl<const L: usize, M: MulAdd> LaneForces<L> for LinearLanes<L, M> {
     }
 }
 
-/// [`qcar::model::PolynomialForces`] per lane, with even powers formed by `E` and
-/// products-plus-sums by `M`.
+/// [`qcar::model::PolynomialForces`] per lane, with even powers formed by `E`,
+/// products-plus-sums by `M` and the tyre's damping by `D`: under [`qcar::model::Undamped`] (every
+/// lane's `ct` is 0, as for the study's tyres) the kernel neither asks the road for its
+/// rate nor forms a damping force, the operations of the scalar law under `Undamped`.
 #[derive(Debug, Clone, Copy)]
-pub struct PolynomialLanes<const L: usize, E: EvenPower, M = Separate> {
+pub struct PolynomialLanes<const L: usize, E: EvenPower, M = Separate, D = Damped> {
     k: [Lanes<L>; 4],
     c: [Lanes<L>; 3],
     kt: [Lanes<L>; 2],
+    /// The lanes' `ct`, used under [`Damped`] only.
     ct: Lanes<L>,
-    form: PhantomData<(E, M)>,
+    form: PhantomData<(E, M, D)>,
 }
 
-impl<const L: usize, E: EvenPower, M> PolynomialLanes<L, E, M> {
+impl<const L: usize, E: EvenPower, M, D> PolynomialLanes<L, E, M, D> {
     #[inline(always)]
     fn s(x: Lanes<L>) -> Lanes<L> {
         x.map(E::s)
     }
 }
 
-impl<const L: usize, E: EvenPower, M> FromCars<L> for PolynomialLanes<L, E, M> {
+impl<const L: usize, E: EvenPower, M, D> FromCars<L> for PolynomialLanes<L, E, M, D> {
     fn new(cars: &[QuarterCar; L]) -> Self {
         Self {
             k: [
@@ -138,9 +141,11 @@ impl<const L: usize, E: EvenPower, M> FromCars<L> for PolynomialLanes<L, E, M> {
     }
 }
 
-impl<const L: usize, E: EvenPower, M: MulAdd> LaneForces<L> for PolynomialLanes<L, E, M> {
+impl<const L: usize, E: EvenPower, M: MulAdd, D: TyreDamping> LaneForces<L>
+    for PolynomialLanes<L, E, M, D>
+{
     type Arith = M;
-    type Unfused = PolynomialLanes<L, E, Separate>;
+    type Unfused = PolynomialLanes<L, E, Separate, D>;
     fn unfused(&self) -> Self::Unfused {
         PolynomialLanes {
             k: self.k,
@@ -164,7 +169,12 @@ impl<const L: usize, E: EvenPower, M: MulAdd> LaneForces<L> for PolynomialLanes<
     #[inline(always)]
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {
         let stiffness = M::mul_add(Self::s(e), self.kt[1], self.kt[0]);
-        M::mul_add(e, stiffness, self.ct * e_rate)
+        if D::PRESENT {
+            M::mul_add(e, stiffness, self.ct * e_rate)
+        } else {
+            // The scalar law adds `Undamped::force`, -0.0, which changes nothing.
+            e * stiffness
+        }
     }
 }
 

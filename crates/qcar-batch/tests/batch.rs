@@ -525,33 +525,57 @@ fn unilateral_damped_tyres_and_partial_groups_match_single_runs() {
 #[test]
 fn weighted_kernels_agree_bit_for_bit_on_every_instruction_set() {
     let car = preset("car").unwrap().car;
-    let cases: Vec<Case> = (0..11)
-        .map(|i| Case {
-            car: QuarterCar {
-                k1: car.k1 * (0.6 + 0.1 * i as f64),
-                ..car
-            },
-            road: BuiltRoad::Sine(Sine {
-                amplitude: 0.05,
-                omega: 6.0 + i as f64,
-            }),
-            strut: None,
-        })
-        .collect();
-    for (kind, method, tyre) in [
-        (ModelKind::Linear, BatchMethod::Rk4, TyreContact::Bilateral),
+    // The study's undamped tyre, and (for the polynomial laws, whose kernels differ by
+    // tyre damping) a damped one.
+    let cases = |ct: f64| -> Vec<Case> {
+        (0..11)
+            .map(|i| Case {
+                car: QuarterCar {
+                    k1: car.k1 * (0.6 + 0.1 * i as f64),
+                    ct,
+                    ..car
+                },
+                road: BuiltRoad::Sine(Sine {
+                    amplitude: 0.05,
+                    omega: 6.0 + i as f64,
+                }),
+                strut: None,
+            })
+            .collect()
+    };
+    for (kind, method, tyre, ct) in [
+        (
+            ModelKind::Linear,
+            BatchMethod::Rk4,
+            TyreContact::Bilateral,
+            0.0,
+        ),
         (
             ModelKind::Linear,
             BatchMethod::Exact,
             TyreContact::Bilateral,
+            0.0,
         ),
         (
             ModelKind::Nonlinear,
             BatchMethod::Rk4,
             TyreContact::Bilateral,
+            0.0,
         ),
-        (ModelKind::Linear, BatchMethod::Rk4, TyreContact::Unilateral),
+        (
+            ModelKind::Nonlinear,
+            BatchMethod::Rk4,
+            TyreContact::Bilateral,
+            150.0,
+        ),
+        (
+            ModelKind::Linear,
+            BatchMethod::Rk4,
+            TyreContact::Unilateral,
+            0.0,
+        ),
     ] {
+        let cases = cases(ct);
         let spec = |isa| BatchSpec {
             kind,
             method,
@@ -574,7 +598,7 @@ fn weighted_kernels_agree_bit_for_bit_on_every_instruction_set() {
                 Metric::PeakA1,
                 Metric::PeakX2,
             ] {
-                let what = format!("portable {kind:?} {method:?} {tyre:?} {}", m.name());
+                let what = format!("portable {kind:?} {method:?} {tyre:?} ct {ct} {}", m.name());
                 assert_eq!(p.get(m).to_bits(), want.get(m).to_bits(), "{what}");
             }
         }
@@ -583,7 +607,11 @@ fn weighted_kernels_agree_bit_for_bit_on_every_instruction_set() {
             for (g, p) in got.iter().zip(&portable) {
                 let (g, p) = (g.as_ref().unwrap(), p.as_ref().unwrap());
                 for &m in Metric::ALL {
-                    let what = format!("{} {kind:?} {method:?} {tyre:?} {}", isa.name(), m.name());
+                    let what = format!(
+                        "{} {kind:?} {method:?} {tyre:?} ct {ct} {}",
+                        isa.name(),
+                        m.name()
+                    );
                     assert_eq!(g.get(m).to_bits(), p.get(m).to_bits(), "{what}");
                 }
             }

@@ -86,9 +86,13 @@ impl TyreDamping for Undamped {
     fn new(_ct: f64) -> Self {
         Undamped
     }
+    /// `-0.0`, the additive identity of floating point (`x + -0.0` is `x` for every `x`,
+    /// `-0.0` included, where `x + 0.0` turns `-0.0` into `+0.0`): adding it is exact, so
+    /// the compiler drops the addition and an undamped law costs nothing for its tyre
+    /// damping.
     #[inline(always)]
     fn force(&self, _e_rate: f64) -> f64 {
-        0.0
+        -0.0
     }
 }
 
