@@ -216,8 +216,8 @@ fn damped_polynomial(batch: &Batch, case: &Case) -> bool {
 }
 
 /// The cases of [`damped_polynomial`], grouped by road as the others are, in kernels
-/// and entry points apart from the undamped ones (which read no road rate: the study's
-/// tyres and the presets' are undamped). Compiled into the same entry points, they
+/// and entry points apart from the undamped ones (which form no damping force: the
+/// study's tyres and the presets' are undamped). Compiled into the same entry points, they
 /// nearly doubled the crate's release build (docs/performance.md). Built for AVX2, which
 /// an AVX-512 CPU runs, and the baseline.
 fn run_damped(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveError>]) {
@@ -562,8 +562,7 @@ impl<'a> Job<'a> {
         }
         // The tyre's damping as `S` says: the cases are grouped by `damped_polynomial`,
         // and under the unilateral tyre every lane's tyre is undamped (`groups` sends the
-        // damped ones to the scalar solver). Undamped, the kernel never reads the road's
-        // rate.
+        // damped ones to the scalar solver). Undamped, the law forms no damping force.
         debug_assert!(S::DAMPED || cars.iter().all(|c| c.ct == 0.0));
         match (spec.form, S::DAMPED) {
             (PolynomialForm::Literal, false) => self

@@ -3,9 +3,11 @@
 //! Each law performs the operations of its scalar counterpart, in the same order, with
 //! its products-plus-sums formed by the law's [`MulAdd`]: under [`Separate`] lane `i`
 //! reproduces the scalar force for case `i` bit for bit, under
-//! [`qcar::simd::lanes::Fused`] to rounding.
+//! [`qcar::simd::lanes::Fused`] to rounding. (The laws that form a tyre damping force
+//! in every lane, [`LinearLanes`] and [`StrutLanes`], add `0 e'` where the scalar law for
+//! `ct` = 0 adds nothing, [`qcar::model::Undamped`]: a zero force may differ in sign.)
 
-use qcar::model::{Damped, EvenPower, ModelKind, QuarterCar, TyreDamping};
+use qcar::model::{EvenPower, ModelKind, QuarterCar, TyreDamping, Undamped};
 use qcar::simd::lanes::{Lanes, MulAdd, Separate};
 use qcar::strut::Strut;
 use std::marker::PhantomData;
@@ -100,15 +102,16 @@ impl<const L: usize, M: MulAdd> LaneForces<L> for LinearLanes<L, M> {
 }
 
 /// [`qcar::model::PolynomialForces`] per lane, with even powers formed by `E`,
-/// products-plus-sums by `M` and the tyre's damping by `D`: under [`qcar::model::Undamped`] (every
-/// lane's `ct` is 0, as for the study's tyres) the kernel neither asks the road for its
-/// rate nor forms a damping force, the operations of the scalar law under `Undamped`.
+/// products-plus-sums by `M` and the tyre's damping by `D`: under
+/// [`qcar::model::Undamped`] (every lane's `ct` is 0, as for the study's tyres) the law
+/// forms no damping force and uses no deflection rate, the operations of the scalar law
+/// under `Undamped`.
 #[derive(Debug, Clone, Copy)]
-pub struct PolynomialLanes<const L: usize, E: EvenPower, M = Separate, D = Damped> {
+pub struct PolynomialLanes<const L: usize, E: EvenPower, M = Separate, D = Undamped> {
     k: [Lanes<L>; 4],
     c: [Lanes<L>; 3],
     kt: [Lanes<L>; 2],
-    /// The lanes' `ct`, used under [`Damped`] only.
+    /// The lanes' `ct`, used under [`qcar::model::Damped`] only.
     ct: Lanes<L>,
     form: PhantomData<(E, M, D)>,
 }

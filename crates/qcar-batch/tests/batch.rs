@@ -265,7 +265,9 @@ fn shared_roads_reproduce_single_runs() {
         .map(|i| Case {
             car: QuarterCar {
                 c1: car.c1 * (0.6 + 0.02 * i as f64),
-                ct: if i % 3 == 0 { 50.0 } else { 0.0 },
+                // Half of the cases on each road damped: enough of each kind to share
+                // a table (the damped and the undamped tyre run in kernels apart).
+                ct: if i % 2 == 0 { 50.0 } else { 0.0 },
                 ..car
             },
             road: if i < 40 { sine.clone() } else { chirp.clone() },

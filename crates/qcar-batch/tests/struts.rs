@@ -1,6 +1,7 @@
 //! The batch engine with real suspension elements (tables, stops, friction) against
 //! single runs of the same struts.
 
+use qcar::model::QuarterCar;
 use qcar::road::{BuiltRoad, Sine, Step};
 use qcar::simulation::{Method, Setup, Simulation};
 use qcar::solver::{Rk4, SolveError};
@@ -205,10 +206,16 @@ fn struts_on_a_unilateral_tyre_run_as_their_single_runs() {
 #[test]
 fn struts_and_polynomial_cases_mix_in_one_batch() {
     let (base, mut cases) = cases(FULL, "bilateral");
+    // Half of them with a damped tyre, which has kernels of its own.
     let plain: Vec<Case> = cases
         .iter()
         .take(10)
-        .map(|c| Case {
+        .enumerate()
+        .map(|(j, c)| Case {
+            car: QuarterCar {
+                ct: if j % 2 == 0 { 120.0 } else { 0.0 },
+                ..c.car
+            },
             strut: None,
             ..c.clone()
         })
