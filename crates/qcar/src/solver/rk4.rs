@@ -83,8 +83,21 @@ impl Rk4 {
         u0: &P::Input,
         t_max: f64,
     ) -> ([f64; N], P::Input) {
+        Self::step_from_slope(p, t, t_end, y, &p.rhs_with(t, u0, y), t_max)
+    }
+
+    /// [`Rk4::step`] with its first stage `k1 = f(t, u0, y)` given.
+    #[inline(always)]
+    fn step_from_slope<const N: usize, P: OdeProblem<N>>(
+        p: &P,
+        t: f64,
+        t_end: f64,
+        y: &[f64; N],
+        k1: &[f64; N],
+        t_max: f64,
+    ) -> ([f64; N], P::Input) {
         let Stages { h, th, tf, uh, u1 } = Stages::of(p, t, t_end, t_max);
-        let k1 = p.rhs_with(t, u0, y);
+        let k1 = *k1;
         let k2 = p.rhs_with(th, &uh, &axpy(y, 0.5 * h, &k1));
         let k3 = p.rhs_with(th, &uh, &axpy(y, 0.5 * h, &k2));
         let k4 = p.rhs_with(tf, &u1, &axpy(y, h, &k3));
@@ -322,6 +335,11 @@ impl Rk4 {
         };
         let full_tol = FOLD_TOLERANCE * h;
         let mut scan = EventScan::new(p, t0, &y);
+        // With events, the slope at the current step's start when the scan of the step
+        // before formed it (the same `f(t, u, y)` the step's first stage takes).
+        let mut slope_next: Option<[f64; N]> = None;
+        // First stages taken from `slope_next`, not evaluated again.
+        let mut reused = 0;
         sink(t0, &y);
         for k in 0..n {
             let t_a = steps.time(k);
@@ -333,8 +351,11 @@ impl Rk4 {
                 let y_a = y;
                 (y, _) = Self::step(p, t, td, &y, &u, td.next_down());
                 if P::HAS_EVENTS {
-                    scan.piece(p, (t, &y_a), (td, &y), td.next_down(), &mut on_event);
+                    let fa = p.rhs(t, &y_a);
+                    scan.rhs_evals += 1;
+                    scan.piece(p, (t, &y_a, &fa), (td, &y), td.next_down(), &mut on_event);
                 }
+                slope_next = None;
                 t = td;
                 u = p.input(t); // the right limit, after the jump
                 seg += 1;
@@ -351,13 +372,31 @@ impl Rk4 {
             };
             let (t_piece, y_a) = (t, y);
             // Full steps clear of any jump take the folded form; the rest their stages.
+            let mut slope_a = None;
             (y, u) = if P::AFFINE && t == t_a && !at_jump && (t_b - t_a - h).abs() <= full_tol {
                 Self::folded_step(p, &folded, t, t_b, &y, &u, t_max)
+            } else if P::HAS_EVENTS {
+                let k1 = match slope_next.take() {
+                    Some(k1) => {
+                        reused += 1;
+                        k1
+                    }
+                    None => p.rhs_with(t, &u, &y),
+                };
+                slope_a = Some(k1);
+                Self::step_from_slope(p, t, t_b, &y, &k1, t_max)
             } else {
                 Self::step(p, t, t_b, &y, &u, t_max)
             };
             if P::HAS_EVENTS && within(&y, bound) {
-                scan.piece(p, (t_piece, &y_a), (t_b, &y), t_max, &mut on_event);
+                // The scan's interpolant takes the slopes the steps take: this step's first
+                // stage, and at its end the next step's, unless the input jumps there.
+                let fa = slope_a.unwrap_or_else(|| {
+                    scan.rhs_evals += 1;
+                    p.rhs(t_piece, &y_a)
+                });
+                let fb = scan.piece(p, (t_piece, &y_a, &fa), (t_b, &y), t_max, &mut on_event);
+                slope_next = (!at_jump).then_some(fb);
             }
             if at_jump {
                 seg += 1;
@@ -378,7 +417,7 @@ impl Rk4 {
         Ok(SolverStats {
             steps: n + splits,
             rejected: 0,
-            rhs_evals: 4 * (n + splits) + scan.rhs_evals,
+            rhs_evals: 4 * (n + splits) + scan.rhs_evals - reused,
         })
     }
 }
@@ -407,21 +446,33 @@ impl EventScan {
         }
     }
 
-    /// Scan one piece of a step, from `(ta, ya)` to `(tb, yb)`, whose stages read the
-    /// input at most at `t_max` (the left limit of a jump at `tb`).
+    /// Scan one piece of a step, from `(ta, ya)` with slope `fa = f(ta, ya)` to `(tb, yb)`,
+    /// whose stages read the input at most at `t_max` (the left limit of a jump at `tb`).
+    /// Returns the slope at the end, `f(min(tb, t_max), yb)`: with no jump at `tb`, that is
+    /// the next step's first stage.
     fn piece<const N: usize, P: OdeProblem<N>>(
         &mut self,
         p: &P,
-        (ta, ya): (f64, &[f64; N]),
+        (ta, ya, fa): (f64, &[f64; N], &[f64; N]),
         (tb, yb): (f64, &[f64; N]),
         t_max: f64,
         on_event: &mut impl FnMut(f64, &[f64; N]),
-    ) {
+    ) -> [f64; N] {
         let h = tb - ta;
+        let t_b = tb.min(t_max);
+        let fb = p.rhs_with(t_b, &p.input(t_b), yb);
+        self.rhs_evals += 1;
         if h <= 0.0 {
-            return;
+            return fb;
         }
-        let at = |theta: f64| (ta + theta * h).min(t_max);
+        // The end itself at `theta = 1`: `ta + (tb - ta)` may round away from `tb`.
+        let at = |theta: f64| {
+            if theta == 1.0 {
+                t_b
+            } else {
+                (ta + theta * h).min(t_max)
+            }
+        };
         let g = |theta: f64, y: &[f64; N]| {
             let t = at(theta);
             p.switch(t, &p.input(t), y)
@@ -431,9 +482,6 @@ impl EventScan {
             self.positive = !self.positive;
             on_event(ta, ya);
         }
-        let fa = p.rhs(ta, ya);
-        let fb = p.rhs_with(at(1.0), &p.input(at(1.0)), yb);
-        self.rhs_evals += 2;
         let dense = |theta: f64| -> [f64; N] {
             let (t2, t3) = (theta * theta, theta * theta * theta);
             let (h00, h10) = (2.0 * t3 - 3.0 * t2 + 1.0, t3 - 2.0 * t2 + theta);
@@ -464,6 +512,7 @@ impl EventScan {
             self.positive = !self.positive;
             lo_theta = theta;
         }
+        fb
     }
 }
 

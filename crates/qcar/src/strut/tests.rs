@@ -340,3 +340,17 @@ fn rk4_and_dopri5_agree_on_a_strut_with_every_element() {
     let stop = &b.elements.as_ref().expect("elements").stops[0];
     assert!(stop.engagements >= 1 && stop.peak_force > 0.0 && stop.contact_time > 0.0);
 }
+
+#[test]
+fn rk4_scans_for_contact_changes_with_the_slopes_of_its_own_stages() {
+    // Under the unilateral tyre RK4 locates the contact changes; on a sine road (no
+    // jumps) the scan of every step takes the step's first stage and the next one's, so
+    // the run costs four right-hand sides a step and one more (the slope at the last
+    // step's end).
+    let text = "duration = 1.0\n[vehicle]\npreset = \"car\"\ntyre = \"unilateral\"\n[vehicle.bump_stop]\ngap = 0.015\nk1 = 1.5e5\n[road]\ntype = \"sine\"\namplitude = 0.08\nomega = 40.0\n[solver]\nmethod = \"rk4\"\nstep = 0.005\n";
+    let traj = setup(text).run_states().expect("runs");
+    assert_eq!(traj.stats.steps, 200);
+    assert_eq!(traj.stats.rhs_evals, 4 * traj.stats.steps + 1);
+    // The wheel left the road: the scan found contact changes.
+    assert!(traj.events.len() >= 2, "{:?}", traj.events);
+}
