@@ -1,10 +1,11 @@
 //! What real elements cost a single run: car-nl against the same car with a 7-point
-//! PCHIP damper table and bump and rebound stops, over a sine road that reaches the
-//! stops, with RK4 and DOPRI5.
+//! PCHIP damper table and bump and rebound stops, and against that strut with friction
+//! too, over a sine road that reaches the stops, with RK4 and DOPRI5.
 //!
-//! The two runs take turns, one run each, thousands of times, so that both see the
-//! same load on a shared machine; the figures are the fastest run, the 10th percentile
-//! and the median of each, and their ratios, the figure to quote (with the CPU model).
+//! The runs take turns, one run each, thousands of times, so that all see the same
+//! load on a shared machine; the figures are the fastest run, the 10th percentile and
+//! the median of each, and their ratios to car-nl, the figures to quote (with the CPU
+//! model).
 //! `cargo bench -p qcar --bench struts`; results are in docs/elements.md.
 
 use qcar::scenario::Scenario;
@@ -21,6 +22,7 @@ points = [[0.0, 0.0], [0.01, 600.0], [0.02, 2000.0], [0.03, 6000.0]]
 gap = 0.03
 k1 = 1e5
 ";
+const FRICTION: &str = "[vehicle.friction]\nforce = 40.0\n";
 
 fn main() {
     // `cargo bench` passes `--bench`; a name given after `--` picks one method.
@@ -45,13 +47,14 @@ fn main() {
         if !only.is_empty() && !only.iter().any(|o| method.contains(o.as_str())) {
             continue;
         }
-        let setups = ["", STRUT].map(|elements| {
+        let strut_friction = format!("{STRUT}{FRICTION}");
+        let setups = ["", STRUT, strut_friction.as_str()].map(|elements| {
             let text = format!("[vehicle]\npreset = \"car-nl\"\n{elements}{ROAD}{solver}");
             Scenario::from_toml(&text, "bench")
                 .and_then(|s| s.to_setup())
                 .expect("valid benchmark scenario")
         });
-        let mut times = [Vec::new(), Vec::new()];
+        let mut times = [Vec::new(), Vec::new(), Vec::new()];
         for _ in 0..rounds {
             for (setup, t) in setups.iter().zip(&mut times) {
                 let start = Instant::now();
@@ -64,10 +67,12 @@ fn main() {
         }
         let at = |t: &[f64], q: f64| t[(q * (t.len() - 1) as f64) as usize];
         for (label, q) in [("fastest", 0.0), ("10th percentile", 0.1), ("median", 0.5)] {
-            let (a, b) = (at(&times[0], q), at(&times[1], q));
+            let [a, b, c] = [&times[0], &times[1], &times[2]].map(|t| at(t, q));
             println!(
-                "{method:6} {label:15}  car-nl {a:7.1} us  with the strut {b:7.1} us  ratio {:.3}",
-                b / a
+                "{method:6} {label:15}  car-nl {a:7.1} us  with the strut {b:7.1} us  ratio {:.3}  \
+                 and friction {c:7.1} us  ratio {:.3}",
+                b / a,
+                c / a
             );
         }
     }

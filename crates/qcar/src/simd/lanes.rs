@@ -201,31 +201,26 @@ impl<const L: usize> Lanes<L> {
     /// The smallest and the largest lane, by [`f64::min`] and [`f64::max`] (a NaN lane
     /// is passed over, as they pass it over; all NaN gives NaN).
     ///
-    /// By halving, so that the compares run as vectors in `log2 L` dependent steps; a
-    /// fold lane after lane would be a chain of `L`. NaN lanes are first replaced by
-    /// the identities (infinities), so that the halving takes plain compares: the
-    /// NaN-aware `f64::min` is a min, a NaN test and a blend, which LLVM left scalar.
+    /// Four running bounds, lane `i` kept by bound `i mod 4`, so that each lane's
+    /// compare is one element of a vector min or max: `v < lo` is false for a NaN `v`,
+    /// which leaves the bound as it was, and that select is what the instruction does
+    /// (the NaN-aware `f64::min` is a min, a NaN test and a blend, which LLVM left
+    /// scalar). Then the four bounds, none NaN, by plain compares.
     #[inline(always)]
     pub fn bounds(self) -> (f64, f64) {
-        let (mut lo, mut hi) = (self.0, self.0);
-        for i in 0..L {
-            let nan = self.0[i].is_nan();
-            lo[i] = if nan { f64::INFINITY } else { self.0[i] };
-            hi[i] = if nan { f64::NEG_INFINITY } else { self.0[i] };
+        let mut lo = [f64::INFINITY; 4];
+        let mut hi = [f64::NEG_INFINITY; 4];
+        for (i, &v) in self.0.iter().enumerate() {
+            let k = i % 4;
+            lo[k] = if v < lo[k] { v } else { lo[k] };
+            hi[k] = if v > hi[k] { v } else { hi[k] };
         }
-        let mut n = L;
-        while n > 1 {
-            let half = n / 2;
-            for i in 0..half {
-                let (a, b) = (lo[i + n - half], hi[i + n - half]);
-                lo[i] = if a < lo[i] { a } else { lo[i] };
-                hi[i] = if b > hi[i] { b } else { hi[i] };
-            }
-            // An odd count keeps its middle lane, folded in at the next step.
-            n -= half;
-        }
-        match lo[0] <= hi[0] {
-            true => (lo[0], hi[0]),
+        let least = |a: f64, b: f64| if a < b { a } else { b };
+        let most = |a: f64, b: f64| if a > b { a } else { b };
+        let lo = least(least(lo[0], lo[2]), least(lo[1], lo[3]));
+        let hi = most(most(hi[0], hi[2]), most(hi[1], hi[3]));
+        match lo <= hi {
+            true => (lo, hi),
             // Every lane NaN.
             false => (f64::NAN, f64::NAN),
         }

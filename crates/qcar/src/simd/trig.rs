@@ -94,15 +94,7 @@ pub fn sin_cos_one(x: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Distance in units in the last place between `a` and the reference `b`.
-    fn ulps(a: f64, b: f64) -> f64 {
-        if a == b {
-            return 0.0;
-        }
-        let ulp = f64::from_bits(b.abs().to_bits() + 1) - b.abs();
-        (a - b).abs() / ulp
-    }
+    use crate::simd::accuracy::{ulps, uniform};
 
     #[test]
     fn matches_std_to_about_one_ulp() {
@@ -110,14 +102,9 @@ mod tests {
         let mut worst: f64 = 0.0;
         let mut above_one = 0usize;
         let n = 1_000_000;
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
-        for i in 0..n {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+        for (i, u) in uniform(0x9E37_79B9_7F4A_7C15u64, n) {
             let scale = [1.0, 10.0, 1e3, 1e5, MAX_ARGUMENT][i % 5];
-            let x = (2.0 * u - 1.0) * scale;
+            let x = u * scale;
             let (s, c) = sin_cos_one(x);
             for (got, want) in [(s, x.sin()), (c, x.cos())] {
                 // Measured against the larger of the value and a floor, so that zeros of

@@ -217,11 +217,16 @@ impl<const L: usize> StopLanes<L> {
                 StopSide::Rebound => zero,
             };
         }
-        let k = self.stiffness.eval(pick, p);
+        // A lane not engaged gives no force whatever its law says (the select below), so
+        // it is evaluated at the deepest lane's penetration instead: a table's work then
+        // spans the segments of the engaged lanes only, where the free lanes would pull
+        // in its first segment and its straight continuation below the first point.
+        let q = pick.le_select(p, zero, Lanes::splat(p.bounds().1), p);
+        let k = self.stiffness.eval(pick, q);
         let stiff = k.zip(zero, f64::max);
         let push = if self.damped {
             let damped =
-                (k + self.damping * rate * p / (p + self.damping_depth)).zip(zero, f64::max);
+                (k + self.damping * rate * q / (q + self.damping_depth)).zip(zero, f64::max);
             // Lanes whose damping is exactly 0 take the stiffness alone.
             let c = self.damping;
             pick.ge_select(c, zero, pick.le_select(c, zero, stiff, damped), damped)
@@ -322,7 +327,7 @@ impl<const L: usize> StrutLanes<L> {
         };
         let mut damping = s.damper.eval(pick, w);
         if let Some((force, scale)) = &s.friction {
-            damping = damping + *force * (w / *scale).map(f64::tanh);
+            damping = damping + *force * crate::simd::hyperbolic::tanh(w / *scale);
         }
         (spring + stops, damping)
     }
