@@ -1,28 +1,30 @@
 //! The hyperbolic tangent of every lane together, for the strut's smoothed friction.
 //!
-//! `std`'s `tanh` is a call into the platform's libm, one lane at a time, and in a sweep
-//! of struts with friction those calls took as long as everything else together. This
-//! is straight-line arithmetic that vectorises, and single runs call the same function,
-//! so a lane and its single run agree bit for bit. Method, for `a = |x|`:
+//! `std`'s `tanh` is a call into the platform's libm, one lane at a time: in a sweep of
+//! struts with friction those calls and the lane-by-lane code around them halved the
+//! rate. This is straight-line arithmetic that vectorises, and single runs call the same
+//! function, so a lane and its single run agree bit for bit. Method, for `a = |x|`:
 //!
 //! 1. clamp `a` to [`SATURATION`], beyond which `tanh` rounds to 1 (NaN passes through);
 //! 2. `e = expm1(2a)`: reduce `2a = k ln 2 + r` with `k = round(2a / ln 2)` (by adding and
 //!    subtracting 1.5 * 2^52, as [`super::trig`] does) and `r` in two parts of `ln 2`
 //!    (Cody-Waite; the first part's trailing zeros make `k` times it exact), so
 //!    `|r| <= ln 2 / 2`; then `expm1(r)` by its Taylor polynomial to `r^13 / 13!` (the
-//!    first omitted term is below `2^-56` of the result there), and
+//!    first omitted term is about `2^-56` of the result there, at most), and
 //!    `e = 2^k expm1(r) + (2^k - 1)`, where `2^k` is built from its bits and `2^k - 1` is
-//!    exact;
+//!    exact up to `k = 53` (beyond, from `a` of about 18.5 on, the result rounds to
+//!    within an ulp of 1 anyway);
 //! 3. `tanh a = e / (e + 2)`, which loses nothing near 0 (no `1 - ...` to cancel), and
 //!    the sign of `x` copied on.
 //!
 //! Beyond the clamp [`tanh_one`] returns `±1` at once, and [`tanh`] does when every lane
 //! is beyond it: the same bits, without the work.
 //!
-//! Accuracy: at most 2.2 ulp from the exact value at 20 000 arguments from 0 to 7,
-//! judged against a 200-bit reference (the platform's libm: 2.0). The tests hold it
-//! within 4 ulp of `std` over a million arguments, as the two errors may add;
-//! `tanh(±0) = ±0`, `tanh(±inf) = ±1`, NaN gives NaN.
+//! Accuracy: within 2.5 ulp of the exact value, the largest error found in half a
+//! million arguments judged against a 200-bit reference (the platform's libm: 2.0). The
+//! worst lie near `|x| = 0.21`, where `k = 1` and `e = 2 expm1(r) + 1` loses a bit to
+//! cancellation. The tests hold it within 5 ulp of `std` over a million arguments, as
+//! the two errors may add; `tanh(±0) = ±0`, `tanh(±inf) = ±1`, NaN gives NaN.
 
 use super::lanes::Lanes;
 
@@ -108,7 +110,7 @@ mod tests {
     use crate::simd::accuracy::{ulps, uniform};
 
     #[test]
-    fn is_within_four_ulp_of_std() {
+    fn is_within_five_ulp_of_std() {
         let mut worst: f64 = 0.0;
         let mut above_one = 0usize;
         let n = 1_000_000;
@@ -120,8 +122,9 @@ mod tests {
             worst = worst.max(e);
             above_one += usize::from(e > 1.0);
         }
-        // Each within about 2 ulp of the exact value, so within 4 of each other.
-        assert!(worst <= 4.0, "worst difference {worst} ulp");
+        // Each within 2.5 ulp of the exact value (libm's about 2), so within 5 of each
+        // other, whichever libm this is.
+        assert!(worst <= 5.0, "worst difference {worst} ulp");
         assert!(above_one < n / 20, "{above_one} results above 1 ulp");
     }
 

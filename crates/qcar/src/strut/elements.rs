@@ -386,7 +386,7 @@ impl Stop {
 /// `v0` is the velocity scale of the smoothing: the force reaches 76 % of `F0` at
 /// `w = v0` and 99.5 % at `3 v0`. Below it the friction acts as viscous damping of
 /// `F0 / v0`, which is what the strut linearised about rest sees. `tanh` is qcar's
-/// ([`crate::simd::hyperbolic`], within about 2 ulp), shared with the batch lanes.
+/// ([`crate::simd::hyperbolic`], within 2.5 ulp), shared with the batch lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Friction {
     /// Breakaway force F0, N (> 0).
