@@ -359,11 +359,10 @@ impl Stop {
     /// at deflection `d` and relative velocity `w`, N.
     #[inline(always)]
     pub fn force(&self, d: f64, w: f64) -> f64 {
-        let (p, rate) = self.penetration(d, w);
-        let n = self.push(p, rate);
+        // [`Stop::penetration`] and the force's sign under one test of the side.
         match self.side {
-            StopSide::Bump => -n,
-            StopSide::Rebound => n,
+            StopSide::Bump => -self.push(-self.gap - d, -w),
+            StopSide::Rebound => self.push(d - self.gap, w),
         }
     }
 

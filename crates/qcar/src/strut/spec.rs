@@ -396,9 +396,11 @@ impl ElementSpec {
     }
 }
 
-/// A number in `field` checked by `ok`, described by `allowed`.
+/// A number in field `name` of table `prefix`, checked by `ok`, described by `allowed`.
+/// The field's full name is formed for an error only: a sweep builds a strut for every
+/// case, and the names of fields that pass cost more than their checks.
 fn number(
-    field: String,
+    (prefix, name): (&str, &str),
     v: Option<f64>,
     default: Option<f64>,
     ok: fn(f64) -> bool,
@@ -406,8 +408,12 @@ fn number(
 ) -> Result<f64, Error> {
     match v.or(default) {
         Some(x) if x.is_finite() && ok(x) => Ok(x),
-        Some(x) => Err(invalid(field, x, allowed)),
-        None => Err(invalid(field, "missing", format!("{allowed} (required)"))),
+        Some(x) => Err(invalid(join(prefix, name), x, allowed)),
+        None => Err(invalid(
+            join(prefix, name),
+            "missing",
+            format!("{allowed} (required)"),
+        )),
     }
 }
 
@@ -417,13 +423,7 @@ fn scaled(curve: Curve, s: &ElementSpec, prefix: &str) -> Result<Curve, Error> {
     match s.scale {
         None => Ok(curve),
         Some(f) => {
-            let f = number(
-                join(prefix, "scale"),
-                Some(f),
-                None,
-                positive,
-                "a factor > 0",
-            )?;
+            let f = number((prefix, "scale"), Some(f), None, positive, "a factor > 0")?;
             Ok(curve.scaled(f))
         }
     }
@@ -553,7 +553,7 @@ impl<'a> StrutSpec<'a> {
                 let ty = s.check_type("spring", &p)?;
                 let reference = s.reference.unwrap_or_default();
                 let preload = number(
-                    join(&p, "preload"),
+                    (&p, "preload"),
                     s.preload,
                     Some(0.0),
                     non_negative,
@@ -585,7 +585,7 @@ impl<'a> StrutSpec<'a> {
                     "table" => Curve::Table(s.table(&p, ("velocity", "m/s"))?),
                     "digressive" => {
                         let f = |n: &str, v: Option<f64>, ok: fn(f64) -> bool, a: &str| {
-                            number(join(&p, n), v, None, ok, a)
+                            number((&p, n), v, None, ok, a)
                         };
                         Curve::Digressive(Digressive {
                             bump_low: f("bump_low", s.bump_low, positive, "a damping > 0 N s/m")?,
@@ -623,11 +623,14 @@ impl<'a> StrutSpec<'a> {
         };
         let stop = |spec: Option<&ElementSpec>, side: StopSide| -> Result<Option<Stop>, Error> {
             let Some(s) = spec else { return Ok(None) };
-            let name = format!("{}_stop", side.name());
-            let p = join(prefix, &name);
-            let ty = s.check_type(&name, &p)?;
+            let name = match side {
+                StopSide::Bump => "bump_stop",
+                StopSide::Rebound => "rebound_stop",
+            };
+            let p = join(prefix, name);
+            let ty = s.check_type(name, &p)?;
             let gap = number(
-                join(&p, "gap"),
+                (&p, "gap"),
                 s.gap,
                 None,
                 positive,
@@ -652,13 +655,7 @@ impl<'a> StrutSpec<'a> {
                 Curve::Table(t)
             } else {
                 let k = |n: &str, v: Option<f64>| {
-                    number(
-                        join(&p, n),
-                        v,
-                        Some(0.0),
-                        non_negative,
-                        "a coefficient >= 0",
-                    )
+                    number((&p, n), v, Some(0.0), non_negative, "a coefficient >= 0")
                 };
                 let c = [k("k1", s.k1)?, k("k2", s.k2)?, k("k3", s.k3)?, 0.0];
                 if c.iter().all(|&v| v == 0.0) {
@@ -678,14 +675,14 @@ impl<'a> StrutSpec<'a> {
                 gap,
                 stiffness: scaled(stiffness, s, &p)?,
                 damping: number(
-                    join(&p, "damping"),
+                    (&p, "damping"),
                     s.damping,
                     Some(0.0),
                     non_negative,
                     "a damping >= 0 N s/m",
                 )?,
                 damping_depth: number(
-                    join(&p, "damping_depth"),
+                    (&p, "damping_depth"),
                     s.damping_depth,
                     Some(0.002),
                     positive,
@@ -701,9 +698,9 @@ impl<'a> StrutSpec<'a> {
                 let p = join(prefix, "friction");
                 s.check_type("friction", &p)?;
                 Some(Friction {
-                    force: number(join(&p, "force"), s.force, None, positive, "a force > 0 N")?,
+                    force: number((&p, "force"), s.force, None, positive, "a force > 0 N")?,
                     velocity_scale: number(
-                        join(&p, "velocity_scale"),
+                        (&p, "velocity_scale"),
                         s.velocity_scale,
                         Some(0.01),
                         positive,

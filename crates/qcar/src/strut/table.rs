@@ -240,21 +240,31 @@ impl Table {
     /// `n - 2` after the last).
     #[inline(always)]
     fn segment(&self, x: f64) -> usize {
+        self.segment_from(0, x)
+    }
+
+    /// [`Table::segment`] of `x` known to lie at or above the interior points before
+    /// segment `from` (as the highest lane does beside the lowest's segment): the
+    /// search starts there.
+    #[inline(always)]
+    fn segment_from(&self, from: usize, x: f64) -> usize {
         let xs = &self.points.x;
         let n = xs.len();
         let inner = &xs[1..n - 1];
         // The points are sorted, so the segment is the first point above `x`. For a table
         // of a few points the scan branches on purpose: a solution moves little between
         // evaluations, the predictor guesses the segment, and the coefficients' loads
-        // start before `x` is known instead of waiting for a branch-free count.
+        // start before `x` is known instead of waiting for a branch-free count (which,
+        // tried for the lanes' two ends, cost a sweep a tenth of its rate).
         if inner.len() <= 16 {
-            let mut j = 0;
+            let mut j = from;
             while j < inner.len() && inner[j] <= x {
                 j += 1;
             }
             j
         } else {
-            inner.partition_point(|&v| v <= x)
+            let rest = inner.get(from..).unwrap_or_default();
+            from + rest.partition_point(|&v| v <= x)
         }
     }
 
@@ -327,7 +337,9 @@ impl Table {
         let p = &*self.points;
         let n = p.x.len();
         let (lo, hi) = x.bounds();
-        let (first, last) = (self.segment(lo), self.segment(hi));
+        // `hi >= lo` unless both are NaN (every lane NaN), and then both segments are 0.
+        let first = self.segment(lo);
+        let last = self.segment_from(first, hi);
         if last > first + SELECT_POINTS {
             return self.unscaled_each(x);
         }
