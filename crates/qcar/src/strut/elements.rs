@@ -359,10 +359,11 @@ impl Stop {
     /// at deflection `d` and relative velocity `w`, N.
     #[inline(always)]
     pub fn force(&self, d: f64, w: f64) -> f64 {
-        // [`Stop::penetration`] and the force's sign under one test of the side.
+        let (p, rate) = self.penetration(d, w);
+        let n = self.push(p, rate);
         match self.side {
-            StopSide::Bump => -self.push(-self.gap - d, -w),
-            StopSide::Rebound => self.push(d - self.gap, w),
+            StopSide::Bump => -n,
+            StopSide::Rebound => n,
         }
     }
 

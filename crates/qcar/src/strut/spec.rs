@@ -621,11 +621,9 @@ impl<'a> StrutSpec<'a> {
                 scaled(law, s, &p)?
             }
         };
-        let stop = |spec: Option<&ElementSpec>, side: StopSide| -> Result<Option<Stop>, Error> {
-            let Some(s) = spec else { return Ok(None) };
-            let name = match side {
-                StopSide::Bump => "bump_stop",
-                StopSide::Rebound => "rebound_stop",
+        let stop = |name: &str, side: StopSide| -> Result<Option<Stop>, Error> {
+            let Some(s) = self.get(name) else {
+                return Ok(None);
             };
             let p = join(prefix, name);
             let ty = s.check_type(name, &p)?;
@@ -690,8 +688,8 @@ impl<'a> StrutSpec<'a> {
                 )?,
             }))
         };
-        let bump_stop = stop(self.get("bump_stop"), StopSide::Bump)?;
-        let rebound_stop = stop(self.get("rebound_stop"), StopSide::Rebound)?;
+        let bump_stop = stop("bump_stop", StopSide::Bump)?;
+        let rebound_stop = stop("rebound_stop", StopSide::Rebound)?;
         let friction = match self.get("friction") {
             None => None,
             Some(s) => {
