@@ -245,9 +245,10 @@ unsafe fn run_avx2_damped(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]
 }
 
 /// The cases with a strut ([`Case::strut`]), in lanes of [`StrutLanes`] grouped by road
-/// as the others are. Their kernels are built for AVX2 (an AVX-512 CPU runs them) and
-/// the baseline: the struts' laws are vectors of compares and blends
-/// ([`qcar::strut::StrutLanes`]), which AVX2 performs in one instruction per four lanes.
+/// as the others are. Their kernels are built for AVX-512F (the bilateral tyre only),
+/// AVX2 and the baseline: the struts' laws are vectors of compares and blends
+/// ([`qcar::strut::StrutLanes`]), which AVX2 performs in one instruction per four lanes
+/// and AVX-512F per eight.
 fn run_struts(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveError>]) {
     if batch.spec.method == BatchMethod::Exact {
         for (i, _) in cases.iter().enumerate().filter(|(_, c)| c.strut.is_some()) {
@@ -262,6 +263,13 @@ fn run_struts(batch: &Batch, cases: &[Case], out: &mut [Result<Metrics, SolveErr
     }
     let groups = groups(batch, cases, |c| c.strut.is_some());
     let job = Job::new(batch, cases, &groups, out);
+    #[cfg(all(target_arch = "x86_64", not(test)))]
+    if batch.kernel_isa() == crate::Isa::Avx512 {
+        if let Some(t) = target::Avx512::detect() {
+            // SAFETY: `t` exists, so the CPU has avx512f and fma.
+            return unsafe { run_avx512_struts(&job, out, t) };
+        }
+    }
     #[cfg(all(target_arch = "x86_64", not(test)))]
     if batch.kernel_isa() != crate::Isa::Portable && crate::Isa::Avx2.available() {
         // SAFETY: the CPU reports avx2 and fma.
@@ -294,6 +302,23 @@ unsafe fn run_avx2_struts(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]
     } else {
         job.run::<16, false, false, Separate, _, Struts>(out, t)
     }
+}
+
+/// The struts' kernels on the bilateral tyre built for AVX-512F with FMA (unused, as
+/// [`run_avx2_struts`]), with the struts evaluated by
+/// [`qcar::strut::StrutLanes::parts_avx512`]. (`Batch::kernel_isa` sends the unilateral
+/// tyre to AVX2.)
+///
+/// # Safety
+/// The CPU must have avx512f and fma (`t` is the proof).
+#[cfg(all(target_arch = "x86_64", not(test)))]
+#[target_feature(enable = "avx512f,fma")]
+unsafe fn run_avx512_struts(
+    job: &Job<'_>,
+    out: &mut [Result<Metrics, SolveError>],
+    t: target::Avx512,
+) {
+    job.run::<16, false, false, Separate, _, Struts>(out, t)
 }
 
 /// The bilateral kernels built for AVX-512F with FMA.
@@ -609,11 +634,11 @@ impl<'a> Job<'a> {
         let kind = self.batch.spec.kind;
         match self.batch.spec.form {
             PolynomialForm::Literal => {
-                let f = StrutLanes::<L, Literal>::new(&cars, struts, kind, T::AVX2);
+                let f = StrutLanes::<L, Literal>::new(&cars, struts, kind, T::LAWS);
                 self.strut_contact::<L, UNI, T, _, _>(f, road, &cars, idx, out, target)
             }
             PolynomialForm::SignPreserving | _ => {
-                let f = StrutLanes::<L, SignPreserving>::new(&cars, struts, kind, T::AVX2);
+                let f = StrutLanes::<L, SignPreserving>::new(&cars, struts, kind, T::LAWS);
                 self.strut_contact::<L, UNI, T, _, _>(f, road, &cars, idx, out, target)
             }
         }

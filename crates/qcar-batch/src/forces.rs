@@ -7,6 +7,7 @@
 //! in every lane, [`LinearLanes`] and [`StrutLanes`], add `0 e'` where the scalar law for
 //! `ct` = 0 adds nothing, [`qcar::model::Undamped`]: a zero force may differ in sign.)
 
+use crate::Isa;
 use qcar::model::{EvenPower, ModelKind, QuarterCar, TyreDamping, Undamped};
 use qcar::simd::lanes::{Lanes, MulAdd, Separate};
 use qcar::strut::Strut;
@@ -241,10 +242,11 @@ impl<const L: usize, F: LaneForces<L>> LaneForces<L> for UnilateralLanes<L, F> {
 #[derive(Debug, Clone)]
 pub struct StrutLanes<const L: usize, E> {
     struts: Arc<qcar::strut::StrutLanes<L>>,
-    /// Whether to evaluate them with AVX2 ([`qcar::strut::StrutLanes::parts_avx2`]):
-    /// only when the CPU has it.
+    /// The instruction set their out-of-line evaluation is built for
+    /// ([`qcar::strut::StrutLanes::parts_avx2`], [`qcar::strut::StrutLanes::parts_avx512`]):
+    /// only one the CPU has.
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-    avx2: bool,
+    isa: Isa,
     kt: [Lanes<L>; 2],
     ct: Lanes<L>,
     form: PhantomData<E>,
@@ -252,15 +254,14 @@ pub struct StrutLanes<const L: usize, E> {
 
 impl<const L: usize, E: EvenPower> StrutLanes<L, E> {
     /// The struts of `cases` on their cars' tyres; `kind` decides, as for single runs,
-    /// whether the tyre's quadratic term counts. The struts are evaluated with AVX2 when
-    /// `avx2` is given and the CPU has it.
-    pub fn new(cars: &[QuarterCar; L], struts: [&Strut; L], kind: ModelKind, avx2: bool) -> Self {
+    /// whether the tyre's quadratic term counts. The struts are evaluated with `isa` when
+    /// the CPU has it, else with the baseline.
+    pub fn new(cars: &[QuarterCar; L], struts: [&Strut; L], kind: ModelKind, isa: Isa) -> Self {
         let linear = kind == ModelKind::Linear;
-        #[cfg(target_arch = "x86_64")]
-        let avx2 = avx2 && std::arch::is_x86_feature_detected!("avx2");
+        let isa = if isa.available() { isa } else { Isa::Portable };
         Self {
             struts: Arc::new(qcar::strut::StrutLanes::new(struts)),
-            avx2,
+            isa,
             kt: [
                 lanes(cars, |c| c.kt1),
                 lanes(cars, |c| if linear { 0.0 } else { c.kt2 }),
@@ -279,12 +280,15 @@ impl<const L: usize, E: EvenPower> LaneForces<L> for StrutLanes<L, E> {
     }
     #[inline(always)]
     fn suspension_parts(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
-        #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: `avx2` is set only when the CPU has AVX2 (`StrutLanes::new`).
-            return unsafe { self.struts.parts_avx2(d, w) };
+        match self.isa {
+            // SAFETY: `isa` is one the CPU has (`StrutLanes::new`).
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => unsafe { self.struts.parts_avx512(d, w) },
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => unsafe { self.struts.parts_avx2(d, w) },
+            _ => self.struts.parts(d, w),
         }
-        self.struts.parts(d, w)
     }
     #[inline(always)]
     fn tyre(&self, e: Lanes<L>, e_rate: Lanes<L>) -> Lanes<L> {

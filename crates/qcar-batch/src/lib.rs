@@ -239,10 +239,9 @@ impl Batch {
 
     /// The instruction set the lane kernels run with: [`Batch::isa`], except that the
     /// unilateral tyre's kernels are built for AVX2 at most (an AVX-512 CPU runs them
-    /// with AVX2). Cases with a strut ([`Case::strut`]) run with AVX2 on such a CPU
-    /// whatever the tyre, and so do those of the polynomial laws whose bilateral tyre has
-    /// damping (`ct` not 0; under the unilateral tyre they run through the scalar
-    /// solver).
+    /// with AVX2). So do those of the polynomial laws whose bilateral tyre has damping
+    /// (`ct` not 0; under the unilateral tyre they run through the scalar solver). Cases
+    /// with a strut ([`Case::strut`]) follow the tyre's rule.
     pub fn kernel_isa(&self) -> Isa {
         match self.isa {
             Isa::Avx512 if self.spec.tyre == TyreContact::Unilateral => {

@@ -34,8 +34,9 @@ use qcar::solver::OutputGrid;
 pub(super) trait Target: Copy {
     /// Where its RK4 kernels keep their carried values.
     const CARRY: Carry;
-    /// Whether the CPU has AVX2 (for code out of line that has an AVX2 build).
-    const AVX2: bool = false;
+    /// The instruction set of the code out of line that has builds of its own (the
+    /// struts' laws): the widest this target's kernels can call.
+    const LAWS: crate::Isa = crate::Isa::Portable;
 
     /// The lock-step RK4 kernel ([`rk4::run`]); by default inlined into the caller.
     #[inline(always)]
@@ -101,7 +102,7 @@ pub(super) struct Avx2;
 #[cfg(all(target_arch = "x86_64", not(test)))]
 impl Target for Avx2 {
     const CARRY: Carry = INLINED;
-    const AVX2: bool = true;
+    const LAWS: crate::Isa = crate::Isa::Avx2;
 
     #[cfg(debug_assertions)]
     #[inline(always)]
@@ -160,6 +161,7 @@ impl Target for Avx512 {
         forcing: true,
         polynomial_state: false,
     };
+    const LAWS: crate::Isa = crate::Isa::Avx512;
 
     #[inline(always)]
     fn rk4<const L: usize, F: LaneForces<L>, R: LaneRoad<L>>(

@@ -10,13 +10,9 @@
 //! released; a run that locked a file just removed (between its open and its lock)
 //! finds it gone and tries again, so that two runs never hold locks on two different
 //! files of one name.
-//!
-//! Rust's own `File::try_lock` is newer (1.89) than the workspace's minimum Rust
-//! (1.86), hence the `fs4` crate, whose calls are written out in full: on a newer Rust
-//! the standard method would otherwise be called instead.
 
 use qcar::error::Error;
-use std::fs::{File, OpenOptions};
+use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
@@ -53,7 +49,7 @@ impl Drop for Lock {
             if cfg!(unix) {
                 let _ = std::fs::remove_file(&path);
             }
-            let _ = fs4::FileExt::unlock(&file);
+            let _ = file.unlock();
         }
     }
 }
@@ -85,9 +81,9 @@ fn lock_one(output: &Path, path: &Path) -> Result<File, Error> {
             .truncate(false)
             .open(path)
             .map_err(io)?;
-        match fs4::FileExt::try_lock(&file) {
+        match file.try_lock() {
             Ok(()) => {}
-            Err(fs4::TryLockError::WouldBlock) => {
+            Err(TryLockError::WouldBlock) => {
                 let mut text = String::new();
                 let _ = file.read_to_string(&mut text);
                 return Err(Error::InUse {
@@ -95,7 +91,7 @@ fn lock_one(output: &Path, path: &Path) -> Result<File, Error> {
                     pid: text.trim().parse().ok(),
                 });
             }
-            Err(fs4::TryLockError::Error(e)) => return Err(io(e)),
+            Err(TryLockError::Error(e)) => return Err(io(e)),
         }
         if !same_file(&file, path) {
             continue;

@@ -368,7 +368,7 @@ mod tests {
     fn the_fft_length_is_the_least_5_smooth_length_not_below_the_padded_record() {
         let smooth = |mut m: usize| {
             for p in [2, 3, 5] {
-                while m % p == 0 {
+                while m.is_multiple_of(p) {
                     m /= p;
                 }
             }

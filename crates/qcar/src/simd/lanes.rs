@@ -108,6 +108,29 @@ impl Pick for PortablePick {
     }
 }
 
+/// `x >= at ? a : b` lane by lane, `W` lanes at a time by `block`, which is given
+/// pointers to lanes `k..k + W` of `x`, `at`, `a` and `b` and of the result (each valid
+/// for `W` reads, the last for `W` writes); by [`PortablePick`] where `L` is not a
+/// multiple of `W`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn ge_select_blocks<const L: usize, const W: usize>(
+    [x, at, a, b]: [Lanes<L>; 4],
+    block: impl Fn([*const f64; 4], *mut f64),
+) -> Lanes<L> {
+    if !L.is_multiple_of(W) {
+        return PortablePick.ge_select(x, at, a, b);
+    }
+    let mut o = [0.0; L];
+    for k in (0..L).step_by(W) {
+        block(
+            [&x, &at, &a, &b].map(|l| l.0[k..].as_ptr()),
+            o[k..].as_mut_ptr(),
+        );
+    }
+    Lanes(o)
+}
+
 /// [`Pick`] by AVX's compare and blend instructions, four lanes at a time: in a long
 /// chain of selects (a table's segment chosen point by point) LLVM moved the lanes of
 /// [`PortablePick`]'s masks of `bool`s in and out of the vector registers one by one.
@@ -142,21 +165,63 @@ impl Pick for Avx2Pick {
         use std::arch::x86_64::{
             _mm256_blendv_pd, _mm256_cmp_pd, _mm256_loadu_pd, _mm256_storeu_pd, _CMP_GE_OQ,
         };
-        if L % 4 != 0 {
-            return PortablePick.ge_select(x, at, a, b);
-        }
-        let mut o = [0.0; L];
-        for k in (0..L).step_by(4) {
+        ge_select_blocks::<L, 4>([x, at, a, b], |[x, at, a, b], o| {
             // SAFETY: `self` exists only where the CPU has AVX2 (`Avx2Pick::new`), and
-            // lanes `k..k + 4` are in bounds (`L` is a multiple of 4).
+            // each pointer is valid for four lanes (`ge_select_blocks`).
             unsafe {
-                let v = |l: &Lanes<L>| _mm256_loadu_pd(l.0.as_ptr().add(k));
+                let v = |p| _mm256_loadu_pd(p);
                 // Ordered and quiet, as Rust's `>=`: false for a NaN.
-                let m = _mm256_cmp_pd::<_CMP_GE_OQ>(v(&x), v(&at));
-                _mm256_storeu_pd(o.as_mut_ptr().add(k), _mm256_blendv_pd(v(&b), v(&a), m));
+                let m = _mm256_cmp_pd::<_CMP_GE_OQ>(v(x), v(at));
+                _mm256_storeu_pd(o, _mm256_blendv_pd(v(b), v(a), m));
             }
-        }
-        Lanes(o)
+        })
+    }
+}
+
+/// [`Pick`] by AVX-512F's compares into mask registers and masked blends, eight lanes
+/// at a time: half the instructions of [`Avx2Pick`] for the same values. Only for code
+/// compiled with AVX-512F (see [`Avx512Pick::new`]).
+#[cfg(target_arch = "x86_64")]
+#[derive(Debug, Clone, Copy)]
+pub struct Avx512Pick(());
+
+#[cfg(target_arch = "x86_64")]
+impl Avx512Pick {
+    /// The right to pick with AVX-512F.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F, and the code using it should be compiled with it
+    /// (inlined into a function with `#[target_feature(enable = "avx512f")]`), or each
+    /// pick is a call.
+    #[inline(always)]
+    pub unsafe fn new() -> Self {
+        Self(())
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Pick for Avx512Pick {
+    #[inline(always)]
+    fn ge_select<const L: usize>(
+        self,
+        x: Lanes<L>,
+        at: Lanes<L>,
+        a: Lanes<L>,
+        b: Lanes<L>,
+    ) -> Lanes<L> {
+        use std::arch::x86_64::{
+            _mm512_cmp_pd_mask, _mm512_loadu_pd, _mm512_mask_blend_pd, _mm512_storeu_pd, _CMP_GE_OQ,
+        };
+        ge_select_blocks::<L, 8>([x, at, a, b], |[x, at, a, b], o| {
+            // SAFETY: `self` exists only where the CPU has AVX-512F (`Avx512Pick::new`),
+            // and each pointer is valid for eight lanes (`ge_select_blocks`).
+            unsafe {
+                let v = |p| _mm512_loadu_pd(p);
+                // Ordered and quiet, as Rust's `>=`: false for a NaN.
+                let m = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(v(x), v(at));
+                _mm512_storeu_pd(o, _mm512_mask_blend_pd(m, v(b), v(a)));
+            }
+        })
     }
 }
 

@@ -309,6 +309,20 @@ impl<const L: usize> StrutLanes<L> {
         self.parts_inline(unsafe { crate::simd::lanes::Avx2Pick::new() }, d, w)
     }
 
+    /// [`StrutLanes::parts`] compiled for AVX-512F, whose compares and blends take eight
+    /// lanes at a time.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    #[inline(never)]
+    pub unsafe fn parts_avx512(&self, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+        // SAFETY: the caller's promise: the CPU has AVX-512F; this function is built with
+        // it.
+        self.parts_inline(unsafe { crate::simd::lanes::Avx512Pick::new() }, d, w)
+    }
+
     #[inline(always)]
     fn parts_inline<P: Pick>(&self, pick: P, d: Lanes<L>, w: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
         let s = match &self.form {
@@ -380,7 +394,7 @@ mod tests {
                 side: StopSide::Bump,
                 gap: 0.02 * f,
                 stiffness: bump,
-                damping: if i % 2 == 0 { 800.0 } else { 0.0 },
+                damping: if i.is_multiple_of(2) { 800.0 } else { 0.0 },
                 damping_depth: 0.002,
             }),
             rebound_stop: Some(Stop {
@@ -402,7 +416,8 @@ mod tests {
     }
 
     /// Lanes `L` of `struts` (repeated as needed) against each strut, bit for bit, by
-    /// both the portable and the AVX2 evaluation; the lanes' deflections `spread` apart.
+    /// the portable evaluation and those of AVX2 and AVX-512F where the CPU has them; the
+    /// lanes' deflections `spread` apart.
     fn check_lanes<const L: usize>(struts: &[&Strut], shared: bool, spread: f64) {
         let lanes = StrutLanes::<L>::new(std::array::from_fn(|i| struts[i % struts.len()]));
         assert_eq!(lanes.is_shared(), shared);
@@ -418,6 +433,11 @@ mod tests {
                 if std::arch::is_x86_feature_detected!("avx2") {
                     // SAFETY: the CPU has AVX2.
                     got.push(unsafe { lanes.parts_avx2(d, w) });
+                }
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU has AVX-512F.
+                    got.push(unsafe { lanes.parts_avx512(d, w) });
                 }
                 for (spring, damper) in got {
                     for i in 0..L {
@@ -435,6 +455,7 @@ mod tests {
     fn check(struts: [&Strut; 4], shared: bool) {
         for spread in [0.0, 0.0007, 0.02] {
             check_lanes::<4>(&struts, shared, spread);
+            check_lanes::<8>(&struts, shared, spread);
             check_lanes::<16>(&struts, shared, spread);
         }
     }
@@ -460,44 +481,63 @@ mod tests {
         check([&s[0], &s[1], &s[2], &s[3]], true);
     }
 
+    /// Every window of `L` of `xs` (wrapping) as the lanes of `t`, by `pick`, against the
+    /// table's scalar evaluation bit for bit.
+    fn check_table_lanes<const L: usize, P: Pick>(pick: P, t: &Table, xs: &[f64]) {
+        for start in 0..xs.len() {
+            let x = Lanes::<L>::from_fn(|i| xs[(start + i) % xs.len()]);
+            for (i, v) in t.unscaled_lanes(pick, x).0.iter().enumerate() {
+                let want = t.eval(x.0[i]);
+                assert!(
+                    v.to_bits() == want.to_bits() || (v.is_nan() && want.is_nan()),
+                    "{} points, {L} lanes, at {}: {v} against {want}",
+                    t.x().len(),
+                    x.0[i]
+                );
+            }
+        }
+    }
+
+    fn check_table<P: Pick>(pick: P, t: &Table, xs: &[f64]) {
+        check_table_lanes::<4, P>(pick, t, xs);
+        check_table_lanes::<8, P>(pick, t, xs);
+        check_table_lanes::<16, P>(pick, t, xs);
+    }
+
     #[test]
     fn a_table_in_lanes_is_its_scalar_self_at_points_ends_infinities_and_nan() {
-        for interpolation in [Interpolation::Pchip, Interpolation::Linear] {
-            let Curve::Table(t) = table(
-                &[-1.0, -0.3, -0.05, 0.0, 0.05, 0.3, 1.0],
-                &[-6000.0, -2500.0, -600.0, -0.0, 1400.0, 5500.0, 12000.0],
-                interpolation,
-            ) else {
-                unreachable!("a table")
-            };
-            let special = [f64::NEG_INFINITY, -2.0, -1.0, -0.3, -0.05, -0.0, 0.0, 0.05]
-                .into_iter()
-                .chain([0.3, 0.999, 1.0, 3.0, f64::INFINITY, f64::NAN, 0.1, -0.7]);
-            let xs: Vec<f64> = special.collect();
-            // Every window of 4 and of 16 (wrapping) as the lanes.
-            for start in 0..xs.len() {
-                let x4 = Lanes::<4>::from_fn(|i| xs[(start + i) % xs.len()]);
-                let x16 = Lanes::<16>::from_fn(|i| xs[(start + i) % xs.len()]);
-                let mut got: Vec<Vec<f64>> = vec![
-                    t.unscaled_lanes(PortablePick, x4).0.to_vec(),
-                    t.unscaled_lanes(PortablePick, x16).0.to_vec(),
+        // From 2 points to 19: the lanes blended across every segment they span, and
+        // lane by lane where more than 16 points lie between them.
+        for n in 2..=19 {
+            for interpolation in [Interpolation::Pchip, Interpolation::Linear] {
+                let x: Vec<f64> = (0..n)
+                    .map(|k| -1.0 + 2.0 * (k as f64 / (n - 1) as f64).powi(2))
+                    .collect();
+                let y: Vec<f64> = x.iter().map(|v| 3000.0 * v + 900.0 * v * v.abs()).collect();
+                let t = Table::new(x.clone(), y, interpolation).expect("table");
+                let mut xs = vec![
+                    f64::NEG_INFINITY,
+                    f64::INFINITY,
+                    f64::NAN,
+                    -0.0,
+                    0.0,
+                    -3.0,
+                    3.0,
                 ];
+                for w in x.windows(2) {
+                    xs.extend([w[0], w[0].next_down(), w[0].next_up(), 0.5 * (w[0] + w[1])]);
+                }
+                xs.extend([x[n - 1], x[n - 1].next_down(), x[n - 1].next_up()]);
+                check_table(PortablePick, &t, &xs);
                 #[cfg(target_arch = "x86_64")]
                 if std::arch::is_x86_feature_detected!("avx2") {
                     // SAFETY: the CPU has AVX2.
-                    let pick = unsafe { crate::simd::lanes::Avx2Pick::new() };
-                    got.push(t.unscaled_lanes(pick, x4).0.to_vec());
-                    got.push(t.unscaled_lanes(pick, x16).0.to_vec());
+                    check_table(unsafe { crate::simd::lanes::Avx2Pick::new() }, &t, &xs);
                 }
-                for lanes in got {
-                    for (i, v) in lanes.iter().enumerate() {
-                        let x = xs[(start + i) % xs.len()];
-                        let want = t.eval(x);
-                        assert!(
-                            v.to_bits() == want.to_bits() || (v.is_nan() && want.is_nan()),
-                            "{interpolation:?} at {x}: {v} against {want}"
-                        );
-                    }
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU has AVX-512F.
+                    check_table(unsafe { crate::simd::lanes::Avx512Pick::new() }, &t, &xs);
                 }
             }
         }

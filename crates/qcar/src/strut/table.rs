@@ -413,7 +413,7 @@ impl Table {
         let right = if j == n - 2 { f64::INFINITY } else { x1 - x };
         let d = left.min(right) / (x1 - x0);
         let d = if d.is_finite() { d } else { 1.0 };
-        if j % 2 == 0 {
+        if j.is_multiple_of(2) {
             d
         } else {
             -d
