@@ -304,8 +304,9 @@ unsafe fn run_avx2_struts(job: &Job<'_>, out: &mut [Result<Metrics, SolveError>]
     }
 }
 
-/// The struts' kernels on the bilateral tyre built for AVX-512F with FMA (unused, as
-/// [`run_avx2_struts`]), with the struts evaluated by
+/// The struts' kernels on the bilateral tyre built for AVX-512F, with FMA enabled but
+/// never used (the laws stay unfused to match single runs bit for bit, as in
+/// [`run_avx2_struts`]), the struts evaluated by
 /// [`qcar::strut::StrutLanes::parts_avx512`]. (`Batch::kernel_isa` sends the unilateral
 /// tyre to AVX2.)
 ///

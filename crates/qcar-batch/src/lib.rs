@@ -239,9 +239,10 @@ impl Batch {
 
     /// The instruction set the lane kernels run with: [`Batch::isa`], except that the
     /// unilateral tyre's kernels are built for AVX2 at most (an AVX-512 CPU runs them
-    /// with AVX2). So do those of the polynomial laws whose bilateral tyre has damping
-    /// (`ct` not 0; under the unilateral tyre they run through the scalar solver). Cases
-    /// with a strut ([`Case::strut`]) follow the tyre's rule.
+    /// with AVX2); cases with a strut ([`Case::strut`]) follow the same rule. One kind of
+    /// case differs whatever this says: the polynomial laws' cases whose bilateral tyre
+    /// has damping (`ct` not 0) run AVX2 kernels on an AVX-512 CPU (under the unilateral
+    /// tyre they run through the scalar solver).
     pub fn kernel_isa(&self) -> Isa {
         match self.isa {
             Isa::Avx512 if self.spec.tyre == TyreContact::Unilateral => {

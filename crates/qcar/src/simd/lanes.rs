@@ -108,29 +108,6 @@ impl Pick for PortablePick {
     }
 }
 
-/// `x >= at ? a : b` lane by lane, `W` lanes at a time by `block`, which is given
-/// pointers to lanes `k..k + W` of `x`, `at`, `a` and `b` and of the result (each valid
-/// for `W` reads, the last for `W` writes); by [`PortablePick`] where `L` is not a
-/// multiple of `W`.
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-fn ge_select_blocks<const L: usize, const W: usize>(
-    [x, at, a, b]: [Lanes<L>; 4],
-    block: impl Fn([*const f64; 4], *mut f64),
-) -> Lanes<L> {
-    if !L.is_multiple_of(W) {
-        return PortablePick.ge_select(x, at, a, b);
-    }
-    let mut o = [0.0; L];
-    for k in (0..L).step_by(W) {
-        block(
-            [&x, &at, &a, &b].map(|l| l.0[k..].as_ptr()),
-            o[k..].as_mut_ptr(),
-        );
-    }
-    Lanes(o)
-}
-
 /// [`Pick`] by AVX's compare and blend instructions, four lanes at a time: in a long
 /// chain of selects (a table's segment chosen point by point) LLVM moved the lanes of
 /// [`PortablePick`]'s masks of `bool`s in and out of the vector registers one by one.
@@ -165,16 +142,21 @@ impl Pick for Avx2Pick {
         use std::arch::x86_64::{
             _mm256_blendv_pd, _mm256_cmp_pd, _mm256_loadu_pd, _mm256_storeu_pd, _CMP_GE_OQ,
         };
-        ge_select_blocks::<L, 4>([x, at, a, b], |[x, at, a, b], o| {
+        if !L.is_multiple_of(4) {
+            return PortablePick.ge_select(x, at, a, b);
+        }
+        let mut o = [0.0; L];
+        for k in (0..L).step_by(4) {
             // SAFETY: `self` exists only where the CPU has AVX2 (`Avx2Pick::new`), and
-            // each pointer is valid for four lanes (`ge_select_blocks`).
+            // lanes `k..k + 4` are in bounds (`L` is a multiple of 4).
             unsafe {
-                let v = |p| _mm256_loadu_pd(p);
+                let v = |l: &Lanes<L>| _mm256_loadu_pd(l.0.as_ptr().add(k));
                 // Ordered and quiet, as Rust's `>=`: false for a NaN.
-                let m = _mm256_cmp_pd::<_CMP_GE_OQ>(v(x), v(at));
-                _mm256_storeu_pd(o, _mm256_blendv_pd(v(b), v(a), m));
+                let m = _mm256_cmp_pd::<_CMP_GE_OQ>(v(&x), v(&at));
+                _mm256_storeu_pd(o.as_mut_ptr().add(k), _mm256_blendv_pd(v(&b), v(&a), m));
             }
-        })
+        }
+        Lanes(o)
     }
 }
 
@@ -212,16 +194,21 @@ impl Pick for Avx512Pick {
         use std::arch::x86_64::{
             _mm512_cmp_pd_mask, _mm512_loadu_pd, _mm512_mask_blend_pd, _mm512_storeu_pd, _CMP_GE_OQ,
         };
-        ge_select_blocks::<L, 8>([x, at, a, b], |[x, at, a, b], o| {
+        if !L.is_multiple_of(8) {
+            return PortablePick.ge_select(x, at, a, b);
+        }
+        let mut o = [0.0; L];
+        for k in (0..L).step_by(8) {
             // SAFETY: `self` exists only where the CPU has AVX-512F (`Avx512Pick::new`),
-            // and each pointer is valid for eight lanes (`ge_select_blocks`).
+            // and lanes `k..k + 8` are in bounds (`L` is a multiple of 8).
             unsafe {
-                let v = |p| _mm512_loadu_pd(p);
+                let v = |l: &Lanes<L>| _mm512_loadu_pd(l.0.as_ptr().add(k));
                 // Ordered and quiet, as Rust's `>=`: false for a NaN.
-                let m = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(v(x), v(at));
-                _mm512_storeu_pd(o, _mm512_mask_blend_pd(m, v(b), v(a)));
+                let m = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(v(&x), v(&at));
+                _mm512_storeu_pd(o.as_mut_ptr().add(k), _mm512_mask_blend_pd(m, v(&b), v(&a)));
             }
-        })
+        }
+        Lanes(o)
     }
 }
 
@@ -453,6 +440,56 @@ impl<const L: usize> Neg for Lanes<L> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `pick.ge_select` against `x >= at` lane by lane, for every window of `L` of the
+    /// values, NaN, the infinities and equal values among them.
+    fn check_ge_select<const L: usize, P: Pick>(pick: P) {
+        let xs = [
+            f64::NAN,
+            f64::NEG_INFINITY,
+            -1.0,
+            -0.0,
+            0.0,
+            1.0,
+            1.0,
+            f64::INFINITY,
+            2.5,
+        ];
+        let n = xs.len();
+        for start in 0..n {
+            let x = Lanes::<L>::from_fn(|i| xs[(start + i) % n]);
+            let at = Lanes::<L>::from_fn(|i| xs[(start + 3 * i + 1) % n]);
+            let a = Lanes::<L>::from_fn(|i| 10.0 + i as f64);
+            let b = Lanes::<L>::from_fn(|i| -10.0 - i as f64);
+            let got = pick.ge_select(x, at, a, b);
+            for i in 0..L {
+                let want = if x.0[i] >= at.0[i] { a.0[i] } else { b.0[i] };
+                assert_eq!(got.0[i], want, "{L} lanes: {} >= {}", x.0[i], at.0[i]);
+            }
+        }
+    }
+
+    fn check_ge_selects<P: Pick>(pick: P) {
+        check_ge_select::<4, P>(pick);
+        check_ge_select::<8, P>(pick);
+        check_ge_select::<16, P>(pick);
+        check_ge_select::<5, P>(pick);
+    }
+
+    #[test]
+    fn every_pick_selects_where_x_is_at_or_above_and_never_for_a_nan() {
+        check_ge_selects(PortablePick);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2.
+            check_ge_selects(unsafe { Avx2Pick::new() });
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F.
+            check_ge_selects(unsafe { Avx512Pick::new() });
+        }
+    }
 
     #[test]
     fn element_wise_operations() {
