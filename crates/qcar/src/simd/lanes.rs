@@ -194,6 +194,8 @@ impl Pick for Avx512Pick {
         use std::arch::x86_64::{
             _mm512_cmp_pd_mask, _mm512_loadu_pd, _mm512_mask_blend_pd, _mm512_storeu_pd, _CMP_GE_OQ,
         };
+        // The loop over the lanes is written out as in `Avx2Pick`'s, not shared: a shared
+        // one cost the AVX2 laws more instructions (docs/elements.md, "AVX-512 struts").
         if !L.is_multiple_of(8) {
             return PortablePick.ge_select(x, at, a, b);
         }
